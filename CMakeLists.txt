@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.22)
+project(lookat VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Each module is one library; the dependency arrows follow DESIGN.md.
+add_library(lookat_geometry src/geometry/rotation.cpp)
+target_include_directories(lookat_geometry PUBLIC src)
+target_link_libraries(lookat_geometry PUBLIC Eigen3::Eigen)
+
+add_library(lookat_robot src/robot/robot_model.cpp src/robot/kinematics.cpp src/robot/mjcf.cpp)
+target_link_libraries(lookat_robot PUBLIC lookat_geometry)
+
+add_library(lookat_ik src/ik/ik_solver.cpp)
+target_link_libraries(lookat_ik PUBLIC lookat_robot PRIVATE NLopt::nlopt)
+
+add_library(lookat_spaces src/spaces/spaces.cpp)
+target_link_libraries(lookat_spaces PUBLIC lookat_ik)
+
+add_library(lookat_cli_lib
+  src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
+  src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp src/cli/output_file.cpp)
+target_include_directories(lookat_cli_lib PUBLIC src)
+target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")
+
+add_executable(lookat src/cli/main.cpp)
+target_link_libraries(lookat PRIVATE lookat_cli_lib)
+set_target_properties(lookat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+option(LOOKAT_BUILD_TESTS "Build the unit tests" ON)
+if(LOOKAT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

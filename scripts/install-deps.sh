@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages lookat needs. Idempotent: installs only what
+# is missing. Works as root (no sudo needed) or as a user with sudo.
+set -euo pipefail
+
+# One package per line; README.md says what each is for.
+packages=(
+  build-essential       # C++20 compiler
+  cmake                 # build system
+  libeigen3-dev         # linear algebra: rotations, FK, Jacobians
+  libnlopt-dev          # SLSQP optimiser for the IK solvers
+  libmujoco-dev         # physics; the tests check FK against MuJoCo's kinematics
+  libqhull-dev          # needed by MuJoCo's CMake config at generate time
+  nlohmann-json3-dev    # JSON lines in and out of the CLI, bench output
+  libcli11-dev          # command-line parsing
+  libgtest-dev          # unit tests
+)
+
+missing=()
+for pkg in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+if [ "$(id -u)" -eq 0 ]; then
+  as_root=()
+elif command -v sudo >/dev/null 2>&1; then
+  as_root=(sudo)
+else
+  echo "install-deps: missing packages (${missing[*]}) and not root, and sudo is not available;" \
+       "run this script as root or install them by hand" >&2
+  exit 1
+fi
+
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+"${as_root[@]}" apt-get update -qq
+"${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

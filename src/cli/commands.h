@@ -1,0 +1,18 @@
+// The lookat program's subcommands. Each add_* registers one subcommand on the
+// app and, when that subcommand is chosen, sets `action` to the work to run.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace lookat::cli {
+
+using Action = std::function<int()>;
+
+void add_spaces_command(CLI::App& app, Action& action);
+void add_fk_command(CLI::App& app, Action& action);
+void add_ik_command(CLI::App& app, Action& action);
+void add_bench_command(CLI::App& app, Action& action);
+void add_mjcf_command(CLI::App& app, Action& action);
+
+}  // namespace lookat::cli

@@ -1,0 +1,15 @@
+// Writing result files without ever losing a good one.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+namespace lookat::cli {
+
+/// \brief Writes content to path through a temporary file in the same folder
+/// and a rename, so path holds either its old content or all of the new.
+/// Throws std::runtime_error naming the problem when path exists and force is
+/// false, or when the folder is missing or not writable, or the disk is full.
+void write_file_atomically(const std::filesystem::path& path, std::string_view content, bool force);
+
+}  // namespace lookat::cli

@@ -1,0 +1,132 @@
+// End-Effector IK and Look-At IK (paper §IV), solved with NLopt's LD_SLSQP over
+// the 16 rail and arm joints within their limits, with analytic gradients and a
+// warm start from the current configuration. The gripper passes through.
+//
+// With FK(c) = (p_m, R_m, p_v, R_v) (TCP and camera, robot/kinematics.h) and
+// d(R1, R2) the quaternion displacement distance (geometry/rotation.h):
+//
+//   EE IK:      J_E = w_pm ||p_m - p_m*||^2 + w_Rm d(R_m, R_m*)
+//                   + w_pv ||p_v - p_v*||^2 + w_Rv d(R_v, R_v*)
+//
+//   Look-At IK: J_L = w_pm ||p_m - p_m*||^2 + w_Rm d(R_m, R_m*)
+//                   + w_pv ||p_v - p_v*||^2 + w_vo J_vo + w_vs J_vs
+//     p_t  = p_m + offset                         (visual target)
+//     p_f  = p_v + delta w_z                      (delta = 999)
+//     J_vo = || proj_line(p_t, p_v, p_f) - p_t ||^2,
+//            proj_line(p, a, b) = a + clamp((p - a).(b - a) / |b - a|^2, 0, 1) (b - a)
+//     J_vs = (w_y . [0, 0, 1])^2
+//   where w_y, w_z are the camera's y (image right) and z (optical) axes.
+#pragma once
+
+#include <memory>
+#include <string_view>
+
+#include "robot/kinematics.h"
+
+namespace lookat::ik {
+
+using robot::Config;
+using robot::Mat3;
+using robot::Vec3;
+using SolveVector = Eigen::Matrix<double, robot::kSolveDim, 1>;  ///< c[0..15]
+
+enum class Status { converged, not_converged, invalid_input };
+std::string_view status_name(Status status);
+
+enum class Gradients { analytic, finite_difference };
+
+/// Weights of the objective terms. The release used 0.5 for the viewpoint terms.
+struct Weights {
+  double p_m = 1.0;
+  double R_m = 1.0;
+  double p_v = 1.0;
+  double R_v = 1.0;      ///< EE IK only
+  double lookat = 0.5;   ///< J_vo, Look-At IK only
+  double upright = 0.5;  ///< J_vs, Look-At IK only
+};
+
+struct Settings {
+  Weights weights;
+  Vec3 lookat_offset = Vec3::Zero();  ///< p_t - p_m, world frame
+  double delta = 999.0;               ///< distance of p_f along the optical axis
+  Gradients gradients = Gradients::analytic;
+  int max_evaluations = 400;          ///< objective evaluations per solve
+  double stop_cost = 1e-10;           ///< stop as soon as J falls below this (1e-5 m, 2e-5 rad)
+  double xtol_rel = 1e-10;            ///< and on a relative step this small
+  // A solve is "converged" when every residual is within these.
+  double tol_pos_m = 1e-4;
+  double tol_rot_rad = 1e-3;
+  double tol_lookat_m = 1e-3;
+  double tol_upright = 1e-3;          ///< |w_y . z|
+};
+
+struct EeTarget {
+  Vec3 p_m;
+  Mat3 R_m;
+  Vec3 p_v;
+  Mat3 R_v;
+};
+
+struct LookAtTarget {
+  Vec3 p_m;
+  Mat3 R_m;
+  Vec3 p_v;
+};
+
+/// Residuals of a configuration against a target. Angles in rad, lengths in m.
+struct Errors {
+  double pos_m = 0;    ///< ||p_m - p_m*||
+  double rot_m = 0;    ///< angle between R_m and R_m*
+  double pos_v = 0;    ///< ||p_v - p_v*||
+  double rot_v = 0;    ///< angle between R_v and R_v* (EE IK)
+  double lookat = 0;   ///< distance of p_t from the optical axis segment (Look-At IK)
+  double upright = 0;  ///< |w_y . z| (Look-At IK)
+};
+
+struct Result {
+  Config q;             ///< always finite and within the joint limits
+  Status status = Status::invalid_input;
+  int iterations = 0;   ///< objective evaluations
+  double time_us = 0;
+  double cost = 0;      ///< the objective at q
+  Errors errors;
+};
+
+/// Objectives and their gradients, exposed so tests can check the analytic
+/// gradients against finite differences. x holds c[0..15].
+double ee_cost(const robot::RobotModel& model, const Settings& settings, const EeTarget& target,
+               const SolveVector& x, SolveVector* gradient);
+double lookat_cost(const robot::RobotModel& model, const Settings& settings, const LookAtTarget& target,
+                   const SolveVector& x, SolveVector* gradient);
+
+Errors ee_errors(const robot::RobotModel& model, const EeTarget& target, const Config& c);
+Errors lookat_errors(const robot::RobotModel& model, const Settings& settings, const LookAtTarget& target,
+                     const Config& c);
+
+/// \brief The solver: holds NLopt's state, so use one per thread.
+class Solver {
+ public:
+  explicit Solver(const robot::RobotModel& model = robot::default_model(), Settings settings = {});
+  ~Solver();
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  /// \brief Solves EE IK warm-started from q_start (clamped into the limits).
+  Result solve(const EeTarget& target, const Config& q_start);
+  /// \brief Solves Look-At IK warm-started from q_start (clamped into the limits).
+  Result solve(const LookAtTarget& target, const Config& q_start);
+
+  const Settings& settings() const { return settings_; }
+  const robot::RobotModel& model() const { return model_; }
+
+ private:
+  struct Nlopt;
+  template <typename Target>
+  Result run(const Target& target, const Config& q_start);
+
+  const robot::RobotModel& model_;
+  Settings settings_;
+  std::unique_ptr<Nlopt> nlopt_;
+};
+
+}  // namespace lookat::ik

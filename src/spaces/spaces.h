@@ -1,0 +1,78 @@
+// The seven state-action spaces of the paper (§III-B). Data is recorded in
+// C-space; every other space is derived by forward kinematics (encode) and
+// goes back to C-space through its inverse (decode): identity, EE IK or
+// Look-At IK. State and action of a space share one layout:
+//
+//   C     17  c
+//   E_E   13  p_m, eul_m, p_v, eul_v, g
+//   E_Q   15  p_m, q_m,   p_v, q_v,   g
+//   E_AA  15  p_m, aa_m,  p_v, aa_v,  g
+//   L_E   10  p_m, eul_m, p_v, g
+//   L_Q   11  p_m, q_m,   p_v, g
+//   L_AA  11  p_m, aa_m,  p_v, g
+//
+// p_m: TCP position, p_v: camera position (world frame, m); the rotations are
+// those of the TCP frame and of the viewpoint end-effector frame (the camera
+// frame turned half a turn about x, robot_model.h); eul: extrinsic
+// x-y-z Euler angles; q: quaternion (w, x, y, z), w >= 0; aa: unit axis and
+// angle in [0, pi]; g: gripper width (m). See geometry/rotation.h.
+#pragma once
+
+#include <Eigen/Core>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ik/ik_solver.h"
+
+namespace lookat::spaces {
+
+using robot::Config;
+
+enum class Rotation { none, euler, quaternion, axis_angle };
+enum class Inverse { identity, ee_ik, lookat_ik };
+
+struct Space {
+  std::string_view name;  ///< what users type: C, E_E, E_Q, E_AA, L_E, L_Q, L_AA
+  int dim;
+  Rotation rotation;      ///< representation of the rotations (none for C)
+  bool camera_rotation;   ///< E spaces carry the camera orientation; L spaces do not
+  Inverse inverse;
+  std::string_view description;
+};
+
+/// \brief All seven spaces, in the paper's order of increasing abstraction.
+std::span<const Space> all();
+/// \brief The space called name; throws std::invalid_argument naming the valid ones.
+const Space& by_name(std::string_view name);
+/// \brief "C, E_E, E_Q, E_AA, L_E, L_Q, L_AA".
+std::string names_joined();
+
+std::string_view inverse_name(Inverse inverse);
+/// \brief Layout as text, e.g. "p_m(3) eul_m(3) p_v(3) g(1)".
+std::string layout(const Space& space);
+/// \brief One label per dimension, e.g. "p_m.x", "q_m.w", "g".
+std::vector<std::string> labels(const Space& space);
+
+/// \brief The space's vector for configuration c.
+Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const Config& c);
+
+struct Decoded {
+  Config q;           ///< finite, within the joint limits
+  ik::Result ik;      ///< for C: no iterations, status from the input
+};
+
+/// \brief The configuration for vector x, warm-started from c_now. Quaternions
+/// and axes are normalised first (a network's output is not unit length).
+Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now);
+
+/// \brief Bounds every reachable value lies within, per dimension: joint limits
+/// for C; the arms' reach for positions; the ranges of the representations.
+struct Bounds {
+  Eigen::VectorXd lower;
+  Eigen::VectorXd upper;
+};
+Bounds bounds(const Space& space, const robot::RobotModel& model);
+
+}  // namespace lookat::spaces

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+find_package(mujoco REQUIRED)
+include(GoogleTest)
+
+# One executable per module, mirroring src/.
+function(lookat_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+lookat_test(test_geometry SOURCES geometry/rotation_test.cpp LIBS lookat_geometry)
+lookat_test(test_robot SOURCES robot/kinematics_test.cpp robot/mjcf_test.cpp
+            LIBS lookat_robot mujoco::mujoco)
+lookat_test(test_ik SOURCES ik/ik_solver_test.cpp LIBS lookat_ik)
+lookat_test(test_spaces SOURCES spaces/spaces_test.cpp LIBS lookat_spaces)
+lookat_test(test_cli SOURCES cli/cli_test.cpp LIBS lookat_cli_lib)
+add_dependencies(test_cli lookat)
+# The CLI tests drive the real binary.
+target_compile_definitions(test_cli PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>")

@@ -1,0 +1,243 @@
+// Drives the real lookat binary (its path is compiled in as LOOKAT_BIN).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "cli/json_lines.h"
+#include "cli/output_file.h"
+#include "robot/kinematics.h"
+#include "geometry/rotation.h"
+
+namespace lookat::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Invocation {
+  int exit_code;
+  std::string out;
+  std::string err;
+};
+
+// Runs `lookat args` with input on stdin, capturing stdout and stderr.
+Invocation lookat(const std::string& args, const std::string& input = "") {
+  const char* bin = LOOKAT_BIN;
+  const fs::path dir = fs::temp_directory_path() / ("lookat_cli_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path in = dir / "in", out = dir / "out", err = dir / "err";
+  std::ofstream(in) << input;
+  const std::string command = std::string(bin) + " " + args + " <" + in.string() + " >" +
+                              out.string() + " 2>" + err.string();
+  const int status = std::system(command.c_str());
+  const auto slurp = [](const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  Invocation r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  fs::remove_all(dir);
+  return r;
+}
+
+std::string q_json(const robot::Config& q) {
+  return json(std::vector<double>(q.data(), q.data() + q.size())).dump();
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
+  for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "mjcf"}) {
+    const Invocation r = lookat(std::string(sub) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << sub;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
+  }
+  const Invocation top = lookat("--help");
+  EXPECT_EQ(top.exit_code, 0);
+  for (const char* sub : {"spaces", "fk", "ik", "bench", "mjcf"}) EXPECT_NE(top.out.find(sub), std::string::npos);
+}
+
+TEST(Cli, UnknownSubcommandOrOptionFails) {
+  Invocation r = lookat("fly");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("fly"), std::string::npos);
+  r = lookat("spaces --colour");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--colour"), std::string::npos);
+  r = lookat("");
+  EXPECT_NE(r.exit_code, 0);
+}
+
+TEST(Cli, SpacesPrintsTheTable) {
+  const Invocation r = lookat("spaces");
+  ASSERT_EQ(r.exit_code, 0);
+  for (const char* line : {"C     17", "E_E   13", "E_Q   15", "E_AA  15", "L_E   10", "L_Q   11", "L_AA  11"}) {
+    EXPECT_NE(r.out.find(line), std::string::npos) << line;
+  }
+}
+
+TEST(Cli, FkAnswersEachLineWithTheLibraryKinematics) {
+  const robot::Config q = robot::default_model().home;
+  const Invocation r = lookat("fk", "{\"q\":" + q_json(q) + "}\n\n{\"q\":" + q_json(robot::Config::Zero()) + "}\n");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string first, second;
+  std::getline(lines, first);
+  std::getline(lines, second);
+  const json a = json::parse(first);
+  const robot::Kinematics k = robot::forward_kinematics(robot::default_model(), q);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(a["p_m"][i].get<double>(), k.tcp.p_world[i]);
+    EXPECT_DOUBLE_EQ(a["p_v"][i].get<double>(), k.camera.p_world[i]);
+  }
+  const geometry::Quat quat_v = geometry::quat_from_matrix(k.camera.R_world);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(a["quat_v"][i].get<double>(), quat_v[i]);
+  EXPECT_TRUE(json::parse(second).contains("quat_m"));
+}
+
+TEST(Cli, IkSolvesBothModes) {
+  const robot::Config q = robot::default_model().home;
+  const robot::Kinematics k = robot::forward_kinematics(robot::default_model(), q);
+  const auto vec = [](const auto& expr) {
+    const Eigen::VectorXd v = expr;
+    return json(std::vector<double>(v.data(), v.data() + v.size()));
+  };
+  json look = {{"mode", "lookat"}, {"q", vec(q)}, {"p_m", vec(k.tcp.p_world + robot::Vec3(0.03, 0.02, -0.01))},
+               {"quat_m", vec(geometry::quat_from_matrix(k.tcp.R_world))}, {"p_v", vec(k.camera.p_world)}};
+  json ee = look;
+  ee["mode"] = "ee";
+  ee["quat_v"] = vec(geometry::quat_from_matrix(k.camera.R_world));
+  const Invocation r = lookat("ik", look.dump() + "\n" + ee.dump() + "\n");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  std::getline(lines, line);
+  const json a = json::parse(line);
+  EXPECT_EQ(a["status"], "converged");
+  EXPECT_EQ(a["q"].size(), 17u);
+  EXPECT_LT(a["pos_err_m"].get<double>(), 1e-4);
+  EXPECT_LT(a["lookat_err_m"].get<double>(), 1e-3);
+  EXPECT_GT(a["iterations"].get<int>(), 0);
+  std::getline(lines, line);
+  const json b = json::parse(line);
+  EXPECT_EQ(b["status"], "converged");
+  EXPECT_TRUE(b.contains("cam_rot_err_rad"));
+  EXPECT_FALSE(b.contains("lookat_err_m"));
+}
+
+TEST(Cli, IkFarTargetIsBestEffortNotAnError) {
+  const robot::Config q = robot::default_model().home;
+  const std::string line = "{\"mode\":\"lookat\",\"q\":" + q_json(q) +
+                           ",\"p_m\":[3,0,0.2],\"quat_m\":[1,0,0,0],\"p_v\":[0.3,0,0.5]}\n";
+  const Invocation r = lookat("ik", line);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json a = json::parse(r.out);
+  EXPECT_EQ(a["status"], "not_converged");
+  for (const auto& v : a["q"]) EXPECT_TRUE(v.is_number());
+}
+
+// Each malformed line: the earlier lines are answered, the error names the
+// line and the problem, the exit code is non-zero.
+TEST(Cli, MalformedLinesAreNamedByNumber) {
+  const std::string good = "{\"q\":" + q_json(robot::default_model().home) + "}";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"{\"q\":[1,2,3", "not valid JSON"},
+      {"{\"q\":[1,2,3]}", "'q' must be an array of 17 numbers, got 3"},
+      {"{\"q\":" + q_json(robot::default_model().home) + ",\"x\":1}", "unknown key 'x'"},
+      {"{\"q\":[1e999,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0]}", "number overflow"},
+      {"{\"q\":[\"a\",0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0]}", "'q'[0] is not a number"},
+      {"[1,2]", "expected a JSON object"},
+      {"{}", "missing key 'q'"},
+  };
+  for (const auto& [bad, message] : cases) {
+    const Invocation r = lookat("fk", good + "\n" + bad + "\n" + good + "\n");
+    EXPECT_NE(r.exit_code, 0) << bad;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << bad;  // only line 1 answered
+    EXPECT_NE(r.err.find("line 2"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+}
+
+TEST(Cli, MalformedIkRequests) {
+  const std::string q = q_json(robot::default_model().home);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"{\"q\":" + q + "}", "missing \"mode\""},
+      {"{\"mode\":\"fly\",\"q\":" + q + "}", "unknown mode 'fly'"},
+      {"{\"mode\":\"ee\",\"q\":" + q + ",\"p_m\":[0,0,0.2],\"quat_m\":[1,0,0,0],\"p_v\":[0.3,0,0.5]}",
+       "missing key 'quat_v'"},
+      {"{\"mode\":\"lookat\",\"q\":" + q + ",\"p_m\":[0,0,0.2],\"quat_m\":[0,0,0,0],\"p_v\":[0.3,0,0.5]}",
+       "'quat_m' has zero length"},
+      {"{\"mode\":\"lookat\",\"q\":" + q + ",\"p_m\":[0,0],\"quat_m\":[1,0,0,0],\"p_v\":[0.3,0,0.5]}",
+       "'p_m' must be an array of 3 numbers, got 2"},
+      {"{\"mode\":\"lookat\",\"q\":" + q + ",\"p_m\":[0,0,0.2],\"quat_m\":[1,0,0,0],\"p_v\":[0.3,0,0.5],\"quat_v\":[1,0,0,0]}",
+       "unknown key 'quat_v'"},
+  };
+  for (const auto& [bad, message] : cases) {
+    const Invocation r = lookat("ik", bad + "\n");
+    EXPECT_NE(r.exit_code, 0) << bad;
+    EXPECT_TRUE(r.out.empty());
+    EXPECT_NE(r.err.find("line 1: " + message), std::string::npos) << r.err;
+  }
+}
+
+TEST(Cli, MjcfNeverOverwritesWithoutForce) {
+  const fs::path dir = fs::temp_directory_path() / ("lookat_mjcf_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "robot.xml";
+  std::ofstream(file) << "precious";
+  Invocation r = lookat("mjcf --out " + file.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("already exists; pass --force"), std::string::npos) << r.err;
+  std::ifstream in(file);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(content, "precious");
+  r = lookat("mjcf --force --out " + file.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(fs::file_size(file), 1000u);
+  r = lookat("mjcf --out " + (dir / "missing" / "robot.xml").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+  // Nothing but the one file is left behind (no temporary files).
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BenchIkPrintsJsonPerRun) {
+  const Invocation r = lookat("bench ik --json --steps 50");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  int count = 0;
+  while (std::getline(lines, line)) {
+    const json j = json::parse(line);
+    for (const char* key : {"mode", "solves", "converged_fraction", "median_us", "p99_us", "max_pos_err_m",
+                            "max_rot_err_rad", "max_lookat_err_m", "max_joint_step_rad", "threads"}) {
+      EXPECT_TRUE(j.contains(key)) << key;
+    }
+    EXPECT_EQ(j["solves"], 50);
+    EXPECT_EQ(j["converged_fraction"], 1.0);
+    ++count;
+  }
+  EXPECT_EQ(count, 4);  // lookat and ee, analytic and finite-difference gradients
+}
+
+TEST(JsonLines, InProcessMatchesTheBinary) {
+  std::istringstream in("{\"q\":" + q_json(robot::Config::Zero()) + "}\n");
+  std::ostringstream out, err;
+  EXPECT_EQ(run_fk_lines(in, out, err), 0);
+  EXPECT_TRUE(err.str().empty());
+  EXPECT_EQ(json::parse(out.str())["p_m"].size(), 3u);
+}
+
+}  // namespace
+}  // namespace lookat::cli

@@ -1,0 +1,261 @@
+#include "ik/ik_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <numbers>
+#include <random>
+
+#include "geometry/rotation.h"
+
+namespace lookat::ik {
+namespace {
+
+using robot::default_model;
+
+// A configuration near home, so its poses make a reachable target.
+Config perturbed_home(std::mt19937& rng, double amount) {
+  std::uniform_real_distribution<double> u(-amount, amount);
+  Config c = default_model().home;
+  for (int i = 0; i < robot::kSolveDim; ++i) c[i] += u(rng) * ((i == 0 || i == 8) ? 0.3 : 1.0);
+  return robot::clamp_to_limits(default_model(), c);
+}
+
+// A configuration where the camera looks at the TCP, upright: its Look-At
+// target is reachable by construction. Moves the targets of home at random
+// and solves for them from home until a solve converges.
+Config lookat_goal(std::mt19937& rng, double amount) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Solver solver;
+  const robot::Kinematics home = robot::forward_kinematics(default_model(), default_model().home);
+  for (;;) {
+    const LookAtTarget target{home.tcp.p_world + amount * 0.2 * Vec3(u(rng), u(rng), u(rng)),
+                              geometry::exp_so3(amount * 0.6 * Vec3(u(rng), u(rng), u(rng))) * home.tcp.R_world,
+                              home.camera.p_world + amount * 0.2 * Vec3(u(rng), u(rng), u(rng))};
+    const Result r = solver.solve(target, default_model().home);
+    if (r.status == Status::converged) return r.q;
+  }
+}
+
+LookAtTarget lookat_target_of(const Config& c) {
+  const robot::Kinematics k = robot::forward_kinematics(default_model(), c);
+  return {k.tcp.p_world, k.tcp.R_world, k.camera.p_world};
+}
+
+EeTarget ee_target_of(const Config& c) {
+  const robot::Kinematics k = robot::forward_kinematics(default_model(), c);
+  return {k.tcp.p_world, k.tcp.R_world, k.camera.p_world, k.camera.R_world};
+}
+
+template <typename CostFn>
+void expect_gradient_matches(CostFn cost, const SolveVector& x) {
+  SolveVector analytic;
+  cost(x, &analytic);
+  const double h = 1e-6;
+  for (int i = 0; i < robot::kSolveDim; ++i) {
+    SolveVector plus = x, minus = x;
+    plus[i] += h;
+    minus[i] -= h;
+    const double numeric = (cost(plus, nullptr) - cost(minus, nullptr)) / (2 * h);
+    EXPECT_NEAR(analytic[i], numeric, 1e-6 * std::max(1.0, std::abs(numeric))) << "joint " << i;
+  }
+}
+
+TEST(IkObjective, AnalyticGradientsMatchCentralDifferences) {
+  std::mt19937 rng(11);
+  Settings settings;
+  settings.lookat_offset = Vec3(0.01, -0.02, 0.03);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Config target_config = perturbed_home(rng, 0.8);
+    const SolveVector x = perturbed_home(rng, 0.8).head<robot::kSolveDim>();
+    const EeTarget ee = ee_target_of(target_config);
+    LookAtTarget look = lookat_target_of(target_config);
+    expect_gradient_matches(
+        [&](const SolveVector& v, SolveVector* g) { return ee_cost(default_model(), settings, ee, v, g); }, x);
+    expect_gradient_matches(
+        [&](const SolveVector& v, SolveVector* g) { return lookat_cost(default_model(), settings, look, v, g); }, x);
+  }
+}
+
+TEST(IkObjective, LookAtGradientWhenTheTargetIsBehindTheCamera) {
+  // The clamped projection then sits at p_v: J_vo = ||p_t - p_v||^2.
+  Settings settings;
+  const Config c = default_model().home;
+  const robot::Kinematics k = robot::forward_kinematics(default_model(), c);
+  settings.lookat_offset = -2.0 * k.camera.R_world.col(2);  // far behind the camera
+  const LookAtTarget look = lookat_target_of(c);
+  const Vec3 p_t = k.tcp.p_world + settings.lookat_offset;
+  ASSERT_LT((p_t - k.camera.p_world).dot(k.camera.R_world.col(2)), 0.0);
+  const double cost = lookat_cost(default_model(), settings, look, c.head<robot::kSolveDim>(), nullptr);
+  EXPECT_NEAR(cost, settings.weights.lookat * (p_t - k.camera.p_world).squaredNorm() +
+                        settings.weights.upright * std::pow(k.camera.R_world(2, 1), 2),
+              1e-12);
+  expect_gradient_matches(
+      [&](const SolveVector& v, SolveVector* g) { return lookat_cost(default_model(), settings, look, v, g); },
+      c.head<robot::kSolveDim>());
+}
+
+// A consistent answer: converged exactly when every residual is within tolerance.
+void expect_consistent(const Result& r, const Settings& s, bool lookat) {
+  EXPECT_TRUE(r.q.allFinite());
+  EXPECT_TRUE(robot::within_limits(default_model(), r.q));
+  const Errors& e = r.errors;
+  const bool within = e.pos_m <= s.tol_pos_m && e.pos_v <= s.tol_pos_m && e.rot_m <= s.tol_rot_rad &&
+                      (lookat ? e.lookat <= s.tol_lookat_m && e.upright <= s.tol_upright : e.rot_v <= s.tol_rot_rad);
+  EXPECT_EQ(r.status == Status::converged, within);
+  EXPECT_NE(r.status, Status::invalid_input);
+}
+
+TEST(IkSolver, ConvergesFromFarSeedsInBothModes) {
+  // Seeds up to ~1 rad per joint away from the goal. A local solver cannot
+  // promise the global optimum from everywhere; it must get there nearly
+  // always and say so honestly when it does not.
+  std::mt19937 rng(12);
+  Solver solver;
+  int converged_lookat = 0, converged_ee = 0;
+  const int trials = 40;
+  for (int trial = 0; trial < trials; ++trial) {
+    const Config goal = lookat_goal(rng, 1.0);
+    const Config seed = perturbed_home(rng, 0.5);
+    const Result look = solver.solve(lookat_target_of(goal), seed);
+    expect_consistent(look, solver.settings(), true);
+    converged_lookat += look.status == Status::converged;
+    const Result ee = solver.solve(ee_target_of(goal), seed);
+    expect_consistent(ee, solver.settings(), false);
+    converged_ee += ee.status == Status::converged;
+    EXPECT_GT(look.iterations, 0);
+  }
+  EXPECT_GE(converged_lookat, trials * 9 / 10);
+  EXPECT_GE(converged_ee, trials * 9 / 10);
+}
+
+TEST(IkSolver, ConvergesFromNearbySeeds) {
+  std::mt19937 rng(15);
+  Solver solver;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Config goal = lookat_goal(rng, 1.0);
+    Config seed = goal;
+    for (int i = 0; i < robot::kSolveDim; ++i) seed[i] += std::uniform_real_distribution<double>(-0.1, 0.1)(rng);
+    seed = robot::clamp_to_limits(default_model(), seed);
+    const Result look = solver.solve(lookat_target_of(goal), seed);
+    EXPECT_EQ(look.status, Status::converged) << "trial " << trial;
+    EXPECT_LT(look.errors.pos_m, 1e-4);
+    EXPECT_LT(look.errors.rot_m, 1e-3);
+    EXPECT_LT(look.errors.pos_v, 1e-4);
+    EXPECT_LT(look.errors.lookat, 1e-3);
+    EXPECT_LT(look.errors.upright, 1e-3);
+    const Result ee = solver.solve(ee_target_of(goal), seed);
+    EXPECT_EQ(ee.status, Status::converged) << "trial " << trial;
+    EXPECT_LT(ee.errors.rot_v, 1e-3);
+  }
+}
+
+TEST(IkSolver, GripperPassesThrough) {
+  Solver solver;
+  Config start = default_model().home;
+  start[robot::kGripper] = 0.031;
+  const Result r = solver.solve(lookat_target_of(default_model().home), start);
+  EXPECT_EQ(r.q[robot::kGripper], 0.031);
+}
+
+TEST(IkSolver, UnreachableTargetGivesBestEffortWithinLimits) {
+  Solver solver;
+  const LookAtTarget far{Vec3(3.0, 0.0, 0.2), Mat3::Identity(), Vec3(0.3, 0.0, 0.5)};
+  const Result r = solver.solve(far, default_model().home);
+  EXPECT_EQ(r.status, Status::not_converged);
+  EXPECT_TRUE(r.q.allFinite());
+  EXPECT_TRUE(robot::within_limits(default_model(), r.q));
+  // Best effort: the gripper got closer to the target than it started.
+  const double start_distance = (robot::forward_kinematics(default_model(), default_model().home).tcp.p_world - far.p_m).norm();
+  EXPECT_LT(r.errors.pos_m, start_distance - 0.1);
+  const EeTarget far_ee{Vec3(0, 0, 0.2), Mat3::Identity(), Vec3(0, 5, 0), Mat3::Identity()};
+  const Result e = solver.solve(far_ee, default_model().home);
+  EXPECT_EQ(e.status, Status::not_converged);
+  EXPECT_TRUE(robot::within_limits(default_model(), e.q));
+  EXPECT_LT(e.errors.pos_m, 1e-4);  // the gripper half is reachable and solved
+}
+
+TEST(IkSolver, NanOrInfiniteInputIsInvalidAndGivesNoNan) {
+  Solver solver;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  LookAtTarget bad = lookat_target_of(default_model().home);
+  bad.p_m.x() = nan;
+  Result r = solver.solve(bad, default_model().home);
+  EXPECT_EQ(r.status, Status::invalid_input);
+  EXPECT_TRUE(r.q.allFinite());
+  EXPECT_EQ(r.q, default_model().home);
+
+  EeTarget bad_ee = ee_target_of(default_model().home);
+  bad_ee.R_v(1, 1) = inf;
+  r = solver.solve(bad_ee, default_model().home);
+  EXPECT_EQ(r.status, Status::invalid_input);
+  EXPECT_TRUE(r.q.allFinite());
+
+  Config bad_start = default_model().home;
+  bad_start[3] = inf;
+  bad_start[10] = nan;
+  r = solver.solve(lookat_target_of(default_model().home), bad_start);
+  EXPECT_EQ(r.status, Status::invalid_input);
+  EXPECT_TRUE(r.q.allFinite());
+  EXPECT_TRUE(robot::within_limits(default_model(), r.q));
+}
+
+TEST(IkSolver, StartOutsideTheLimitsIsClampedFirst) {
+  Solver solver;
+  Config start = default_model().home;
+  start[robot::kManipRail] = 2.0;  // clamped to the end of the rail
+  start[1] = 7.0;                   // clamped to 2 pi: the same pose as 0
+  const Result r = solver.solve(lookat_target_of(default_model().home), start);
+  EXPECT_TRUE(robot::within_limits(default_model(), r.q));
+  EXPECT_EQ(r.status, Status::converged);
+}
+
+TEST(IkSolver, SmoothTargetsGiveSmoothJointsWithoutJumps) {
+  Solver solver;
+  Config q = default_model().home;
+  const robot::Kinematics k0 = robot::forward_kinematics(default_model(), q);
+  for (int step = 0; step < 250; ++step) {
+    const double t = step / 50.0;
+    const LookAtTarget target{k0.tcp.p_world + Vec3(0.1 * std::sin(t), 0.15 * std::sin(0.7 * t), 0.05 * std::sin(1.3 * t)),
+                              geometry::matrix_from_euler(Vec3(0.2 * std::sin(t), 0.0, 0.5 * std::sin(0.5 * t))),
+                              k0.camera.p_world + Vec3(0.0, 0.2 * std::sin(0.4 * t), 0.0)};
+    const Result r = solver.solve(target, q);
+    ASSERT_EQ(r.status, Status::converged) << "step " << step;
+    EXPECT_LT((r.q - q).head<robot::kSolveDim>().cwiseAbs().maxCoeff(), 0.05) << "step " << step;
+    q = r.q;
+  }
+}
+
+TEST(IkSolver, VisualTargetOffsetMovesWhereTheCameraLooks) {
+  Settings settings;
+  settings.lookat_offset = Vec3(0.0, 0.0, -0.15);
+  Solver solver(default_model(), settings);
+  const LookAtTarget target = lookat_target_of(default_model().home);
+  const Result r = solver.solve(target, default_model().home);
+  ASSERT_EQ(r.status, Status::converged);
+  const robot::Kinematics k = robot::forward_kinematics(default_model(), r.q);
+  const Vec3 v = k.tcp.p_world + settings.lookat_offset - k.camera.p_world;
+  const Vec3 off_axis = v - v.dot(k.camera.R_world.col(2)) * k.camera.R_world.col(2);
+  EXPECT_LT(off_axis.norm(), 1e-3);
+}
+
+TEST(IkSolver, FiniteDifferenceGradientsReachTheSameAnswer) {
+  Settings settings;
+  settings.gradients = Gradients::finite_difference;
+  Solver fd(default_model(), settings);
+  std::mt19937 rng(13);
+  const Config goal = lookat_goal(rng, 0.5);
+  const Result r = fd.solve(lookat_target_of(goal), default_model().home);
+  EXPECT_EQ(r.status, Status::converged);
+}
+
+TEST(IkSolver, SameInputSameOutput) {
+  Solver a, b;
+  std::mt19937 rng(14);
+  const Config goal = lookat_goal(rng, 0.5);
+  EXPECT_EQ(a.solve(lookat_target_of(goal), default_model().home).q, b.solve(lookat_target_of(goal), default_model().home).q);
+}
+
+}  // namespace
+}  // namespace lookat::ik
