@@ -59,8 +59,18 @@ LookAtGeometry lookat_geometry(const Settings& settings, const Vec3& p_tcp, cons
   return {s * u - v, s};
 }
 
-void add_arm_gradient(const FramePose& frame, const Twist& g, SolveVector& gradient, int offset) {
-  gradient.segment<kArmDofs>(offset) = frame.jacobian.transpose() * g;
+// The terms both objectives share: gripper position and rotation, camera position.
+double shared_terms(const Weights& w, const Kinematics& k, const Vec3& p_m, const Mat3& R_m, const Vec3& p_v,
+                    Twist& g_m, Twist& g_v) {
+  return position_term(w.p_m, k.tcp.p_world, p_m, g_m) + rotation_term(w.R_m, k.tcp.R_world, R_m, g_m) +
+         position_term(w.p_v, k.camera.p_world, p_v, g_v);
+}
+
+// Chain rule through each arm's Jacobian: d cost / d c[0..15].
+void write_gradient(const Kinematics& k, const Twist& g_m, const Twist& g_v, SolveVector* gradient) {
+  if (!gradient) return;
+  gradient->segment<kArmDofs>(robot::kManipRail) = k.tcp.jacobian.transpose() * g_m;
+  gradient->segment<kArmDofs>(robot::kViewRail) = k.camera.jacobian.transpose() * g_v;
 }
 
 }  // namespace
@@ -79,14 +89,9 @@ double ee_cost(const robot::RobotModel& model, const Settings& settings, const E
   const Kinematics k = fk(model, x);
   const Weights& w = settings.weights;
   Twist g_m = Twist::Zero(), g_v = Twist::Zero();
-  double cost = position_term(w.p_m, k.tcp.p_world, target.p_m, g_m) +
-                rotation_term(w.R_m, k.tcp.R_world, target.R_m, g_m) +
-                position_term(w.p_v, k.camera.p_world, target.p_v, g_v) +
-                rotation_term(w.R_v, k.camera.R_world, target.R_v, g_v);
-  if (gradient) {
-    add_arm_gradient(k.tcp, g_m, *gradient, robot::kManipRail);
-    add_arm_gradient(k.camera, g_v, *gradient, robot::kViewRail);
-  }
+  const double cost = shared_terms(w, k, target.p_m, target.R_m, target.p_v, g_m, g_v) +
+                      rotation_term(w.R_v, k.camera.R_world, target.R_v, g_v);
+  write_gradient(k, g_m, g_v, gradient);
   return cost;
 }
 
@@ -95,9 +100,7 @@ double lookat_cost(const robot::RobotModel& model, const Settings& settings, con
   const Kinematics k = fk(model, x);
   const Weights& w = settings.weights;
   Twist g_m = Twist::Zero(), g_v = Twist::Zero();
-  double cost = position_term(w.p_m, k.tcp.p_world, target.p_m, g_m) +
-                rotation_term(w.R_m, k.tcp.R_world, target.R_m, g_m) +
-                position_term(w.p_v, k.camera.p_world, target.p_v, g_v);
+  double cost = shared_terms(w, k, target.p_m, target.R_m, target.p_v, g_m, g_v);
 
   // J_vo = ||r||^2 with r = s u - v, u = delta w_z, v = p_t - p_v. Where s is
   // not clamped, r is orthogonal to u and ds drops out, so in every case
@@ -114,10 +117,7 @@ double lookat_cost(const robot::RobotModel& model, const Settings& settings, con
   cost += w.upright * w_y.z() * w_y.z();
   g_v.tail<3>() += 2.0 * w.upright * w_y.z() * w_y.cross(Vec3::UnitZ());
 
-  if (gradient) {
-    add_arm_gradient(k.tcp, g_m, *gradient, robot::kManipRail);
-    add_arm_gradient(k.camera, g_v, *gradient, robot::kViewRail);
-  }
+  write_gradient(k, g_m, g_v, gradient);
   return cost;
 }
 
@@ -371,9 +371,8 @@ Result Solver::run(const Target& target, const Config& q_start) {
 
   SolveVector x = start.head<kSolveDim>();
   const auto optimise = [&](Nlopt::Block& block, const Settings& stage) {
-    CallbackState state{&model_, &stage, &typed_cost<Target>, &target, block.offset, x};
-    state.best_x = x;
-    state.best_cost = cost_of(model_, stage, target, x, nullptr);
+    CallbackState state{&model_, &stage, &typed_cost<Target>, &target, block.offset, x, 0,
+                        cost_of(model_, stage, target, x, nullptr), x};
     nlopt_set_min_objective(block.opt, nlopt_objective, &state);
     const unsigned n = nlopt_get_dimension(block.opt);
     Eigen::VectorXd block_x = x.segment(block.offset, n);
