@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(lookat VERSION 0.1.0 LANGUAGES CXX)
+project(lookat VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -8,6 +8,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)  # GCC 12 false positive on std::string concatenation (GCC bug 105329)
+endif()
 
 option(LOOKAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(LOOKAT_SANITIZE)
@@ -34,11 +37,29 @@ target_link_libraries(lookat_ik PUBLIC lookat_robot PRIVATE NLopt::nlopt)
 add_library(lookat_spaces src/spaces/spaces.cpp)
 target_link_libraries(lookat_spaces PUBLIC lookat_ik)
 
+find_package(mujoco REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+add_library(lookat_sim src/sim/world.cpp src/sim/gl_context.cpp src/sim/media.cpp
+  src/sim/tasks/common.cpp src/sim/tasks/pick_place.cpp src/sim/tasks/microwave.cpp)
+target_link_libraries(lookat_sim PUBLIC lookat_robot PRIVATE mujoco::mujoco OpenGL::EGL ${OSMESA_LIBRARY} stb)
+
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(lookat_data src/data/dataset.cpp)
+target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES})
+target_include_directories(lookat_data PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(lookat_data PRIVATE ${HDF5_C_DEFINITIONS})
+
+add_library(lookat_expert src/expert/expert.cpp src/expert/collect.cpp)
+target_link_libraries(lookat_expert PUBLIC lookat_sim lookat_ik lookat_data PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(lookat_expert PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
+
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
-  src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp src/cli/output_file.cpp)
+  src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp src/cli/output_file.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/progress.cpp src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")
 
 add_executable(lookat src/cli/main.cpp)

@@ -13,7 +13,15 @@ packages=(
   libqhull-dev          # needed by MuJoCo's CMake config at generate time
   nlohmann-json3-dev    # JSON lines in and out of the CLI, bench output
   libcli11-dev          # command-line parsing
+  libhdf5-dev           # dataset files (HDF5, robomimic layout)
+  libegl-dev            # headless OpenGL context (EGL surfaceless) for rendering
+  libegl-mesa0          # Mesa's EGL driver
+  libgl1-mesa-dri       # Mesa's software rasteriser (llvmpipe)
+  libosmesa6-dev        # OSMesa, the fallback when EGL is unavailable
+  libstb-dev            # PNG writing (stb_image_write)
+  ffmpeg                # MP4 videos of demonstrations
   libgtest-dev          # unit tests
+  python3-h5py          # a test reads the datasets the way h5py users will
 )
 
 missing=()

@@ -15,7 +15,14 @@ lookat_test(test_robot SOURCES robot/kinematics_test.cpp robot/mjcf_test.cpp
             LIBS lookat_robot mujoco::mujoco)
 lookat_test(test_ik SOURCES ik/ik_solver_test.cpp LIBS lookat_ik)
 lookat_test(test_spaces SOURCES spaces/spaces_test.cpp LIBS lookat_spaces)
+lookat_test(test_sim SOURCES sim/world_test.cpp LIBS lookat_sim lookat_ik)
+lookat_test(test_expert SOURCES expert/expert_test.cpp LIBS lookat_expert)
+lookat_test(test_data SOURCES data/dataset_test.cpp LIBS lookat_data lookat_expert)
 lookat_test(test_cli SOURCES cli/cli_test.cpp LIBS lookat_cli_lib)
 add_dependencies(test_cli lookat)
 # The CLI tests drive the real binary.
 target_compile_definitions(test_cli PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>")
+
+# The dataset as h5py (and so robomimic) users read it.
+add_test(NAME Data.H5pyReadsTheDataset
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/h5py_reads_dataset.py $<TARGET_FILE:lookat>)

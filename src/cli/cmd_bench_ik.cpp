@@ -98,10 +98,8 @@ Stats run(bool lookat, ik::Gradients gradients, int steps) {
 
 }  // namespace
 
-void add_bench_command(CLI::App& app, Action& action) {
-  auto* bench = app.add_subcommand("bench", "Benchmarks; run them on a quiet machine");
-  bench->require_subcommand(1, 1);
-  auto* cmd = bench->add_subcommand(
+void add_bench_ik_command(CLI::App& bench, Action& action) {
+  auto* cmd = bench.add_subcommand(
       "ik",
       "IK on a deterministic 50 Hz trajectory (the gripper moves and turns over the table, the camera\n"
       "moves on an arc), warm-started from the previous solution; Look-At and EE IK, analytic and\n"

@@ -1,5 +1,6 @@
 #include "robot/mjcf.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -14,6 +15,21 @@ std::string num(double v) {
 }
 
 std::string vec(double x, double y, double z) { return num(x) + " " + num(y) + " " + num(z); }
+
+// Joint servos, J1..J7 then the rail: stiffness (N m/rad, N/m), damping and
+// armature, tuned for a well-damped step response (about 0.3 s to settle)
+// with the arms' gravity compensated by sim::World.
+struct Servo {
+  double kp, damping, armature, force;
+};
+constexpr std::array<Servo, 7> kArmServos = {{{3000, 150, 0.3, 300},
+                                              {3000, 150, 0.3, 300},
+                                              {2000, 80, 0.2, 200},
+                                              {2000, 80, 0.2, 200},
+                                              {1000, 30, 0.1, 100},
+                                              {1000, 30, 0.1, 100},
+                                              {500, 12, 0.05, 50}}};
+constexpr Servo kRailServo = {20000, 1500, 5, 2000};
 
 const char* arm_prefix(Arm arm) { return arm == Arm::manipulation ? "manip" : "view"; }
 
@@ -66,7 +82,8 @@ void write_arm(std::ostream& out, const RobotModel& model, Arm arm) {
       << vec(b.x(), b.y(), b.z() - 0.43) << "\"/>\n"
       << "<body name=\"" << prefix << "_carriage\" pos=\"" << vec(b.x(), b.y(), b.z()) << "\">\n"
       << "<joint name=\"" << joint_name(o) << "\" type=\"slide\" axis=\"0 1 0\" range=\"" << num(model.lower[o]) << " "
-      << num(model.upper[o]) << "\" damping=\"50\" armature=\"1\"/>\n"
+      << num(model.upper[o]) << "\" damping=\"" << num(kRailServo.damping) << "\" armature=\""
+      << num(kRailServo.armature) << "\"/>\n"
       << "<geom class=\"carriage\" type=\"box\" size=\"0.1 0.1 0.01\" pos=\"0 0 -0.01\"/>\n"
       << "<body name=\"" << link_body_name(arm, 0) << "\" quat=\"" << quat_z(mount.yaw) << "\">\n"
       << "<geom class=\"" << prefix << "\" type=\"cylinder\" size=\"0.06 0.06\" pos=\"0 0 0.06\"/>\n";
@@ -78,7 +95,8 @@ void write_arm(std::ostream& out, const RobotModel& model, Arm arm) {
     const double radius = i < 4 ? 0.045 : 0.038;
     out << "<body name=\"" << link_body_name(arm, i + 1) << "\">\n"
         << "<joint name=\"" << joint_name(j) << "\" axis=\"0 0 1\" range=\"" << num(model.lower[j]) << " "
-        << num(model.upper[j]) << "\"/>\n"
+        << num(model.upper[j]) << "\" damping=\"" << num(kArmServos[i].damping) << "\" armature=\""
+        << num(kArmServos[i].armature) << "\"/>\n"
         << "<geom class=\"" << prefix << "\" type=\"cylinder\" size=\"" << num(radius + 0.005) << " 0.045\"/>\n";
     if (std::hypot(row.a, row.d) > 1e-9) {
       out << "<geom class=\"" << prefix << "\" type=\"capsule\" size=\"" << num(radius) << "\" fromto=\"0 0 0 "
@@ -99,9 +117,10 @@ void write_actuators(std::ostream& out, const RobotModel& model) {
   out << "<actuator>\n";
   for (int j = 0; j < kConfigDim - 1; ++j) {
     const bool rail = j == kManipRail || j == kViewRail;
-    out << "<position name=\"" << joint_name(j) << "\" joint=\"" << joint_name(j) << "\" kp=\""
-        << (rail ? "4000" : "800") << "\" ctrlrange=\"" << num(model.lower[j]) << " " << num(model.upper[j])
-        << "\" forcerange=\"" << (rail ? "-1000 1000" : "-200 200") << "\"/>\n";
+    const Servo& servo = rail ? kRailServo : kArmServos[(j % kArmDofs) - 1];
+    out << "<position name=\"" << joint_name(j) << "\" joint=\"" << joint_name(j) << "\" kp=\"" << num(servo.kp)
+        << "\" ctrlrange=\"" << num(model.lower[j]) << " " << num(model.upper[j]) << "\" forcerange=\""
+        << num(-servo.force) << " " << num(servo.force) << "\"/>\n";
   }
   out << "<position name=\"gripper\" joint=\"" << kGripperLeftJoint << "\" kp=\"300\" ctrlrange=\"0 "
       << num(model.gripper_max_width / 2) << "\" forcerange=\"-40 40\"/>\n"
@@ -121,7 +140,7 @@ std::string scene_xml(const RobotModel& model, const SceneExtras& extras) {
   out << "<mujoco model=\"lookat_dual_xarm7\">\n"
       << "<compiler angle=\"radian\" autolimits=\"true\"/>\n"
       << "<option timestep=\"" << num(kTimestep) << "\"/>\n"
-      << "<visual><global offwidth=\"1280\" offheight=\"960\"/><quality shadowsize=\"0\"/></visual>\n"
+      << "<visual><global offwidth=\"1280\" offheight=\"960\"/><quality shadowsize=\"0\" offsamples=\"0\"/></visual>\n"
       << "<default>\n"
       << "<joint damping=\"2\" armature=\"0.1\"/>\n"
       << "<geom contype=\"0\" conaffinity=\"0\" density=\"800\"/>\n"

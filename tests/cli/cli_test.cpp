@@ -57,14 +57,17 @@ std::string q_json(const robot::Config& q) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "mjcf"}) {
+  for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "mjcf", "collect", "inspect",
+                          "video"}) {
     const Invocation r = lookat(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
   }
   const Invocation top = lookat("--help");
   EXPECT_EQ(top.exit_code, 0);
-  for (const char* sub : {"spaces", "fk", "ik", "bench", "mjcf"}) EXPECT_NE(top.out.find(sub), std::string::npos);
+  for (const char* sub : {"spaces", "fk", "ik", "bench", "mjcf", "collect", "inspect", "video"}) {
+    EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
+  }
 }
 
 TEST(Cli, UnknownSubcommandOrOptionFails) {
@@ -229,6 +232,82 @@ TEST(Cli, BenchIkPrintsJsonPerRun) {
     ++count;
   }
   EXPECT_EQ(count, 4);  // lookat and ee, analytic and finite-difference gradients
+}
+
+class TempDir {
+ public:
+  TempDir() : path_(fs::temp_directory_path() / ("lookat_cli_data_" + std::to_string(::getpid()))) {
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(CliData, CollectInspectVideo) {
+  TempDir dir;
+  const std::string set = dir / "pp.h5";
+  Invocation r = lookat("collect --task pick_place --episodes 2 --seed 3 --image 32x32 --workers 2 --out " + set);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("wrote " + set + ": 2 demonstrations"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("expert failures"), std::string::npos) << r.err;
+
+  r = lookat("inspect " + set + " --space L_E");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("pick_place"), std::string::npos);
+  EXPECT_NE(r.out.find("demos        2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("32x32"), std::string::npos);
+  EXPECT_NE(r.out.find("eul_m.yaw"), std::string::npos);
+
+  r = lookat("video " + set + " --demo 1 --png --frame 40 --out " + (dir / "frame.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "frame.png").substr(1, 3), "PNG");
+  r = lookat("video " + set + " --demo 0 --camera ego --out " + (dir / "ego.mp4"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "ego.mp4").substr(4, 4), "ftyp");  // an MP4 container
+  r = lookat("video " + set + " --demo 0 --camera ego --out " + (dir / "ego.mp4"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("already exists; pass --force"), std::string::npos) << r.err;
+  r = lookat("video " + set + " --demo 7 --out " + (dir / "x.mp4"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("demo 7 is not in"), std::string::npos) << r.err;
+
+  // Never overwritten without --force; the file stays as it was.
+  const std::string before = slurp(set);
+  r = lookat("collect --task pick_place --episodes 2 --seed 3 --image 32x32 --out " + set);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("already exists; pass --force"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(set), before);
+}
+
+TEST(CliData, BadInputsAreNamed) {
+  TempDir dir;
+  std::ofstream(dir / "notes.h5") << "not a dataset";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"collect --task pick_place --episodes 0 --out " + (dir / "a.h5"), "--episodes must be at least 1"},
+      {"collect --task pick_place --seed -4 --out " + (dir / "a.h5"), "--seed must not be negative"},
+      {"collect --task pick_place --image 0x96 --out " + (dir / "a.h5"), "--image sizes must be between"},
+      {"collect --task pick_place --image big --out " + (dir / "a.h5"), "--image must look like 96x96"},
+      {"collect --task fold_laundry --out " + (dir / "a.h5"), "unknown task 'fold_laundry'"},
+      {"collect --task pick_place --out " + (dir / "no/such/dir/a.h5"), "does not exist"},
+      {"inspect " + (dir / "missing.h5"), "does not exist"},
+      {"inspect " + (dir / "notes.h5"), "not an HDF5 file"},
+      {"inspect " + (dir / "notes.h5") + " --space Q", "unknown space 'Q'"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Invocation r = lookat(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "a.h5"));
 }
 
 TEST(JsonLines, InProcessMatchesTheBinary) {

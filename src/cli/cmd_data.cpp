@@ -1,0 +1,215 @@
+// Datasets: `lookat collect`, `lookat inspect`, `lookat video`.
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <regex>
+
+#include "cli/commands.h"
+#include "cli/interrupt.h"
+#include "cli/output_file.h"
+#include "cli/progress.h"
+#include "data/dataset.h"
+#include "expert/collect.h"
+#include "sim/media.h"
+#include "sim/world.h"
+#include "spaces/spaces.h"
+
+namespace lookat::cli {
+namespace {
+
+std::pair<int, int> parse_image_size(const std::string& text) {
+  static const std::regex pattern(R"((\d+)x(\d+))");
+  std::smatch m;
+  if (!std::regex_match(text, m, pattern)) {
+    throw std::invalid_argument("--image must look like 96x96 (width x height), got '" + text + "'");
+  }
+  const int w = std::stoi(m[1]), h = std::stoi(m[2]);
+  if (w <= 0 || h <= 0 || w > 1280 || h > 960) {
+    throw std::invalid_argument("--image sizes must be between 1 and 1280x960, got " + text);
+  }
+  return {w, h};
+}
+
+std::string tasks_joined() {
+  std::string names;
+  for (const auto& t : sim::task_names()) names += (names.empty() ? "" : "|") + t;
+  return names;
+}
+
+void add_collect(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("collect",
+                                 "Record expert demonstrations into an HDF5 dataset (robomimic layout). Stop it at any\n"
+                                 "time (Ctrl-C) and continue with --resume: finished episodes are kept.");
+  auto o = std::make_shared<expert::CollectOptions>();
+  auto image = std::make_shared<std::string>("96x96");
+  auto seed = std::make_shared<long long>(0);
+  cmd->add_option("--task", o->task, "task: " + tasks_joined())->required();
+  cmd->add_option("--episodes", o->episodes, "successful demonstrations to keep")->capture_default_str();
+  cmd->add_option("--seed", *seed, "seed of the first episode (episode i uses seed + i)")->capture_default_str();
+  cmd->add_option("--out", o->out, "dataset file to write (.h5)")->required();
+  cmd->add_option("--image", *image, "ego image size WxH (the paper used 256x192)")->capture_default_str();
+  cmd->add_option("--workers", o->workers, "episodes simulated in parallel")->capture_default_str();
+  cmd->add_flag("--force", o->force, "overwrite an existing dataset, discard an interrupted collection");
+  cmd->add_flag("--resume", o->resume, "continue an interrupted collection of the same options");
+  cmd->callback([&action, o, image, seed] {
+    action = [o, image, seed] {
+      if (*seed < 0) throw std::invalid_argument("--seed must not be negative, got " + std::to_string(*seed));
+      o->seed = static_cast<std::uint64_t>(*seed);
+      std::tie(o->image_width, o->image_height) = parse_image_size(*image);
+      install_interrupt_handler();
+      std::unique_ptr<Progress> bar;
+      const expert::CollectResult r = expert::collect(
+          *o,
+          [&](const expert::CollectProgress& p) {
+            if (!bar) bar = std::make_unique<Progress>("collect " + o->task, p.target, p.successes);
+            bar->update(p.successes, "expert failures " + std::to_string(p.failures));
+          },
+          interrupt_requested);
+      if (r.interrupted) {
+        if (bar) bar->finish(r.kept, "interrupted");
+        std::cerr << "stopped: " << r.kept << " finished episodes are kept in " << expert::parts_folder(o->out).string()
+                  << "; run the same command with --resume to continue\n";
+        return 130;
+      }
+      if (bar) bar->finish(r.kept, "expert failures " + std::to_string(r.failures));
+      std::cerr << "wrote " << o->out.string() << ": " << r.kept << " demonstrations; the expert succeeded in "
+                << r.attempts - r.failures << " of " << r.attempts << " attempts ("
+                << std::fixed << std::setprecision(1) << 100.0 * (r.attempts - r.failures) / std::max(1, r.attempts)
+                << " %)\n";
+      return 0;
+    };
+  });
+}
+
+void add_inspect(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("inspect", "Summarise a dataset: task, demos, lengths, image size, value ranges");
+  auto file = std::make_shared<std::string>();
+  auto space = std::make_shared<std::string>("C");
+  cmd->add_option("file", *file, "dataset file")->required();
+  cmd->add_option("--space", *space, "state-action space for the ranges: " + spaces::names_joined())
+      ->capture_default_str();
+  cmd->callback([&action, file, space] {
+    action = [file, space] {
+      const spaces::Space& s = spaces::by_name(*space);
+      const data::DatasetReader reader(*file);
+      const data::DatasetInfo& info = reader.info();
+      reader.check_finite();
+      int shortest = std::numeric_limits<int>::max(), longest = 0, successes = 0;
+      Eigen::VectorXd lo = Eigen::VectorXd::Constant(s.dim, std::numeric_limits<double>::infinity());
+      Eigen::VectorXd hi = -lo;
+      for (int i = 0; i < info.num_demos; ++i) {
+        const data::Episode e = reader.episode(i, false);
+        shortest = std::min(shortest, e.length());
+        longest = std::max(longest, e.length());
+        successes += e.success;
+        for (const auto* rows : {&e.qpos, &e.actions}) {
+          for (const robot::Config& c : *rows) {
+            const Eigen::VectorXd x = spaces::encode(s, robot::default_model(), c);
+            lo = lo.cwiseMin(x);
+            hi = hi.cwiseMax(x);
+          }
+        }
+      }
+      std::cout << *file << "\n  task         " << info.task << "\n  demos        " << info.num_demos
+                << " (" << successes << " successful)\n  steps        " << info.total_steps << " at "
+                << info.control_hz << " Hz; per demo min " << shortest << ", mean " << std::fixed
+                << std::setprecision(1) << static_cast<double>(info.total_steps) / std::max(1, info.num_demos)
+                << ", max " << longest << "\n  image        " << info.image_width << "x" << info.image_height
+                << "\n  object state ";
+      for (const auto& l : info.object_labels) std::cout << l << " ";
+      std::cout << "\n  written by   lookat " << info.version << "\n\n  ranges in " << s.name << " (states and actions):\n";
+      const auto labels = spaces::labels(s);
+      std::cout << std::setprecision(4);
+      for (int d = 0; d < s.dim; ++d) {
+        std::cout << "    " << std::left << std::setw(12) << labels[d] << std::right << std::setw(10) << lo[d]
+                  << std::setw(10) << hi[d] << "\n";
+      }
+      return 0;
+    };
+  });
+}
+
+void add_video(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("video",
+                                 "Show a demonstration: an MP4 of the ego camera (from the file), the overview camera\n"
+                                 "(replayed in the simulator) or both side by side; or one frame as PNG.");
+  auto file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto demo = std::make_shared<int>(0);
+  auto camera = std::make_shared<std::string>("both");
+  auto png = std::make_shared<bool>(false);
+  auto frame = std::make_shared<int>(0);
+  auto force = std::make_shared<bool>(false);
+  cmd->add_option("file", *file, "dataset file")->required();
+  cmd->add_option("--demo", *demo, "demo index")->capture_default_str();
+  cmd->add_option("--out", *out, "output .mp4 (or .png with --png)")->required();
+  cmd->add_option("--camera", *camera, "ego|overview|both")->capture_default_str()->check(
+      CLI::IsMember({"ego", "overview", "both"}));
+  cmd->add_flag("--png", *png, "write one frame (--frame) as PNG instead of a video");
+  cmd->add_option("--frame", *frame, "frame for --png")->capture_default_str();
+  cmd->add_flag("--force", *force, "overwrite an existing output");
+  cmd->callback([&action, file, out, demo, camera, png, frame, force] {
+    action = [=] {
+      if (std::filesystem::exists(*out) && !*force) {
+        throw std::runtime_error(*out + " already exists; pass --force to overwrite it");
+      }
+      const data::DatasetReader reader(*file);
+      const data::Episode e = reader.episode(*demo, true);
+      if (*camera != "overview" && e.image_width == 0) throw std::runtime_error(*file + " has no ego images");
+      if (*png && (*frame < 0 || *frame >= e.length())) {
+        throw std::out_of_range("--frame " + std::to_string(*frame) + " is not in 0.." + std::to_string(e.length() - 1));
+      }
+      const int scale = std::max(1, 384 / std::max(1, e.image_height));
+      const size_t frame_bytes = static_cast<size_t>(e.image_width) * e.image_height * 3;
+      const auto ego = [&](int t) {
+        sim::Image image{e.image_width, e.image_height,
+                         std::vector<std::uint8_t>(e.ego_rgb.begin() + t * frame_bytes,
+                                                   e.ego_rgb.begin() + (t + 1) * frame_bytes)};
+        return sim::upscale(image, scale);
+      };
+      // The overview is not stored: replay the recorded commands from the same seed.
+      std::unique_ptr<sim::World> world;
+      if (*camera != "ego") {
+        world = std::make_unique<sim::World>(reader.info().task);
+        world->reset(e.seed);
+      }
+      const auto compose = [&](int t) {
+        sim::Image view;
+        if (world) view = world->render(sim::View::overview, 512, 384);
+        if (*camera == "ego") return ego(t);
+        if (*camera == "overview") return view;
+        return sim::side_by_side(ego(t), view);
+      };
+      if (*png) {
+        for (int t = 0; t < *frame; ++t) {
+          if (world) world->step(e.actions[t]);
+        }
+        sim::write_png(*out, compose(*frame));
+        std::cerr << "wrote " << *out << "\n";
+        return 0;
+      }
+      std::unique_ptr<sim::Mp4Writer> video;
+      for (int t = 0; t < e.length(); ++t) {
+        const sim::Image image = sim::pad_to_even(compose(t));
+        if (!video) video = std::make_unique<sim::Mp4Writer>(*out, image.width, image.height, 50.0);
+        video->add(image);
+        if (world) world->step(e.actions[t]);
+      }
+      video->finish();
+      std::cerr << "wrote " << *out << " (" << e.length() << " frames, seed " << e.seed << ")\n";
+      return 0;
+    };
+  });
+}
+
+}  // namespace
+
+void add_data_commands(CLI::App& app, Action& action) {
+  add_collect(app, action);
+  add_inspect(app, action);
+  add_video(app, action);
+}
+
+}  // namespace lookat::cli

@@ -1,0 +1,54 @@
+#include "cli/progress.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace lookat::cli {
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  char text[32];
+  if (s >= 3600) {
+    std::snprintf(text, sizeof text, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  } else {
+    std::snprintf(text, sizeof text, "%ld:%02ld", s / 60, s % 60);
+  }
+  return text;
+}
+
+Progress::Progress(std::string what, long total, long already)
+    : what_(std::move(what)),
+      total_(total),
+      already_(already),
+      terminal_(::isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_ - std::chrono::hours(1)) {}
+
+void Progress::update(long done, const std::string& note) {
+  const auto now = std::chrono::steady_clock::now();
+  const auto interval = terminal_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000);
+  if (now - last_draw_ < interval) return;
+  last_draw_ = now;
+  draw(done, note, false);
+}
+
+void Progress::finish(long done, const std::string& note) { draw(done, note, true); }
+
+void Progress::draw(long done, const std::string& note, bool final) {
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double rate = elapsed > 0 ? (done - already_) / elapsed : 0.0;
+  const double eta = rate > 0 ? (total_ - done) / rate : NAN;
+  constexpr int kWidth = 24;
+  const int filled = total_ > 0 ? static_cast<int>(kWidth * std::min(1.0, static_cast<double>(done) / total_)) : 0;
+  std::string bar(filled, '#');
+  bar += std::string(kWidth - filled, '.');
+  std::fprintf(stderr, "%s%s [%s] %ld/%ld  %.2f/s  %s %s  %s%s", terminal_ ? "\r\033[K" : "", what_.c_str(),
+               bar.c_str(), done, total_, rate, final ? "took" : "ETA", format_duration(final ? elapsed : eta).c_str(),
+               note.c_str(), (final || !terminal_) ? "\n" : "");
+  std::fflush(stderr);
+}
+
+}  // namespace lookat::cli

@@ -1,0 +1,75 @@
+// The dataset file: HDF5 in the layout robomimic users know, readable with h5py.
+//
+//   /data                  attrs: format ("lookat-dataset-1"), task, num_demos, total,
+//                                 image_width, image_height, control_hz, object_labels (JSON),
+//                                 env_args (JSON settings), lookat_version
+//   /data/demo_N/obs/qpos     (T, 17) float64   measured configuration c
+//   /data/demo_N/obs/object   (T, k)  float64   task object state
+//   /data/demo_N/obs/ego_rgb  (T, H, W, 3) uint8, one chunk per frame, deflate
+//   /data/demo_N/actions      (T, 17) float64   commanded configuration
+//   /data/demo_N              attrs: seed, num_samples, success
+//
+// Every state-action space is derived from qpos and actions (spaces::encode);
+// nothing is stored twice. Object timestamps are off so that the same content
+// gives the same bytes.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "data/episode.h"
+
+namespace lookat::data {
+
+inline constexpr const char* kFormat = "lookat-dataset-1";
+
+/// What the /data group's attributes hold.
+struct DatasetInfo {
+  std::string task;
+  int num_demos = 0;
+  long total_steps = 0;
+  int image_width = 0;
+  int image_height = 0;
+  double control_hz = 0;
+  std::vector<std::string> object_labels;
+  std::string env_args;  ///< JSON
+  std::string version;
+};
+
+/// \brief Writes one demonstration as a complete small file (an episode part):
+/// written to a temporary name, then renamed, so it exists only when whole.
+void write_episode_file(const std::filesystem::path& path, const Episode& episode);
+
+/// \brief Builds a dataset from episode parts, in the order given, without
+/// re-encoding images; written to a temporary name and renamed at the end.
+void merge_episode_files(const std::filesystem::path& out, const std::vector<std::filesystem::path>& parts,
+                         DatasetInfo info);
+
+/// \brief Reads a dataset. Throws std::runtime_error with a clear message for
+/// a missing, empty, truncated, non-HDF5 or foreign file.
+class DatasetReader {
+ public:
+  explicit DatasetReader(const std::filesystem::path& path);
+  ~DatasetReader();
+  DatasetReader(DatasetReader&&) noexcept;
+
+  const DatasetInfo& info() const { return info_; }
+  /// \brief Demo i (0-based, the file's demo_i); images only if asked.
+  Episode episode(int i, bool images = true) const;
+  /// \brief Checks that every number in the file's qpos, actions and object
+  /// arrays is finite; throws naming the first bad demo otherwise.
+  void check_finite() const;
+
+ private:
+  struct File;
+  std::filesystem::path path_;
+  std::unique_ptr<File> file_;
+  DatasetInfo info_;
+};
+
+/// \brief A single episode part file (as written by write_episode_file).
+Episode read_episode_file(const std::filesystem::path& path);
+
+}  // namespace lookat::data

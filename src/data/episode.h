@@ -1,0 +1,26 @@
+// One demonstration in memory, as the dataset file stores it: per control step
+// t the observation (measured configuration c, task object state, ego image)
+// and the action (the commanded configuration). Plain data, no HDF5.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "robot/robot_model.h"
+
+namespace lookat::data {
+
+struct Episode {
+  std::uint64_t seed = 0;
+  bool success = false;
+  int image_width = 0;   ///< 0 when no images were recorded
+  int image_height = 0;
+  std::vector<robot::Config> qpos;           ///< obs/qpos, T x 17
+  std::vector<robot::Config> actions;        ///< actions, T x 17
+  std::vector<std::vector<double>> object;   ///< obs/object, T x k
+  std::vector<std::uint8_t> ego_rgb;         ///< obs/ego_rgb, T x H x W x 3
+
+  int length() const { return static_cast<int>(qpos.size()); }
+};
+
+}  // namespace lookat::data

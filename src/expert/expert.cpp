@@ -1,0 +1,226 @@
+#include "expert/expert.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "geometry/rotation.h"
+#include "robot/kinematics.h"
+
+namespace lookat::expert {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kOpen = 0.085;
+
+double min_jerk(double tau) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  return tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+}
+
+Waypoint blend(const Waypoint& a, const Waypoint& b, double s) {
+  return {a.p_m + s * (b.p_m - a.p_m), a.R_m * geometry::exp_so3(s * geometry::log_so3(a.R_m.transpose() * b.R_m)),
+          a.gripper + s * (b.gripper - a.gripper), a.p_v + s * (b.p_v - a.p_v)};
+}
+
+Mat3 rot_z(double angle) { return geometry::exp_so3(Vec3(0, 0, angle)); }
+
+double uniform(std::mt19937_64& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
+// A teleoperator's hesitation: sometimes a short pause at a waypoint.
+void maybe_pause(Plan& plan, std::mt19937_64& rng) {
+  if (uniform(rng, 0, 1) < 0.4) plan.pause(uniform(rng, 0.05, 0.25));
+}
+
+Mat3 small_tilt(std::mt19937_64& rng, double amount) {
+  return geometry::exp_so3(Vec3(uniform(rng, -amount, amount), uniform(rng, -amount, amount), 0.0));
+}
+
+// Pick the cube from above (yaw matched to one of its faces), carry it over
+// the goal, lower it and let go. The camera moves from its parked pose to a
+// vantage point beside the cube, then drifts towards the goal.
+void plan_pick_place(Plan& plan, const std::vector<double>& o, std::mt19937_64& rng) {
+  const Vec3 cube(o[0], o[1], o[2]), goal(o[7], o[8], o[9]);
+  const double speed = uniform(rng, 0.85, 1.2);  // > 1 is slower
+  double cube_yaw = 2 * std::atan2(o[6], o[3]);
+  cube_yaw = std::remainder(cube_yaw, kPi / 2);  // the cube looks the same every quarter turn
+  const Mat3 R_grasp = rot_z(cube_yaw + uniform(rng, -0.03, 0.03)) * small_tilt(rng, 0.08);
+  const Mat3 R_place = rot_z(cube_yaw + uniform(rng, -0.3, 0.3)) * small_tilt(rng, 0.08);
+  const Vec3 grasp = cube + Vec3(uniform(rng, -0.006, 0.006), uniform(rng, -0.006, 0.006), uniform(rng, -0.004, 0.002));
+  const double pre_height = uniform(rng, 0.08, 0.13), lift_height = uniform(rng, 0.12, 0.18);
+  const auto vantage = [&](const Vec3& centre) {
+    const double azimuth = uniform(rng, -0.6, 0.6), distance = uniform(rng, 0.22, 0.30);
+    return Vec3(centre.x() + distance * std::cos(azimuth), centre.y() + distance * std::sin(azimuth),
+                uniform(rng, 0.30, 0.40));
+  };
+  const Vec3 view_pick = vantage(0.7 * cube + 0.3 * goal);
+  const Vec3 view_place = view_pick + uniform(rng, 0.3, 0.6) * Vec3(goal.x() - cube.x(), goal.y() - cube.y(), 0.0);
+  const Vec3 place(goal.x() + uniform(rng, -0.004, 0.004), goal.y() + uniform(rng, -0.004, 0.004),
+                   cube.z() + uniform(rng, 0.002, 0.008));
+
+  plan.move_to({grasp + Vec3(0, 0, pre_height), R_grasp, kOpen, view_pick}, 1.4 * speed);
+  maybe_pause(plan, rng);
+  plan.move_to({grasp, R_grasp, kOpen, view_pick}, 0.9 * speed);
+  plan.move_to({grasp, R_grasp, 0.0, view_pick}, 0.45);
+  plan.pause(uniform(rng, 0.1, 0.25));
+  plan.move_to({Vec3(grasp.x(), grasp.y(), lift_height), R_grasp, 0.0, 0.5 * (view_pick + view_place)}, 0.9 * speed);
+  plan.move_to({Vec3(place.x(), place.y(), lift_height), R_place, 0.0, view_place}, 1.5 * speed);
+  maybe_pause(plan, rng);
+  plan.move_to({place, R_place, 0.0, view_place}, 0.9 * speed);
+  plan.move_to({place, R_place, kOpen, view_place}, 0.35, /*releases=*/true);
+  plan.move_to({place + Vec3(0, 0, 0.1), R_place, kOpen, view_place}, 0.7 * speed);
+}
+
+// Take the door's bar handle from above, fingers closing across it, pull it
+// round the hinge, let go and back off. The camera watches from above and
+// behind the door's free edge, following the handle as it swings.
+void plan_microwave(Plan& plan, const std::vector<double>& o, std::mt19937_64& rng) {
+  const Vec3 hinge(o[1], o[2], o[3]), handle0(o[4], o[5], o[6]);
+  const double microwave_yaw = o[7];
+  const double speed = uniform(rng, 0.85, 1.2);
+  const Mat3 tilt = small_tilt(rng, 0.06);
+  // Fingers close along the door's outward normal: TCP y along it.
+  const double finger_yaw = std::remainder(microwave_yaw + kPi / 2, 2 * kPi);
+  const auto handle_at = [=](double angle) {  // the door turns about -z
+    const Vec3 arm = handle0 - hinge;
+    return Vec3(hinge.x() + std::cos(angle) * arm.x() + std::sin(angle) * arm.y(),
+                hinge.y() - std::sin(angle) * arm.x() + std::cos(angle) * arm.y(), handle0.z());
+  };
+  const auto R_at = [=](double angle) { return rot_z(finger_yaw - angle) * tilt; };
+  const double open_to = uniform(rng, 0.75, 0.95);
+  const Vec3 grip_offset(uniform(rng, -0.004, 0.004), uniform(rng, -0.01, 0.01), uniform(rng, -0.004, 0.004));
+  const Vec3 view_start = handle0 + Vec3(uniform(rng, 0.10, 0.18), uniform(rng, -0.18, -0.08), uniform(rng, 0.25, 0.33));
+  const Vec3 view_end = view_start + uniform(rng, 0.3, 0.7) * (handle_at(open_to) - handle0);
+  const double grasp_width = 0.05;
+
+  plan.move_to({handle0 + grip_offset + Vec3(0, 0, uniform(rng, 0.07, 0.11)), R_at(0), grasp_width, view_start},
+               1.4 * speed);
+  maybe_pause(plan, rng);
+  plan.move_to({handle0 + grip_offset, R_at(0), grasp_width, view_start}, 0.8 * speed);
+  plan.move_to({handle0 + grip_offset, R_at(0), 0.0, view_start}, 0.45);
+  plan.pause(uniform(rng, 0.1, 0.25));
+  const double pull_s = uniform(rng, 2.0, 2.6) * speed;
+  plan.add({pull_s, [=](double s) {
+              const double angle = s * open_to;
+              return Waypoint{handle_at(angle) + rot_z(-angle) * grip_offset, R_at(angle), 0.0,
+                              view_start + s * (view_end - view_start)};
+            }});
+  const Vec3 end = handle_at(open_to) + rot_z(-open_to) * grip_offset;
+  plan.move_to({end, R_at(open_to), grasp_width, view_end}, 0.3, /*releases=*/true);
+  const Vec3 outward = rot_z(-open_to) * Vec3(-std::cos(microwave_yaw), -std::sin(microwave_yaw), 0.0);
+  plan.move_to({end + 0.08 * outward + Vec3(0, 0, 0.05), R_at(open_to), grasp_width, view_end}, 0.6 * speed);
+}
+
+}  // namespace
+
+void Plan::move_to(const Waypoint& to, double duration_s, bool releases) {
+  const Waypoint from = last();
+  segments_.push_back({duration_s, [from, to](double s) { return blend(from, to, s); }, releases});
+}
+
+void Plan::pause(double duration_s) {
+  const Waypoint here = last();
+  segments_.push_back({duration_s, [here](double) { return here; }});
+}
+
+Waypoint Plan::last() const { return segments_.empty() ? start_ : segments_.back().at(1.0); }
+
+double Plan::duration() const {
+  double total = 0;
+  for (const Segment& s : segments_) total += s.duration_s;
+  return total;
+}
+
+double Plan::release_time() const {
+  double t = 0;
+  for (const Segment& s : segments_) {
+    t += s.duration_s;
+    if (s.releases) return t;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+Waypoint Plan::at(double t) const {
+  for (const Segment& s : segments_) {
+    if (t <= s.duration_s) return s.at(min_jerk(t / s.duration_s));
+    t -= s.duration_s;
+  }
+  return last();
+}
+
+Plan make_plan(const sim::World& world, std::mt19937_64& rng) {
+  const robot::Kinematics k = robot::forward_kinematics(robot::default_model(), world.command());
+  Plan plan;
+  plan.start_at({k.tcp.p_world, k.tcp.R_world, world.command()[robot::kGripper], k.camera.p_world});
+  const std::vector<double> objects = world.object_state();
+  if (world.task_name() == "pick_place") {
+    plan_pick_place(plan, objects, rng);
+  } else if (world.task_name() == "microwave") {
+    plan_microwave(plan, objects, rng);
+  } else {
+    throw std::invalid_argument("no expert for task '" + std::string(world.task_name()) + "'");
+  }
+  return plan;
+}
+
+Expert::Expert(Settings settings) : settings_(settings) {}
+
+void Expert::begin(const sim::World& world, std::uint64_t seed) {
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);  // its own stream, apart from the world's
+  plan_ = make_plan(world, rng);
+  command_ = world.command();
+  step_ = 0;
+  ik_failures_ = 0;
+}
+
+Config Expert::act(const sim::World&) {
+  ++step_;
+  const Waypoint w = plan_.at(step_ / sim::kControlHz);
+  const ik::Result r = solver_.solve(ik::LookAtTarget{w.p_m, w.R_m, w.p_v}, command_);
+  ik_failures_ += r.status != ik::Status::converged;
+  // Joint speed limit: leaving the parked camera pose is a fast but finite turn.
+  const double max_step = settings_.max_joint_speed / sim::kControlHz;
+  Config next = command_;
+  for (int i = 0; i < robot::kSolveDim; ++i) {
+    const double limit = (i == robot::kManipRail || i == robot::kViewRail) ? 0.25 * max_step : max_step;
+    next[i] += std::clamp(r.q[i] - command_[i], -limit, limit);
+  }
+  next[robot::kGripper] = std::clamp(w.gripper, 0.0, robot::default_model().gripper_max_width);
+  command_ = next;
+  return command_;
+}
+
+data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t seed, bool record_images) {
+  world.reset(seed);
+  expert.begin(world, seed);
+  data::Episode episode;
+  episode.seed = seed;
+  if (record_images) {
+    episode.image_width = world.settings().image_width;
+    episode.image_height = world.settings().image_height;
+  }
+  int success_steps = 0;
+  const int tail_steps = static_cast<int>(std::lround(expert.settings().tail_s * sim::kControlHz));
+  while (world.step_count() < world.episode_limit() && !expert.finished(world)) {
+    episode.qpos.push_back(world.configuration());
+    episode.object.push_back(world.object_state());
+    if (record_images) {
+      const sim::Image image = world.render(sim::View::ego);
+      episode.ego_rgb.insert(episode.ego_rgb.end(), image.rgb.begin(), image.rgb.end());
+    }
+    const Config action = expert.act(world);
+    episode.actions.push_back(action);
+    world.step(action);
+    if (world.success() && ++success_steps > tail_steps) break;
+  }
+  episode.success = world.success();
+  return episode;
+}
+
+bool Expert::finished(const sim::World&) const { return step_ / sim::kControlHz > plan_.duration() + settings_.tail_s; }
+
+}  // namespace lookat::expert

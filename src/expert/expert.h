@@ -1,0 +1,93 @@
+// Scripted demonstrators that move the gripper *and* the camera the way a
+// teleoperator would: a plan of timed segments (minimum-jerk between
+// waypoints, an arc for the microwave door) with per-episode variation in
+// offsets, speeds, pauses and approach angles. The camera position follows
+// vantage points chosen to keep the cube, goal or handle in view; its
+// orientation comes from the Look-At IK, which also turns every waypoint into
+// the commanded C-space configuration (joint speed limited, as a real arm).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "data/episode.h"
+#include "ik/ik_solver.h"
+#include "sim/world.h"
+
+namespace lookat::expert {
+
+using robot::Config;
+using robot::Mat3;
+using robot::Vec3;
+
+/// What the expert commands at one instant, in task space.
+struct Waypoint {
+  Vec3 p_m;        ///< TCP position
+  Mat3 R_m;        ///< TCP orientation
+  double gripper;  ///< width, m
+  Vec3 p_v;        ///< camera position
+};
+
+/// A timed piece of the plan: `at(s)` for s in [0, 1] (already eased).
+struct Segment {
+  double duration_s;
+  std::function<Waypoint(double s)> at;
+  bool releases = false;  ///< the gripper lets go in this segment
+};
+
+class Plan {
+ public:
+  void add(Segment segment) { segments_.push_back(std::move(segment)); }
+  /// A minimum-jerk move from the last waypoint to `to` (or from `from` first).
+  void move_to(const Waypoint& to, double duration_s, bool releases = false);
+  void pause(double duration_s);
+  Waypoint at(double t) const;
+  Waypoint last() const;
+  double duration() const;
+  /// Time at which the first releasing segment ends (infinity if none).
+  double release_time() const;
+  void start_at(const Waypoint& start) { start_ = start; }
+
+ private:
+  Waypoint start_{};
+  std::vector<Segment> segments_;
+};
+
+/// The plan for one episode of a task, from the world just after reset.
+Plan make_plan(const sim::World& world, std::mt19937_64& rng);
+
+struct Settings {
+  double max_joint_speed = 2.0;  ///< rad/s (and m/s for the rails, scaled by 0.25)
+  double tail_s = 0.1;           ///< keep recording this long after success
+};
+
+class Expert {
+ public:
+  explicit Expert(Settings settings = {});
+  /// \brief Plans the episode for a freshly reset world; rng seeds the variation.
+  void begin(const sim::World& world, std::uint64_t seed);
+  /// \brief The commanded configuration for the next control step.
+  Config act(const sim::World& world);
+  /// \brief The plan has run out (the episode should end).
+  bool finished(const sim::World& world) const;
+  int ik_failures() const { return ik_failures_; }
+  const Settings& settings() const { return settings_; }
+
+ private:
+  Settings settings_;
+  ik::Solver solver_;
+  Plan plan_;
+  Config command_;
+  int step_ = 0;
+  int ik_failures_ = 0;
+};
+
+/// \brief Resets the world with seed and records the expert until the task
+/// succeeds (plus Settings::tail_s), the plan runs out or the episode limit is
+/// reached. Images only when record_images.
+data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t seed, bool record_images);
+
+}  // namespace lookat::expert

@@ -1,0 +1,90 @@
+#include "sim/media.h"
+
+#include <stb/stb_image_write.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+namespace lookat::sim {
+namespace fs = std::filesystem;
+
+namespace {
+fs::path temporary_for(const fs::path& path) {
+  return path.parent_path() / ("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) +
+                               path.extension().string());
+}
+}  // namespace
+
+void write_png(const fs::path& path, const Image& image) {
+  const fs::path temporary = temporary_for(path);
+  if (!stbi_write_png(temporary.c_str(), image.width, image.height, 3, image.rgb.data(), image.width * 3)) {
+    fs::remove(temporary);
+    throw std::runtime_error("cannot write " + path.string());
+  }
+  fs::rename(temporary, path);
+}
+
+Image upscale(const Image& image, int factor) {
+  Image out{image.width * factor, image.height * factor, {}};
+  out.rgb.resize(static_cast<size_t>(out.width) * out.height * 3);
+  for (int r = 0; r < out.height; ++r) {
+    for (int c = 0; c < out.width; ++c) std::memcpy(out.pixel(r, c), image.pixel(r / factor, c / factor), 3);
+  }
+  return out;
+}
+
+Image side_by_side(const Image& left, const Image& right) {
+  Image out{left.width + right.width, std::max(left.height, right.height), {}};
+  out.rgb.assign(static_cast<size_t>(out.width) * out.height * 3, 0);
+  for (int r = 0; r < left.height; ++r) std::memcpy(out.pixel(r, 0), left.pixel(r, 0), left.width * 3);
+  for (int r = 0; r < right.height; ++r) std::memcpy(out.pixel(r, left.width), right.pixel(r, 0), right.width * 3);
+  return out;
+}
+
+Image pad_to_even(const Image& image) {
+  if (image.width % 2 == 0 && image.height % 2 == 0) return image;
+  Image out{image.width + image.width % 2, image.height + image.height % 2, {}};
+  out.rgb.assign(static_cast<size_t>(out.width) * out.height * 3, 0);
+  for (int r = 0; r < image.height; ++r) std::memcpy(out.pixel(r, 0), image.pixel(r, 0), image.width * 3);
+  return out;
+}
+
+Mp4Writer::Mp4Writer(const fs::path& path, int width, int height, double fps)
+    : path_(path), temporary_(temporary_for(path)), width_(width), height_(height) {
+  if (width % 2 || height % 2) throw std::invalid_argument("MP4 frames need even sizes");
+  const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(width) +
+                              "x" + std::to_string(height) + " -r " + std::to_string(fps) +
+                              " -i - -c:v libx264 -pix_fmt yuv420p -crf 20 -f mp4 '" + temporary_.string() + "'";
+  pipe_ = ::popen(command.c_str(), "w");
+  if (!pipe_) throw std::runtime_error("cannot start ffmpeg; install it (scripts/install-deps.sh does)");
+}
+
+Mp4Writer::~Mp4Writer() {
+  if (pipe_) {
+    ::pclose(pipe_);
+    fs::remove(temporary_);
+  }
+}
+
+void Mp4Writer::add(const Image& frame) {
+  if (frame.width != width_ || frame.height != height_) throw std::invalid_argument("video frame size changed");
+  if (std::fwrite(frame.rgb.data(), 1, frame.rgb.size(), pipe_) != frame.rgb.size()) {
+    throw std::runtime_error("ffmpeg stopped taking frames for " + path_.string());
+  }
+}
+
+void Mp4Writer::finish() {
+  const int status = ::pclose(pipe_);
+  pipe_ = nullptr;
+  if (status != 0 || !fs::exists(temporary_)) {
+    fs::remove(temporary_);
+    throw std::runtime_error("ffmpeg failed to write " + path_.string() +
+                             (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? " (ffmpeg is not installed)" : ""));
+  }
+  fs::rename(temporary_, path_);
+}
+
+}  // namespace lookat::sim

@@ -1,0 +1,106 @@
+// microwave: open a microwave's hinged door by at least 0.5 rad. The microwave
+// stands on the table facing the gripper arm, its pose randomised a little
+// (position and yaw). The door is hinged on its left edge (seen from the
+// robot) and has a horizontal bar handle near its free edge, standing off the
+// door so that the gripper can take it from above.
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "sim/task.h"
+
+namespace lookat::sim {
+namespace {
+
+constexpr double kDepth = 0.28, kWidth = 0.38, kHeight = 0.24, kWall = 0.01;
+constexpr double kDoorHalfThickness = 0.006;
+constexpr double kHandleStandoff = 0.05;  // bar axis in front of the door plane
+constexpr double kHandleHeight = kHeight - 0.04;
+constexpr double kHandleFromEdge = 0.07;  // bar centre from the door's free edge
+constexpr double kOpenAngle = 0.5;
+
+class Microwave final : public Task {
+ public:
+  std::string_view name() const override { return "microwave"; }
+
+  robot::mjcf::SceneExtras scene() const override {
+    std::ostringstream w;
+    const auto box = [&](double x, double y, double z, double sx, double sy, double sz, const char* mat) {
+      w << "<geom type=\"box\" pos=\"" << x << " " << y << " " << z << "\" size=\"" << sx << " " << sy << " " << sz
+        << "\" material=\"" << mat << "\" contype=\"1\" conaffinity=\"1\"/>\n";
+    };
+    // Housing, open at its front (local -x).
+    w << "<body name=\"microwave\" pos=\"0.15 0 0\">\n";
+    box(0, 0, kWall / 2, kDepth / 2, kWidth / 2, kWall / 2, "mw_body");
+    box(0, 0, kHeight - kWall / 2, kDepth / 2, kWidth / 2, kWall / 2, "mw_body");
+    box(kDepth / 2 - kWall / 2, 0, kHeight / 2, kWall / 2, kWidth / 2, kHeight / 2, "mw_body");
+    box(0, kWidth / 2 - kWall / 2, kHeight / 2, kDepth / 2, kWall / 2, kHeight / 2, "mw_body");
+    box(0, -kWidth / 2 + kWall / 2, kHeight / 2, kDepth / 2, kWall / 2, kHeight / 2, "mw_body");
+    box(0.02, 0, 0.02, kDepth / 2 - 0.04, kWidth / 2 - 0.03, 0.01, "mw_inside");
+    // Door: hinged at the front edge of the +y wall; opening turns it outward.
+    w << "<body name=\"door\" pos=\"" << -kDepth / 2 - kDoorHalfThickness << " " << kWidth / 2 << " 0\">\n"
+      << "<joint name=\"door\" type=\"hinge\" axis=\"0 0 -1\" range=\"0 1.75\" damping=\"0.3\" "
+         "frictionloss=\"0.05\" armature=\"0.01\"/>\n";
+    box(0, -kWidth / 2, kHeight / 2, kDoorHalfThickness, kWidth / 2 - 0.002, kHeight / 2 - 0.002, "mw_door");
+    box(-kDoorHalfThickness - 0.0005, -kWidth / 2 + 0.03, kHeight / 2, 0.0005, kWidth / 2 - 0.09,
+        kHeight / 2 - 0.04, "mw_glass");
+    const double bar_y = -kWidth + kHandleFromEdge;
+    for (double dy : {-0.035, 0.035}) {
+      box(-kHandleStandoff / 2 - kDoorHalfThickness / 2, bar_y + dy, kHandleHeight, kHandleStandoff / 2, 0.006, 0.006,
+          "mw_handle");
+    }
+    w << "<geom name=\"handle\" type=\"capsule\" fromto=\"" << -kHandleStandoff << " " << bar_y - 0.045 << " "
+      << kHandleHeight << " " << -kHandleStandoff << " " << bar_y + 0.045 << " " << kHandleHeight
+      << "\" size=\"0.008\" material=\"mw_handle\" contype=\"1\" conaffinity=\"1\" friction=\"1.5 0.02 0.001\"/>\n"
+      << "<site name=\"handle\" pos=\"" << -kHandleStandoff << " " << bar_y << " " << kHandleHeight
+      << "\" size=\"0.005\"/>\n"
+      << "</body>\n</body>\n";
+    return {"<material name=\"mw_body\" rgba=\"0.85 0.85 0.88 1\"/>\n<material name=\"mw_inside\" rgba=\"0.3 0.3 "
+            "0.3 1\"/>\n<material name=\"mw_door\" rgba=\"0.2 0.2 0.22 1\"/>\n<material name=\"mw_glass\" "
+            "rgba=\"0.1 0.15 0.2 1\"/>\n<material name=\"mw_handle\" rgba=\"0.9 0.6 0.1 1\"/>\n",
+            w.str()};
+  }
+
+  void bind(const mjModel* m) override {
+    body_ = require_id(m, mjOBJ_BODY, "microwave");
+    door_ = require_id(m, mjOBJ_BODY, "door");
+    door_qpos_ = m->jnt_qposadr[require_id(m, mjOBJ_JOINT, "door")];
+    handle_ = require_id(m, mjOBJ_SITE, "handle");
+  }
+
+  robot::Config reset(mjModel* m, mjData* d, std::mt19937_64& rng) const override {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const double yaw = (u(rng) - 0.5) * 0.4;
+    m->body_pos[3 * body_] = 0.12 + 0.06 * u(rng);
+    m->body_pos[3 * body_ + 1] = -0.06 + 0.12 * u(rng);
+    m->body_pos[3 * body_ + 2] = 0.0;
+    m->body_quat[4 * body_] = std::cos(yaw / 2);
+    m->body_quat[4 * body_ + 1] = m->body_quat[4 * body_ + 2] = 0.0;
+    m->body_quat[4 * body_ + 3] = std::sin(yaw / 2);
+    d->qpos[door_qpos_] = 0.0;
+    return initial_configuration(rng);
+  }
+
+  bool success(const mjModel*, const mjData* d) const override { return d->qpos[door_qpos_] >= kOpenAngle; }
+
+  std::vector<std::string> object_labels() const override {
+    return {"door.angle", "hinge.x", "hinge.y", "hinge.z", "handle.x", "handle.y", "handle.z", "microwave.yaw"};
+  }
+
+  std::vector<double> object_state(const mjModel* m, const mjData* d) const override {
+    const double* hinge = d->xpos + 3 * door_;
+    const double* handle = d->site_xpos + 3 * handle_;
+    const double* q = m->body_quat + 4 * body_;
+    return {d->qpos[door_qpos_], hinge[0],  hinge[1],  hinge[2], handle[0], handle[1], handle[2],
+            2 * std::atan2(q[3], q[0])};
+  }
+
+ private:
+  int body_ = -1, door_ = -1, door_qpos_ = -1, handle_ = -1;
+};
+
+}  // namespace
+
+std::unique_ptr<Task> make_microwave() { return std::make_unique<Microwave>(); }
+
+}  // namespace lookat::sim

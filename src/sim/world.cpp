@@ -1,0 +1,228 @@
+#include "sim/world.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <random>
+#include <stdexcept>
+
+#include "robot/mjcf.h"
+#include "sim/gl_context.h"
+#include "sim/task.h"
+
+namespace lookat::sim {
+namespace {
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+
+std::unique_ptr<Task> make_task(const std::string& name) {
+  if (name == "pick_place") return make_pick_place();
+  if (name == "microwave") return make_microwave();
+  std::string names;
+  for (const auto& n : task_names()) names += (names.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown task '" + name + "'; choose one of " + names);
+}
+
+mjModel* compile(const std::string& xml) {
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  mj_makeEmptyFileVFS(&vfs, "scene.xml", static_cast<int>(xml.size()));
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "scene.xml")], xml.data(), xml.size());
+  char error[1000] = "";
+  mjModel* m = mj_loadXML("scene.xml", &vfs, error, sizeof error);
+  mj_deleteVFS(&vfs);
+  if (!m) throw std::runtime_error(std::string("MuJoCo could not load the scene: ") + error);
+  return m;
+}
+
+// MuJoCo's visualisation state and GPU context for one world.
+class Renderer {
+ public:
+  Renderer(const mjModel* m, bool shadows) : gl_(GlContext::create()) {
+    mjv_defaultScene(&scene_);
+    mjv_defaultOption(&option_);
+    mjv_defaultCamera(&camera_);
+    mjr_defaultContext(&context_);
+    mjv_makeScene(m, &scene_, 2000);
+    mjr_makeContext(m, &context_, mjFONTSCALE_100);
+    mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+    if (context_.currentBuffer != mjFB_OFFSCREEN) {
+      throw std::runtime_error("OpenGL (" + std::string(gl_->backend()) + ") has no offscreen framebuffer");
+    }
+    scene_.flags[mjRND_SHADOW] = shadows ? 1 : 0;
+    // Effects the scene does not use; each costs a pass on a software rasteriser.
+    scene_.flags[mjRND_SKYBOX] = 0;
+    scene_.flags[mjRND_HAZE] = 0;
+    scene_.flags[mjRND_REFLECTION] = 0;
+  }
+  ~Renderer() {
+    gl_->make_current();
+    mjr_freeContext(&context_);
+    mjv_freeScene(&scene_);
+  }
+  Image render(const mjModel* m, mjData* d, int camera_id, int width, int height) {
+    if (width > context_.offWidth || height > context_.offHeight) {
+      throw std::invalid_argument("image " + std::to_string(width) + "x" + std::to_string(height) +
+                                  " is larger than the offscreen buffer " + std::to_string(context_.offWidth) + "x" +
+                                  std::to_string(context_.offHeight));
+    }
+    gl_->make_current();
+    camera_.type = mjCAMERA_FIXED;
+    camera_.fixedcamid = camera_id;
+    mjv_updateScene(m, d, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+    const mjrRect viewport = {0, 0, width, height};
+    mjr_render(viewport, &scene_, &context_);
+    Image image{width, height, std::vector<std::uint8_t>(static_cast<size_t>(width) * height * 3)};
+    flipped_.resize(image.rgb.size());
+    mjr_readPixels(flipped_.data(), nullptr, viewport, &context_);
+    const size_t row = static_cast<size_t>(width) * 3;
+    for (int r = 0; r < height; ++r) {  // OpenGL's rows run bottom to top
+      std::memcpy(image.rgb.data() + r * row, flipped_.data() + (height - 1 - r) * row, row);
+    }
+    return image;
+  }
+  std::string_view backend() const { return gl_->backend(); }
+
+ private:
+  std::unique_ptr<GlContext> gl_;
+  mjvScene scene_;
+  mjvOption option_;
+  mjvCamera camera_;
+  mjrContext context_;
+  std::vector<std::uint8_t> flipped_;
+};
+
+}  // namespace
+
+const std::vector<std::string>& task_names() {
+  static const std::vector<std::string> names = {"pick_place", "microwave"};
+  return names;
+}
+
+struct World::Impl {
+  WorldSettings settings;
+  std::unique_ptr<Task> task;
+  std::string xml;
+  std::unique_ptr<mjModel, ModelDeleter> model;
+  std::unique_ptr<mjData, DataDeleter> data;
+  std::unique_ptr<Renderer> renderer;
+  std::array<int, robot::kSolveDim> qpos_of{};  // c index -> qpos address
+  std::array<int, robot::kSolveDim> dof_of{};   // c index -> dof address
+  int finger_left_qpos = -1, finger_right_qpos = -1;
+  int gripper_actuator = -1;
+  std::array<int, robot::kSolveDim> actuator_of{};
+  int ego_camera = -1, overview_camera = -1;
+  robot::Config command = robot::Config::Zero();
+  int steps = 0;
+};
+
+World::World(const std::string& task, WorldSettings settings) : impl_(std::make_unique<Impl>()) {
+  if (settings.image_width <= 0 || settings.image_height <= 0) {
+    throw std::invalid_argument("image size must be positive, got " + std::to_string(settings.image_width) + "x" +
+                                std::to_string(settings.image_height));
+  }
+  Impl& s = *impl_;
+  s.settings = settings;
+  s.task = make_task(task);
+  s.xml = robot::mjcf::scene_xml(robot::default_model(), s.task->scene());
+  s.model.reset(compile(s.xml));
+  s.data.reset(mj_makeData(s.model.get()));
+  const mjModel* m = s.model.get();
+  for (int i = 0; i < robot::kSolveDim; ++i) {
+    const std::string name(robot::joint_name(i));
+    const int joint = require_id(m, mjOBJ_JOINT, name);
+    s.qpos_of[i] = m->jnt_qposadr[joint];
+    s.dof_of[i] = m->jnt_dofadr[joint];
+    s.actuator_of[i] = require_id(m, mjOBJ_ACTUATOR, name);
+  }
+  s.finger_left_qpos = m->jnt_qposadr[require_id(m, mjOBJ_JOINT, std::string(robot::mjcf::kGripperLeftJoint))];
+  s.finger_right_qpos = m->jnt_qposadr[require_id(m, mjOBJ_JOINT, std::string(robot::mjcf::kGripperRightJoint))];
+  s.gripper_actuator = require_id(m, mjOBJ_ACTUATOR, "gripper");
+  s.ego_camera = require_id(m, mjOBJ_CAMERA, std::string(robot::mjcf::kEgoCamera));
+  s.overview_camera = require_id(m, mjOBJ_CAMERA, std::string(robot::mjcf::kOverviewCamera));
+  s.task->bind(m);
+  reset(0);
+}
+
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+std::string_view World::task_name() const { return impl_->task->name(); }
+int World::episode_limit() const { return impl_->task->episode_limit(); }
+std::vector<std::string> World::object_labels() const { return impl_->task->object_labels(); }
+const WorldSettings& World::settings() const { return impl_->settings; }
+const std::string& World::scene_xml() const { return impl_->xml; }
+int World::step_count() const { return impl_->steps; }
+robot::Config World::command() const { return impl_->command; }
+
+void World::reset(std::uint64_t seed) {
+  Impl& s = *impl_;
+  mjModel* m = s.model.get();
+  mjData* d = s.data.get();
+  mj_resetData(m, d);
+  std::mt19937_64 rng(seed);
+  const robot::Config c = s.task->reset(m, d, rng);
+  for (int i = 0; i < robot::kSolveDim; ++i) {
+    d->qpos[s.qpos_of[i]] = c[i];
+    d->ctrl[s.actuator_of[i]] = c[i];
+  }
+  d->qpos[s.finger_left_qpos] = d->qpos[s.finger_right_qpos] = c[robot::kGripper] / 2;
+  d->ctrl[s.gripper_actuator] = c[robot::kGripper] / 2;
+  s.command = c;
+  s.steps = 0;
+  mj_forward(m, d);
+}
+
+void World::step(const robot::Config& target) {
+  Impl& s = *impl_;
+  const mjModel* m = s.model.get();
+  mjData* d = s.data.get();
+  const robot::Config goal = robot::clamp_to_limits(robot::default_model(), target.allFinite() ? target : s.command);
+  const robot::Config start = s.command;
+  for (int k = 1; k <= kSubsteps; ++k) {
+    const robot::Config servo = start + (goal - start) * (static_cast<double>(k) / kSubsteps);
+    for (int i = 0; i < robot::kSolveDim; ++i) {
+      d->ctrl[s.actuator_of[i]] = servo[i];
+      // Gravity and Coriolis compensation, from the last forward pass.
+      d->qfrc_applied[s.dof_of[i]] = d->qfrc_bias[s.dof_of[i]];
+    }
+    d->ctrl[s.gripper_actuator] = servo[robot::kGripper] / 2;
+    mj_step(m, d);
+  }
+  s.command = goal;
+  ++s.steps;
+}
+
+robot::Config World::configuration() const {
+  const Impl& s = *impl_;
+  robot::Config c;
+  for (int i = 0; i < robot::kSolveDim; ++i) c[i] = s.data->qpos[s.qpos_of[i]];
+  c[robot::kGripper] = s.data->qpos[s.finger_left_qpos] + s.data->qpos[s.finger_right_qpos];
+  return c;
+}
+
+std::vector<double> World::object_state() const { return impl_->task->object_state(impl_->model.get(), impl_->data.get()); }
+
+bool World::success() const { return impl_->task->success(impl_->model.get(), impl_->data.get()); }
+
+Image World::render(View view) { return render(view, impl_->settings.image_width, impl_->settings.image_height); }
+
+Image World::render(View view, int width, int height) {
+  Impl& s = *impl_;
+  if (width <= 0 || height <= 0) throw std::invalid_argument("image size must be positive");
+  if (!s.renderer) s.renderer = std::make_unique<Renderer>(s.model.get(), s.settings.shadows);
+  return s.renderer->render(s.model.get(), s.data.get(), view == View::ego ? s.ego_camera : s.overview_camera, width,
+                            height);
+}
+
+std::string_view World::gl_backend() const { return impl_->renderer ? impl_->renderer->backend() : ""; }
+
+}  // namespace lookat::sim

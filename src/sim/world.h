@@ -1,0 +1,73 @@
+// The simulated world: the robot scene plus one task, in MuJoCo. Control runs
+// at 50 Hz: each step() holds the commanded configuration for 10 physics steps
+// of 2 ms, the servo targets ramping linearly from the previous command, with
+// the arms' gravity compensated as the real arms' controllers do. Images come
+// from headless offscreen rendering (EGL, else OSMesa), created on first use.
+//
+// One World per thread: it owns its MuJoCo model, data and GL context.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "robot/robot_model.h"
+#include "sim/image.h"
+
+namespace lookat::sim {
+
+enum class View { ego, overview };
+
+struct WorldSettings {
+  int image_width = 96;   ///< ego and overview images (paper: 256 x 192)
+  int image_height = 96;
+  bool shadows = false;   ///< ~8x slower to render on a CPU
+};
+
+inline constexpr int kSubsteps = 10;            ///< physics steps per control step
+inline constexpr double kControlHz = 50.0;      ///< control steps per second
+
+/// The task names users type: pick_place, microwave.
+const std::vector<std::string>& task_names();
+
+class World {
+ public:
+  /// \brief Throws std::invalid_argument for an unknown task or a bad image size.
+  explicit World(const std::string& task, WorldSettings settings = {});
+  ~World();
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+
+  std::string_view task_name() const;
+  int episode_limit() const;                     ///< control steps
+  std::vector<std::string> object_labels() const;
+  const WorldSettings& settings() const;
+
+  /// \brief Starts an episode: the same seed gives the same state, bit for bit.
+  void reset(std::uint64_t seed);
+  /// \brief One control step towards the commanded configuration (clamped to the limits).
+  void step(const robot::Config& target);
+
+  robot::Config configuration() const;           ///< c, measured
+  robot::Config command() const;                 ///< the last commanded c
+  std::vector<double> object_state() const;      ///< layout: object_labels()
+  bool success() const;
+  int step_count() const;                        ///< control steps since reset
+
+  /// \brief Renders a view at the settings' image size (throws if no GL exists).
+  Image render(View view);
+  Image render(View view, int width, int height);
+  /// \brief "egl" or "osmesa" once rendering has started, else "".
+  std::string_view gl_backend() const;
+
+  /// \brief The MJCF of this world's scene.
+  const std::string& scene_xml() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lookat::sim

@@ -1,0 +1,53 @@
+#include "expert/expert.h"
+
+#include <gtest/gtest.h>
+
+namespace lookat::expert {
+namespace {
+
+TEST(Expert, SucceedsOnAHandfulOfSeedsPerTask) {
+  for (const std::string& task : sim::task_names()) {
+    sim::World world(task);
+    Expert expert;
+    for (std::uint64_t seed = 100; seed < 104; ++seed) {
+      const data::Episode e = record_episode(world, expert, seed, false);
+      EXPECT_TRUE(e.success) << task << " seed " << seed;
+      EXPECT_LT(e.length(), world.episode_limit()) << task;
+      EXPECT_EQ(e.actions.size(), e.qpos.size());
+      EXPECT_EQ(e.object.size(), e.qpos.size());
+      EXPECT_EQ(expert.ik_failures(), 0) << task << " seed " << seed;
+      for (const auto& a : e.actions) EXPECT_TRUE(robot::within_limits(robot::default_model(), a));
+    }
+  }
+}
+
+TEST(Expert, MovesTheCameraAndVariesBetweenEpisodes) {
+  sim::World world("pick_place");
+  Expert expert;
+  const data::Episode a = record_episode(world, expert, 5, false);
+  const data::Episode b = record_episode(world, expert, 6, false);
+  // The viewpoint arm moves (J1 of the viewpoint arm leaves its parked angle).
+  double view_travel = 0;
+  for (size_t t = 1; t < a.actions.size(); ++t) {
+    view_travel += (a.actions[t] - a.actions[t - 1]).segment<robot::kArmDofs>(robot::kViewRail).norm();
+  }
+  EXPECT_GT(view_travel, 1.0);
+  EXPECT_NE(a.length(), b.length());
+  // Same seed, same episode.
+  const data::Episode again = record_episode(world, expert, 5, false);
+  EXPECT_EQ(again.actions, a.actions);
+}
+
+TEST(Expert, CommandsRespectTheJointSpeedLimit) {
+  sim::World world("microwave");
+  Expert expert;
+  const data::Episode e = record_episode(world, expert, 9, false);
+  const double max_step = expert.settings().max_joint_speed / sim::kControlHz;
+  for (size_t t = 1; t < e.actions.size(); ++t) {
+    const robot::Config d = e.actions[t] - e.actions[t - 1];
+    for (int j = 0; j < robot::kSolveDim; ++j) EXPECT_LE(std::abs(d[j]), max_step + 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace lookat::expert

@@ -1,0 +1,157 @@
+#include "sim/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "ik/ik_solver.h"
+#include "robot/kinematics.h"
+
+namespace lookat::sim {
+namespace {
+
+// Pixels that are clearly the green cube.
+struct GreenBlob {
+  int count = 0;
+  double row = 0, col = 0;
+};
+
+GreenBlob find_green(const Image& image) {
+  GreenBlob blob;
+  for (int r = 0; r < image.height; ++r) {
+    for (int c = 0; c < image.width; ++c) {
+      const std::uint8_t* p = image.pixel(r, c);
+      if (p[1] > 100 && p[1] > p[0] + 50 && p[1] > p[2] + 50) {
+        ++blob.count;
+        blob.row += r;
+        blob.col += c;
+      }
+    }
+  }
+  if (blob.count) {
+    blob.row /= blob.count;
+    blob.col /= blob.count;
+  }
+  return blob;
+}
+
+TEST(World, UnknownTaskNamesTheValidOnes) {
+  try {
+    World w("stack_cups");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("pick_place, microwave"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(World("pick_place", WorldSettings{0, 96, false}), std::invalid_argument);
+}
+
+TEST(World, ResetIsDeterministic) {
+  for (const std::string& task : task_names()) {
+    World a(task), b(task);
+    a.reset(7);
+    b.reset(7);
+    EXPECT_EQ(a.configuration(), b.configuration()) << task;
+    EXPECT_EQ(a.object_state(), b.object_state()) << task;
+    EXPECT_EQ(a.render(View::ego).rgb, b.render(View::ego).rgb) << task;
+    for (int i = 0; i < 20; ++i) {
+      a.step(a.command());
+      b.step(b.command());
+    }
+    EXPECT_EQ(a.configuration(), b.configuration()) << task;
+    // A world reused after other episodes gives the same start.
+    a.reset(8);
+    a.reset(7);
+    World c(task);
+    c.reset(7);
+    EXPECT_EQ(a.object_state(), c.object_state()) << task;
+    b.reset(8);
+    EXPECT_NE(b.object_state(), c.object_state()) << task;
+  }
+}
+
+TEST(World, HoldsItsPoseAndTracksCommands) {
+  World w("pick_place");
+  w.reset(1);
+  const robot::Config start = w.command();
+  for (int i = 0; i < 50; ++i) w.step(start);
+  EXPECT_LT((w.configuration() - start).head<robot::kSolveDim>().cwiseAbs().maxCoeff(), 2e-3);
+  robot::Config moved = start;
+  moved[2] += 0.2;
+  moved[robot::kGripper] = 0.03;
+  for (int i = 0; i < 50; ++i) w.step(moved);
+  EXPECT_NEAR(w.configuration()[2], moved[2], 5e-3);
+  EXPECT_NEAR(w.configuration()[robot::kGripper], 0.03, 2e-3);
+  EXPECT_EQ(w.step_count(), 100);
+}
+
+TEST(World, StartsWithoutSuccessAndWithTheCameraLookingAway) {
+  for (const std::string& task : task_names()) {
+    World w(task);
+    for (std::uint64_t seed = 0; seed < 5; ++seed) {
+      w.reset(seed);
+      EXPECT_FALSE(w.success()) << task << " seed " << seed;
+      for (int i = 0; i < 25; ++i) w.step(w.command());
+      EXPECT_FALSE(w.success()) << task << " seed " << seed;
+    }
+  }
+  // The cube is nowhere in the first ego image: the viewpoint has to move.
+  World w("pick_place");
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    w.reset(seed);
+    EXPECT_EQ(find_green(w.render(View::ego)).count, 0) << "seed " << seed;
+  }
+}
+
+TEST(World, LookAtIkPutsTheVisualTargetInTheImageCentre) {
+  // Aim the camera at the cube (visual target = TCP + offset) and look.
+  World w("pick_place");
+  w.reset(3);
+  const std::vector<double> o = w.object_state();
+  const robot::Vec3 cube_top(o[0], o[1], o[2] + 0.025);  // the camera sees mostly the top face
+  const robot::Kinematics k = robot::forward_kinematics(robot::default_model(), w.command());
+  ik::Settings settings;
+  settings.lookat_offset = cube_top - k.tcp.p_world;
+  ik::Solver solver(robot::default_model(), settings);
+  const robot::Vec3 p_v = cube_top + robot::Vec3(0.25, -0.1, 0.3);
+  robot::Config q = w.command();
+  for (int i = 0; i < 5; ++i) q = solver.solve(ik::LookAtTarget{k.tcp.p_world, k.tcp.R_world, p_v}, q).q;
+  ASSERT_EQ(solver.solve(ik::LookAtTarget{k.tcp.p_world, k.tcp.R_world, p_v}, q).status, ik::Status::converged);
+  for (int i = 0; i < 100; ++i) w.step(q);  // let the servos settle
+  const Image image = w.render(View::ego);
+  const GreenBlob blob = find_green(image);
+  ASSERT_GT(blob.count, 20);
+  EXPECT_NEAR(blob.row, image.height / 2.0, 4.0);
+  EXPECT_NEAR(blob.col, image.width / 2.0, 4.0);
+  // Not a blank image: the table, the cube and the background differ.
+  int distinct = 0;
+  for (size_t i = 3; i < image.rgb.size(); i += 3) distinct += image.rgb[i] != image.rgb[0];
+  EXPECT_GT(distinct, image.width * image.height / 4);
+  EXPECT_FALSE(w.gl_backend().empty());
+}
+
+TEST(World, OverviewRendersAtAnySize) {
+  World w("microwave");
+  const Image image = w.render(View::overview, 64, 48);
+  EXPECT_EQ(image.width, 64);
+  EXPECT_EQ(image.height, 48);
+  EXPECT_EQ(image.rgb.size(), 64u * 48u * 3u);
+  EXPECT_THROW(w.render(View::overview, 4000, 10), std::invalid_argument);
+}
+
+TEST(World, NoOpenGlGivesAClearError) {
+  ::setenv("LOOKAT_GL", "none", 1);
+  World w("pick_place");
+  try {
+    w.render(View::ego);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no OpenGL"), std::string::npos) << e.what();
+  }
+  ::unsetenv("LOOKAT_GL");
+  // Simulation itself needs no GL.
+  w.step(w.command());
+  EXPECT_EQ(w.step_count(), 1);
+}
+
+}  // namespace
+}  // namespace lookat::sim
