@@ -31,15 +31,13 @@ struct Invocation {
   std::string err;
 };
 
-// Runs `lookat args` with input on stdin, capturing stdout and stderr.
-Invocation lookat(const std::string& args, const std::string& input = "") {
-  const char* bin = LOOKAT_BIN;
+// Runs a shell command line with input on stdin, capturing stdout and stderr.
+Invocation run_shell(const std::string& command_line, const std::string& input = "") {
   const fs::path dir = fs::temp_directory_path() / ("lookat_cli_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path in = dir / "in", out = dir / "out", err = dir / "err";
   std::ofstream(in) << input;
-  const std::string command = std::string(bin) + " " + args + " <" + in.string() + " >" +
-                              out.string() + " 2>" + err.string();
+  const std::string command = command_line + " <" + in.string() + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(command.c_str());
   const auto slurp = [](const fs::path& p) {
     std::ifstream f(p);
@@ -50,6 +48,11 @@ Invocation lookat(const std::string& args, const std::string& input = "") {
   Invocation r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
   fs::remove_all(dir);
   return r;
+}
+
+// Runs `lookat args`.
+Invocation lookat(const std::string& args, const std::string& input = "") {
+  return run_shell(std::string(LOOKAT_BIN) + " " + args, input);
 }
 
 std::string q_json(const robot::Config& q) {
@@ -308,6 +311,23 @@ TEST(CliData, BadInputsAreNamed) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "a.h5"));
+}
+
+TEST(CliData, CtrlCKeepsFinishedEpisodesAndResumeFinishesTheSameDataset) {
+  TempDir dir;
+  // Long enough (about 5 s here) that the signal comes in the middle.
+  const std::string options = "collect --task microwave --episodes 12 --seed 21 --image 16x16 --out ";
+  Invocation r = lookat(options + (dir / "straight.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Ctrl-C after a second: the run stops cleanly and says how to go on.
+  r = run_shell("timeout --preserve-status -s INT 1.5 " + std::string(LOOKAT_BIN) + " " + options +
+                (dir / "stopped.h5"));
+  EXPECT_EQ(r.exit_code, 130) << r.err;
+  EXPECT_NE(r.err.find("run the same command with --resume"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "stopped.h5"));
+  r = lookat(options + (dir / "stopped.h5") + " --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "straight.h5"), slurp(dir / "stopped.h5"));
 }
 
 TEST(JsonLines, InProcessMatchesTheBinary) {
