@@ -54,12 +54,37 @@ add_library(lookat_expert src/expert/expert.cpp src/expert/collect.cpp)
 target_link_libraries(lookat_expert PUBLIC lookat_sim lookat_ik lookat_data PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(lookat_expert PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
 
+# policy: the settings (no libtorch) ...
+find_package(yaml-cpp REQUIRED)
+file(GLOB LOOKAT_PRESETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/policy/*.yaml)
+set(LOOKAT_PRESETS_HEADER ${CMAKE_BINARY_DIR}/generated/policy/presets.h)
+add_custom_command(OUTPUT ${LOOKAT_PRESETS_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_SOURCE_DIR}/configs/policy -DOUT=${LOOKAT_PRESETS_HEADER}
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
+  DEPENDS ${LOOKAT_PRESETS} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
+  COMMENT "Embedding the policy presets")
+add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp src/policy/normalizer.cpp
+  ${LOOKAT_PRESETS_HEADER})
+target_include_directories(lookat_policy_config PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+
+# ... and the networks, the only sources that include libtorch.
+find_package(Torch REQUIRED)
+add_library(lookat_policy src/policy/network.cpp src/policy/diffusion.cpp src/policy/bench.cpp
+  src/policy/trainer.cpp)
+target_link_libraries(lookat_policy PUBLIC lookat_policy_config PRIVATE lookat_data lookat_spaces ${TORCH_LIBRARIES}
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
+target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
+
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp src/cli/output_file.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/progress.cpp src/cli/interrupt.cpp)
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/progress.cpp
+  src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy nlohmann_json::nlohmann_json
+  CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")
 
 add_executable(lookat src/cli/main.cpp)

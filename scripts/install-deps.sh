@@ -20,6 +20,9 @@ packages=(
   libosmesa6-dev        # OSMesa, the fallback when EGL is unavailable
   libstb-dev            # PNG writing (stb_image_write)
   ffmpeg                # MP4 videos of demonstrations
+  libtorch-dev          # the diffusion policy (libtorch, CPU)
+  libopenblas0-openmp   # fast BLAS for libtorch (2-6x over the reference BLAS)
+  libyaml-cpp-dev       # policy presets and settings (YAML)
   libgtest-dev          # unit tests
   python3-h5py          # a test reads the datasets the way h5py users will
 )

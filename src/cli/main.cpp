@@ -17,11 +17,13 @@ int main(int argc, char** argv) {
   add_fk_command(app, action);
   add_ik_command(app, action);
   add_data_commands(app, action);
+  add_train_command(app, action);
   add_mjcf_command(app, action);
   auto* bench = app.add_subcommand("bench", "Benchmarks (JSON with --json); run them on a quiet machine");
   bench->require_subcommand(1, 1);
   add_bench_ik_command(*bench, action);
   add_bench_sim_command(*bench, action);
+  add_bench_policy_command(*bench, action);
   // Name an unknown command instead of CLI11's "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-' && app.get_subcommands([&](CLI::App* sub) { return sub->get_name() == argv[1]; }).empty()) {
     std::string names;

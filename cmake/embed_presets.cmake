@@ -1,0 +1,15 @@
+# Writes a header holding the policy presets (configs/policy/*.yaml) so that
+# the binary needs no files at run time.
+file(GLOB preset_files "${PRESET_DIR}/*.yaml")
+list(SORT preset_files)
+set(body "// Generated from configs/policy/*.yaml by cmake/embed_presets.cmake.\n#pragma once\n#include <array>\n\nnamespace lookat::policy {\nstruct Preset { const char* name; const char* yaml; };\ninline constexpr std::array<Preset, ")
+list(LENGTH preset_files count)
+string(APPEND body "${count}> kPresets = {{\n")
+foreach(f ${preset_files})
+  get_filename_component(name "${f}" NAME_WE)
+  file(READ "${f}" text)
+  string(APPEND body "  {\"${name}\", R\"lookat(${text})lookat\"},\n")
+endforeach()
+string(APPEND body "}};\n}  // namespace lookat::policy\n")
+file(WRITE "${OUT}.tmp" "${body}")
+file(COPY_FILE "${OUT}.tmp" "${OUT}" ONLY_IF_DIFFERENT)

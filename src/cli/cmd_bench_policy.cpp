@@ -1,0 +1,53 @@
+// `lookat bench policy`: training throughput and inference latency of the
+// diffusion policy on synthetic data of the right shapes.
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "policy/policy.h"
+
+namespace lookat::cli {
+
+void add_bench_policy_command(CLI::App& bench, Action& action) {
+  auto* cmd = bench.add_subcommand("policy",
+                                   "Diffusion policy speed on synthetic data (state and actions of 10 dims as L_E,\n"
+                                   "96x96 images): training samples/s at batch 64, ms per action chunk (DDIM, DDPM).");
+  auto preset = std::make_shared<std::string>("cpu");
+  auto obs = std::make_shared<std::string>();
+  auto json_out = std::make_shared<bool>(false);
+  auto batch = std::make_shared<int>(64);
+  auto overrides = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--preset", *preset, "preset name or .yaml file")->capture_default_str();
+  cmd->add_option("--obs", *obs, "image|state (default: the preset's)")->check(CLI::IsMember({"image", "state"}));
+  cmd->add_option("--batch", *batch, "training batch")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", *json_out, "print JSON");
+  cmd->add_option("overrides", *overrides, "key=value settings");
+  cmd->callback([&action, preset, obs, json_out, batch, overrides] {
+    action = [=] {
+      policy::PolicyConfig config = policy::load_config(*preset);
+      if (!obs->empty()) config.obs = *obs;
+      for (const auto& o : *overrides) policy::apply_override(config, o);
+      const policy::BenchResult r = policy::bench(config, *preset, *batch, 10);
+      const nlohmann::json j = {{"preset", r.preset},
+                                {"obs", r.obs},
+                                {"params", r.params},
+                                {"train_samples_per_s", std::round(r.train_samples_per_s * 10) / 10},
+                                {"infer_ms_ddim", std::round(r.infer_ms_ddim * 100) / 100},
+                                {"ddim_steps", r.ddim_steps},
+                                {"infer_ms_ddpm", std::round(r.infer_ms_ddpm * 100) / 100},
+                                {"batch", r.batch},
+                                {"threads", r.threads}};
+      if (*json_out) {
+        std::cout << j.dump() << std::endl;
+      } else {
+        std::cout << "preset " << r.preset << " (obs " << r.obs << "), " << r.params << " parameters, " << r.threads
+                  << " threads\n  training   " << j["train_samples_per_s"] << " samples/s at batch " << r.batch
+                  << "\n  inference  " << j["infer_ms_ddim"] << " ms per chunk with DDIM-" << r.ddim_steps << ", "
+                  << j["infer_ms_ddpm"] << " ms with DDPM\n";
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace lookat::cli

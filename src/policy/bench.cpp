@@ -1,0 +1,67 @@
+#include <chrono>
+
+#include "policy/diffusion.h"
+#include "policy/policy.h"
+
+namespace lookat::policy {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+Shapes shapes_for(const PolicyConfig& c, int state_dim, int action_dim, int image_size) {
+  Shapes s{state_dim, action_dim, 0, 0};
+  if (c.obs == "image") s.image_height = s.image_width = image_size;
+  return s;
+}
+
+}  // namespace
+
+long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, int image_size) {
+  DiffusionPolicy model(config, shapes_for(config, state_dim, action_dim, image_size));
+  return count_parameters(*model);
+}
+
+BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int batch, int dim) {
+  configure_runtime(c.threads);
+  torch::manual_seed(c.seed);
+  constexpr int kImage = 96;
+  const Shapes shapes = shapes_for(c, dim, dim, kImage);
+  DiffusionPolicy model(c, shapes);
+  torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(c.lr).weight_decay(c.weight_decay));
+  const torch::Tensor images =
+      c.obs == "image" ? torch::randint(0, 256, {batch, c.n_obs_steps, kImage, kImage, 3}, torch::kUInt8) : torch::Tensor();
+  const torch::Tensor states = torch::rand({batch, c.n_obs_steps, dim}) * 2 - 1;
+  const torch::Tensor actions = torch::rand({batch, c.horizon, dim}) * 2 - 1;
+  const auto train_step = [&] {
+    optimizer.zero_grad();
+    model->loss(images, states, actions).backward();
+    optimizer.step();
+  };
+  train_step();  // warm-up: allocations, OpenMP threads
+  const int steps = 10;
+  auto t0 = Clock::now();
+  for (int i = 0; i < steps; ++i) train_step();
+  BenchResult r;
+  r.preset = preset_name;
+  r.obs = c.obs;
+  r.params = count_parameters(*model);
+  r.train_samples_per_s = steps * batch / (ms_since(t0) / 1000.0);
+  r.batch = batch;
+  r.threads = c.threads;
+  r.ddim_steps = c.ddim_steps;
+  model->eval();
+  const torch::Tensor one_image = images.defined() ? images.slice(0, 0, 1) : torch::Tensor();
+  const torch::Tensor one_state = states.slice(0, 0, 1);
+  model->sample(one_image, one_state, true, c.ddim_steps);
+  const int repeats = 10;
+  t0 = Clock::now();
+  for (int i = 0; i < repeats; ++i) model->sample(one_image, one_state, true, c.ddim_steps);
+  r.infer_ms_ddim = ms_since(t0) / repeats;
+  t0 = Clock::now();
+  model->sample(one_image, one_state, false, c.ddim_steps);
+  r.infer_ms_ddpm = ms_since(t0);
+  return r;
+}
+
+}  // namespace lookat::policy

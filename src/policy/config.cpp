@@ -1,0 +1,223 @@
+#include "policy/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+#include <variant>
+
+#include "policy/presets.h"  // generated: kPresets {name, yaml}
+
+namespace lookat::policy {
+namespace {
+
+using Member = std::variant<std::string PolicyConfig::*, int PolicyConfig::*, double PolicyConfig::*,
+                            bool PolicyConfig::*, std::vector<int> PolicyConfig::*>;
+
+struct Key {
+  const char* name;
+  Member member;
+};
+
+// The one table of keys.
+const std::vector<Key>& keys() {
+  static const std::vector<Key> table = {
+      {"obs", &PolicyConfig::obs},
+      {"n_obs_steps", &PolicyConfig::n_obs_steps},
+      {"horizon", &PolicyConfig::horizon},
+      {"n_action_steps", &PolicyConfig::n_action_steps},
+      {"down_dims", &PolicyConfig::down_dims},
+      {"kernel_size", &PolicyConfig::kernel_size},
+      {"n_groups", &PolicyConfig::n_groups},
+      {"diffusion_step_embed_dim", &PolicyConfig::diffusion_step_embed_dim},
+      {"encoder", &PolicyConfig::encoder},
+      {"image_feature_dim", &PolicyConfig::image_feature_dim},
+      {"crop_ratio", &PolicyConfig::crop_ratio},
+      {"num_train_timesteps", &PolicyConfig::num_train_timesteps},
+      {"clip_sample", &PolicyConfig::clip_sample},
+      {"inference", &PolicyConfig::inference},
+      {"ddim_steps", &PolicyConfig::ddim_steps},
+      {"batch_size", &PolicyConfig::batch_size},
+      {"lr", &PolicyConfig::lr},
+      {"weight_decay", &PolicyConfig::weight_decay},
+      {"warmup_steps", &PolicyConfig::warmup_steps},
+      {"epochs", &PolicyConfig::epochs},
+      {"checkpoint_every", &PolicyConfig::checkpoint_every},
+      {"ema_power", &PolicyConfig::ema_power},
+      {"ema_max_decay", &PolicyConfig::ema_max_decay},
+      {"seed", &PolicyConfig::seed},
+      {"device", &PolicyConfig::device},
+      {"threads", &PolicyConfig::threads},
+  };
+  return table;
+}
+
+std::string key_list() {
+  std::string out;
+  for (const Key& k : keys()) out += (out.empty() ? "" : ", ") + std::string(k.name);
+  return out;
+}
+
+const Key& find_key(const std::string& name, const std::string& where) {
+  for (const Key& k : keys()) {
+    if (name == k.name) return k;
+  }
+  throw std::invalid_argument(where + ": unknown key '" + name + "'; known keys: " + key_list());
+}
+
+void set_value(PolicyConfig& c, const Key& key, const YAML::Node& node, const std::string& where) {
+  const std::string at = where + ": '" + key.name + "'";
+  try {
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_reference_t<decltype(c.*member)>;
+          if constexpr (std::is_same_v<T, std::vector<int>>) {
+            if (!node.IsSequence()) throw std::invalid_argument(at + " must be a list of integers, e.g. [64, 128]");
+          } else if (!node.IsScalar()) {
+            throw std::invalid_argument(at + " must be a single value");
+          }
+          c.*member = node.as<T>();
+        },
+        key.member);
+  } catch (const YAML::BadConversion&) {
+    const char* expected = std::visit(
+        [](auto member) -> const char* {
+          using T = std::remove_reference_t<decltype(PolicyConfig{}.*member)>;
+          if constexpr (std::is_same_v<T, int>) return "an integer";
+          if constexpr (std::is_same_v<T, double>) return "a number";
+          if constexpr (std::is_same_v<T, bool>) return "true or false";
+          if constexpr (std::is_same_v<T, std::string>) return "a word";
+          return "a list of integers";
+        },
+        key.member);
+    throw std::invalid_argument(at + " must be " + expected + ", got '" + YAML::Dump(node) + "'");
+  }
+}
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw std::invalid_argument(message);
+}
+
+}  // namespace
+
+std::vector<std::string> preset_names() {
+  std::vector<std::string> names;
+  for (const auto& p : kPresets) names.emplace_back(p.name);
+  return names;
+}
+
+PolicyConfig parse_config(const std::string& yaml, const std::string& where) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    throw std::invalid_argument(where + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " +
+                                e.msg);
+  }
+  PolicyConfig config;
+  if (root.IsNull()) return config;
+  if (!root.IsMap()) throw std::invalid_argument(where + ": expected 'key: value' lines");
+  for (const auto& item : root) {
+    const std::string name = item.first.as<std::string>();
+    set_value(config, find_key(name, where), item.second, where);
+  }
+  validate(config);
+  return config;
+}
+
+PolicyConfig load_config(const std::string& name_or_path) {
+  const std::filesystem::path path(name_or_path);
+  if (path.extension() == ".yaml" || path.extension() == ".yml") {
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument("cannot read config " + name_or_path);
+    std::stringstream text;
+    text << in.rdbuf();
+    return parse_config(text.str(), name_or_path);
+  }
+  for (const auto& p : kPresets) {
+    if (name_or_path == p.name) return parse_config(p.yaml, std::string("preset ") + p.name);
+  }
+  std::string names;
+  for (const auto& n : preset_names()) names += (names.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown preset '" + name_or_path + "'; choose one of " + names +
+                              " or give a .yaml file");
+}
+
+void apply_override(PolicyConfig& config, const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw std::invalid_argument("override '" + assignment + "' must look like key=value");
+  }
+  const std::string name = assignment.substr(0, eq);
+  const std::string where = "override " + assignment;
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::ParserException& e) {
+    throw std::invalid_argument(where + ": " + e.msg);
+  }
+  // On a bad value the configuration stays as it was.
+  PolicyConfig changed = config;
+  set_value(changed, find_key(name, "override"), value, where);
+  validate(changed);
+  config = changed;
+}
+
+void validate(const PolicyConfig& c) {
+  require(c.obs == "image" || c.obs == "state", "obs must be image or state, got '" + c.obs + "'");
+  require(c.encoder == "small" || c.encoder == "resnet18", "encoder must be small or resnet18, got '" + c.encoder + "'");
+  require(c.inference == "ddim" || c.inference == "ddpm", "inference must be ddim or ddpm, got '" + c.inference + "'");
+  require(c.device == "cpu" || c.device.rfind("cuda", 0) == 0, "device must be cpu or cuda[:N], got '" + c.device + "'");
+  require(c.n_obs_steps >= 1, "n_obs_steps must be at least 1");
+  require(!c.down_dims.empty(), "down_dims must not be empty");
+  for (int d : c.down_dims) require(d > 0 && d % c.n_groups == 0, "each of down_dims must be a positive multiple of n_groups");
+  const int stride = 1 << (c.down_dims.size() - 1);
+  require(c.horizon >= 2 && c.horizon % stride == 0,
+          "horizon must be a multiple of " + std::to_string(stride) + " (2 to the number of down_dims minus 1), got " +
+              std::to_string(c.horizon));
+  require(c.n_action_steps >= 1 && c.n_action_steps + c.n_obs_steps - 1 <= c.horizon,
+          "n_action_steps must be at least 1 and n_obs_steps - 1 + n_action_steps at most horizon");
+  require(c.kernel_size >= 1 && c.kernel_size % 2 == 1, "kernel_size must be odd");
+  require(c.n_groups >= 1, "n_groups must be at least 1");
+  require(c.diffusion_step_embed_dim >= 2 && c.diffusion_step_embed_dim % 2 == 0,
+          "diffusion_step_embed_dim must be even and at least 2");
+  require(c.image_feature_dim >= 1, "image_feature_dim must be at least 1");
+  require(c.crop_ratio > 0.0 && c.crop_ratio <= 1.0, "crop_ratio must be in (0, 1]");
+  require(c.num_train_timesteps >= 2, "num_train_timesteps must be at least 2");
+  require(c.ddim_steps >= 1 && c.ddim_steps <= c.num_train_timesteps, "ddim_steps must be in [1, num_train_timesteps]");
+  require(c.batch_size >= 1, "batch_size must be at least 1");
+  require(c.lr > 0.0, "lr must be positive");
+  require(c.weight_decay >= 0.0, "weight_decay must not be negative");
+  require(c.warmup_steps >= 0, "warmup_steps must not be negative");
+  require(c.epochs >= 1, "epochs must be at least 1");
+  require(c.checkpoint_every >= 1, "checkpoint_every must be at least 1");
+  require(c.ema_power > 0.0, "ema_power must be positive");
+  require(c.ema_max_decay >= 0.0 && c.ema_max_decay < 1.0, "ema_max_decay must be in [0, 1)");
+  require(c.seed >= 0, "seed must not be negative");
+  require(c.threads >= 1, "threads must be at least 1");
+}
+
+std::string to_yaml(const PolicyConfig& c) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  for (const Key& k : keys()) {
+    out << YAML::Key << k.name << YAML::Value;
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_reference_t<decltype(c.*member)>;
+          if constexpr (std::is_same_v<T, std::vector<int>>) {
+            out << YAML::Flow << c.*member;
+          } else {
+            out << c.*member;
+          }
+        },
+        k.member);
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace lookat::policy

@@ -1,0 +1,101 @@
+#include "policy/diffusion.h"
+
+#include <malloc.h>
+
+#include <cmath>
+
+namespace lookat::policy {
+
+DiffusionPolicyImpl::DiffusionPolicyImpl(const PolicyConfig& c, const Shapes& s)
+    : config(c), shapes(s), schedule(c.num_train_timesteps) {
+  int per_step = s.state_dim;
+  if (c.obs == "image") {
+    encoder = register_module("encoder", ImageEncoder(c));
+    per_step += encoder->feature_dim;
+  }
+  unet = register_module("unet", ConditionalUnet1d(s.action_dim, per_step * c.n_obs_steps, c));
+}
+
+torch::Tensor DiffusionPolicyImpl::condition(const torch::Tensor& images, const torch::Tensor& states, bool training) {
+  const int64_t B = states.size(0), n = states.size(1);
+  torch::Tensor per_step = states;
+  if (encoder) {
+    const torch::Tensor flat = images.reshape({B * n, images.size(2), images.size(3), 3});
+    const torch::Tensor features = encoder(crop_images(flat, config.crop_ratio, training)).view({B, n, -1});
+    per_step = torch::cat({features, states}, 2);
+  }
+  return per_step.reshape({B, -1});
+}
+
+torch::Tensor DiffusionPolicyImpl::loss(const torch::Tensor& images, const torch::Tensor& states,
+                                        const torch::Tensor& actions) {
+  const int64_t B = actions.size(0);
+  const torch::Tensor cond = condition(images, states, true);
+  const torch::Tensor noise = torch::randn_like(actions);
+  const torch::Tensor steps = torch::randint(0, schedule.train_timesteps(), {B}, torch::kLong);
+  const torch::Tensor abar = torch::tensor(schedule.alphas_cumprod(), torch::kDouble).to(torch::kFloat).index_select(0, steps).view({B, 1, 1});
+  const torch::Tensor noisy = abar.sqrt() * actions + (1 - abar).sqrt() * noise;
+  return torch::mse_loss(unet(noisy, steps, cond), noise);
+}
+
+torch::Tensor DiffusionPolicyImpl::ddim_step(const torch::Tensor& x, const torch::Tensor& eps, int t, int t_prev) const {
+  const double abar = schedule.alpha_bar(t), abar_prev = schedule.alpha_bar(t_prev);
+  torch::Tensor x0 = (x - std::sqrt(1 - abar) * eps) / std::sqrt(abar);
+  if (config.clip_sample) x0 = x0.clamp(-1, 1);
+  const torch::Tensor eps_clipped = (x - std::sqrt(abar) * x0) / std::sqrt(1 - abar);
+  return std::sqrt(abar_prev) * x0 + std::sqrt(1 - abar_prev) * eps_clipped;
+}
+
+torch::Tensor DiffusionPolicyImpl::ddpm_step(const torch::Tensor& x, const torch::Tensor& eps, int t) const {
+  const double abar = schedule.alpha_bar(t);
+  torch::Tensor x0 = (x - std::sqrt(1 - abar) * eps) / std::sqrt(abar);
+  if (config.clip_sample) x0 = x0.clamp(-1, 1);
+  const NoiseSchedule::DdpmCoefficients k = schedule.ddpm(t);
+  torch::Tensor prev = k.x0 * x0 + k.xt * x;
+  if (t > 0) prev = prev + k.sigma * torch::randn_like(x);
+  return prev;
+}
+
+torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const torch::Tensor& states, bool ddim,
+                                          int ddim_steps) {
+  torch::NoGradGuard no_grad;
+  const int64_t B = states.size(0);
+  const torch::Tensor cond = condition(images, states, false);
+  torch::Tensor x = torch::randn({B, config.horizon, shapes.action_dim});
+  const auto eps_at = [&](int t) { return unet(x, torch::full({B}, t, torch::kLong), cond); };
+  if (ddim) {
+    const std::vector<int> steps = schedule.ddim_timesteps(ddim_steps);
+    const int ratio = schedule.train_timesteps() / ddim_steps;
+    for (int t : steps) x = ddim_step(x, eps_at(t), t, t - ratio);
+  } else {
+    for (int t = schedule.train_timesteps() - 1; t >= 0; --t) x = ddpm_step(x, eps_at(t), t);
+  }
+  return x;
+}
+
+Ema::Ema(DiffusionPolicy& model, DiffusionPolicy& averaged, double power, double max_decay)
+    : model_(model), averaged_(averaged), power_(power), max_decay_(max_decay) {}
+
+double Ema::decay_at(int step, double power, double max_decay) {
+  if (step <= 0) return 0.0;
+  return std::clamp(1.0 - std::pow(1.0 + step, -power), 0.0, max_decay);
+}
+
+void Ema::update(int step) {
+  torch::NoGradGuard no_grad;
+  const double decay = decay_at(step, power_, max_decay_);
+  auto source = model_->parameters();
+  auto target = averaged_->parameters();
+  for (size_t i = 0; i < source.size(); ++i) target[i].mul_(decay).add_(source[i], 1.0 - decay);
+  auto source_buffers = model_->buffers();
+  auto target_buffers = averaged_->buffers();
+  for (size_t i = 0; i < source_buffers.size(); ++i) target_buffers[i].copy_(source_buffers[i]);
+}
+
+void configure_runtime(int threads) {
+  torch::set_num_threads(threads);
+  ::mallopt(M_MMAP_MAX, 0);
+  ::mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+}
+
+}  // namespace lookat::policy

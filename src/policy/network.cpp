@@ -1,0 +1,193 @@
+#include "policy/network.h"
+
+#include <cmath>
+
+namespace lookat::policy {
+namespace nn = torch::nn;
+
+torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim) {
+  const int half = dim / 2;
+  const double scale = std::log(10000.0) / (half - 1);
+  const torch::Tensor freqs = torch::exp(torch::arange(half, steps.options().dtype(torch::kFloat)) * -scale);
+  const torch::Tensor angles = steps.to(torch::kFloat).unsqueeze(1) * freqs.unsqueeze(0);
+  return torch::cat({angles.sin(), angles.cos()}, 1);
+}
+
+Conv1dBlockImpl::Conv1dBlockImpl(int in, int out, int kernel, int groups)
+    : conv(register_module("conv", nn::Conv1d(nn::Conv1dOptions(in, out, kernel).padding(kernel / 2)))),
+      norm(register_module("norm", nn::GroupNorm(groups, out))) {}
+
+torch::Tensor Conv1dBlockImpl::forward(const torch::Tensor& x) { return torch::mish(norm(conv(x))); }
+
+ConditionalResidualBlockImpl::ConditionalResidualBlockImpl(int in, int out, int cond_dim, int kernel, int groups)
+    : block0(register_module("block0", Conv1dBlock(in, out, kernel, groups))),
+      block1(register_module("block1", Conv1dBlock(out, out, kernel, groups))),
+      film(register_module("film", nn::Linear(cond_dim, 2 * out))),
+      out_channels(out) {
+  if (in != out) residual = register_module("residual", nn::Conv1d(nn::Conv1dOptions(in, out, 1)));
+}
+
+torch::Tensor ConditionalResidualBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& cond) {
+  torch::Tensor h = block0(x);
+  // FiLM: scale and bias per channel from Mish(cond).
+  const torch::Tensor film_out = film(torch::mish(cond)).view({-1, 2, out_channels, 1});
+  h = film_out.select(1, 0) * h + film_out.select(1, 1);
+  h = block1(h);
+  return h + (residual ? residual(x) : x);
+}
+
+ConditionalUnet1dImpl::ConditionalUnet1dImpl(int action_dim, int global_cond_dim, const PolicyConfig& c)
+    : step_embed_dim(c.diffusion_step_embed_dim) {
+  const int dsed = c.diffusion_step_embed_dim;
+  step_encoder = register_module(
+      "step_encoder", nn::Sequential(nn::Linear(dsed, 4 * dsed), nn::Mish(), nn::Linear(4 * dsed, dsed)));
+  const int cond_dim = dsed + global_cond_dim;
+  std::vector<int> dims = {action_dim};
+  dims.insert(dims.end(), c.down_dims.begin(), c.down_dims.end());
+  const int levels = static_cast<int>(c.down_dims.size());
+  for (int i = 0; i < levels; ++i) {
+    const std::string name = "down" + std::to_string(i);
+    down_blocks.emplace_back(
+        register_module(name + "_a", ConditionalResidualBlock(dims[i], dims[i + 1], cond_dim, c.kernel_size, c.n_groups)),
+        register_module(name + "_b",
+                        ConditionalResidualBlock(dims[i + 1], dims[i + 1], cond_dim, c.kernel_size, c.n_groups)));
+    if (i < levels - 1) {
+      downsample.push_back(register_module(
+          name + "_downsample", nn::Conv1d(nn::Conv1dOptions(dims[i + 1], dims[i + 1], 3).stride(2).padding(1))));
+    }
+  }
+  const int mid = dims.back();
+  mid0 = register_module("mid0", ConditionalResidualBlock(mid, mid, cond_dim, c.kernel_size, c.n_groups));
+  mid1 = register_module("mid1", ConditionalResidualBlock(mid, mid, cond_dim, c.kernel_size, c.n_groups));
+  // Up: from the deepest level back to the first, each taking the skip connection.
+  for (int i = levels - 1; i >= 1; --i) {
+    const std::string name = "up" + std::to_string(i);
+    const int in = dims[i + 1], out = dims[i];
+    up_blocks.emplace_back(
+        register_module(name + "_a", ConditionalResidualBlock(2 * in, out, cond_dim, c.kernel_size, c.n_groups)),
+        register_module(name + "_b", ConditionalResidualBlock(out, out, cond_dim, c.kernel_size, c.n_groups)));
+    upsample.push_back(register_module(
+        name + "_upsample", nn::ConvTranspose1d(nn::ConvTranspose1dOptions(out, out, 4).stride(2).padding(1))));
+  }
+  final_block = register_module("final_block", Conv1dBlock(dims[1], dims[1], c.kernel_size, c.n_groups));
+  final_conv = register_module("final_conv", nn::Conv1d(nn::Conv1dOptions(dims[1], action_dim, 1)));
+}
+
+torch::Tensor ConditionalUnet1dImpl::forward(const torch::Tensor& sample, const torch::Tensor& steps,
+                                             const torch::Tensor& global_cond) {
+  torch::Tensor x = sample.transpose(1, 2);  // (B, action_dim, horizon)
+  const torch::Tensor cond = torch::cat({step_encoder->forward(sinusoidal_embedding(steps, step_embed_dim)), global_cond}, 1);
+  std::vector<torch::Tensor> skips;
+  for (size_t i = 0; i < down_blocks.size(); ++i) {
+    x = down_blocks[i].second(down_blocks[i].first(x, cond), cond);
+    skips.push_back(x);
+    if (i < downsample.size()) x = downsample[i](x);
+  }
+  x = mid1(mid0(x, cond), cond);
+  for (size_t i = 0; i < up_blocks.size(); ++i) {
+    x = torch::cat({x, skips[skips.size() - 1 - i]}, 1);
+    x = up_blocks[i].second(up_blocks[i].first(x, cond), cond);
+    x = upsample[i](x);
+  }
+  x = final_conv(final_block(x));
+  return x.transpose(1, 2);
+}
+
+namespace {
+
+// ResNet-18 basic block with GroupNorm (channels / 16 groups, as Chi et al.).
+struct BasicBlockImpl : nn::Module {
+  BasicBlockImpl(int in, int out, int stride) {
+    conv1 = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
+    norm1 = register_module("norm1", nn::GroupNorm(out / 16, out));
+    conv2 = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(out, out, 3).padding(1).bias(false)));
+    norm2 = register_module("norm2", nn::GroupNorm(out / 16, out));
+    if (stride != 1 || in != out) {
+      down = register_module("down", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(in, out, 1).stride(stride).bias(false)),
+                                                    nn::GroupNorm(out / 16, out)));
+    }
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    const torch::Tensor h = norm2(conv2(torch::relu(norm1(conv1(x)))));
+    return torch::relu(h + (down ? down->forward(x) : x));
+  }
+  nn::Conv2d conv1{nullptr}, conv2{nullptr};
+  nn::GroupNorm norm1{nullptr}, norm2{nullptr};
+  nn::Sequential down{nullptr};
+};
+TORCH_MODULE(BasicBlock);
+
+nn::Sequential resnet18_group_norm() {
+  nn::Sequential s(nn::Conv2d(nn::Conv2dOptions(3, 64, 7).stride(2).padding(3).bias(false)), nn::GroupNorm(4, 64),
+                   nn::ReLU(), nn::MaxPool2d(nn::MaxPool2dOptions(3).stride(2).padding(1)));
+  int in = 64;
+  for (int width : {64, 128, 256, 512}) {
+    s->push_back(BasicBlock(in, width, width == 64 ? 1 : 2));
+    s->push_back(BasicBlock(width, width, 1));
+    in = width;
+  }
+  s->push_back(nn::AdaptiveAvgPool2d(nn::AdaptiveAvgPool2dOptions(1)));
+  s->push_back(nn::Flatten());
+  return s;
+}
+
+nn::Sequential small_convnet() {
+  nn::Sequential s;
+  int in = 3;
+  for (auto [width, kernel] : {std::pair{32, 5}, std::pair{64, 3}, std::pair{128, 3}, std::pair{128, 3}}) {
+    s->push_back(nn::Conv2d(nn::Conv2dOptions(in, width, kernel).stride(2).padding(kernel / 2)));
+    s->push_back(nn::GroupNorm(8, width));
+    s->push_back(nn::Mish());
+    in = width;
+  }
+  s->push_back(nn::AdaptiveAvgPool2d(nn::AdaptiveAvgPool2dOptions(1)));
+  s->push_back(nn::Flatten());
+  return s;
+}
+
+}  // namespace
+
+ImageEncoderImpl::ImageEncoderImpl(const PolicyConfig& c) {
+  if (c.encoder == "resnet18") {
+    body = register_module("body", resnet18_group_norm());
+    feature_dim = 512;
+  } else {
+    body = register_module("body", small_convnet());
+    head = register_module("head", nn::Linear(128, c.image_feature_dim));
+    feature_dim = c.image_feature_dim;
+  }
+}
+
+torch::Tensor ImageEncoderImpl::forward(const torch::Tensor& images) {
+  const torch::Tensor features = body->forward(images);
+  return head ? head(features) : features;
+}
+
+torch::Tensor crop_images(const torch::Tensor& images_uint8, double crop_ratio, bool random) {
+  const int64_t B = images_uint8.size(0), H = images_uint8.size(1), W = images_uint8.size(2);
+  const int64_t h = std::max<int64_t>(1, std::lround(H * crop_ratio)), w = std::max<int64_t>(1, std::lround(W * crop_ratio));
+  const torch::Tensor chw = images_uint8.permute({0, 3, 1, 2});
+  if (!random) {
+    const int64_t top = (H - h) / 2, left = (W - w) / 2;
+    return chw.slice(2, top, top + h).slice(3, left, left + w).to(torch::kFloat).div(255.0);
+  }
+  std::vector<torch::Tensor> crops;
+  crops.reserve(B);
+  const torch::Tensor tops = torch::randint(0, H - h + 1, {B}, torch::kLong);
+  const torch::Tensor lefts = torch::randint(0, W - w + 1, {B}, torch::kLong);
+  for (int64_t b = 0; b < B; ++b) {
+    const int64_t top = tops[b].item<int64_t>(), left = lefts[b].item<int64_t>();
+    crops.push_back(chw[b].slice(1, top, top + h).slice(2, left, left + w));
+  }
+  return torch::stack(crops).to(torch::kFloat).div(255.0);
+}
+
+long count_parameters(torch::nn::Module& module) {
+  long n = 0;
+  for (const auto& p : module.parameters()) {
+    if (p.requires_grad()) n += p.numel();
+  }
+  return n;
+}
+
+}  // namespace lookat::policy

@@ -1,0 +1,96 @@
+// The diffusion policy's public face, free of libtorch headers: benchmarking
+// now; training and acting build on the same model (policy/diffusion.h).
+#pragma once
+
+#include <string>
+
+#include "policy/config.h"
+
+namespace lookat::policy {
+
+struct BenchResult {
+  std::string preset;
+  std::string obs;
+  long params = 0;               ///< every trained parameter (encoder + U-Net)
+  double train_samples_per_s = 0;
+  double infer_ms_ddim = 0;      ///< one chunk, batch 1
+  int ddim_steps = 0;
+  double infer_ms_ddpm = 0;      ///< one chunk, batch 1, all training steps
+  int batch = 0;
+  int threads = 0;
+};
+
+/// \brief Trains and samples on synthetic data of the right shapes: robot state
+/// and actions of `dim` (10: L_E), 96x96 images in image mode.
+BenchResult bench(const PolicyConfig& config, const std::string& preset_name, int batch, int dim);
+
+/// \brief Parameters of the model a configuration builds (for the given dims).
+long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, int image_size);
+
+}  // namespace lookat::policy
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace lookat::policy {
+
+struct TrainOptions {
+  std::filesystem::path data;     ///< dataset from lookat collect
+  std::string space = "L_E";
+  PolicyConfig config;            ///< resolved (preset + overrides)
+  std::filesystem::path out;      ///< run directory
+  bool resume = false;            ///< continue the run in `out` from its latest checkpoint
+  bool force = false;             ///< replace an existing run directory
+};
+
+struct EpochReport {
+  int epoch = 0;          ///< 1-based, finished
+  int epochs = 0;
+  double loss = 0;        ///< mean training loss of the epoch
+  double lr = 0;
+  double samples_per_s = 0;
+  long samples = 0;       ///< windows in the dataset
+};
+
+struct TrainResult {
+  bool interrupted = false;
+  int epochs_done = 0;
+  double final_loss = 0;
+};
+
+/// \brief Trains a policy (see README "Training"). on_epoch is called after every
+/// epoch; stop is polled between batches: a stop keeps the last checkpoint.
+TrainResult train(const TrainOptions& options, const std::function<void(const EpochReport&)>& on_epoch,
+                  const std::function<bool()>& stop);
+
+/// One environment's observation at one step, in the run's space.
+struct Observation {
+  Eigen::VectorXd state;                ///< robot state in the space (+ object state in obs=state mode)
+  std::vector<std::uint8_t> ego_rgb;    ///< H x W x 3, image mode only
+};
+
+/// \brief A trained policy loaded from a run directory (EMA weights).
+class Policy {
+ public:
+  /// checkpoint: "latest" or an epoch number.
+  Policy(const std::filesystem::path& run_dir, const std::string& checkpoint = "latest");
+  ~Policy();
+  Policy(Policy&&) noexcept;
+  /// \brief For each environment, its last n_obs_steps observations (oldest
+  /// first) -> the next n_action_steps actions in the space (unnormalised).
+  std::vector<std::vector<Eigen::VectorXd>> act(const std::vector<std::vector<Observation>>& histories);
+  const PolicyConfig& config() const;
+  const std::string& space() const;
+  const std::string& task() const;
+  int epoch() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lookat::policy

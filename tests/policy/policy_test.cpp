@@ -1,0 +1,268 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "data/dataset.h"
+#include "policy/config.h"
+#include "policy/diffusion.h"
+#include "policy/normalizer.h"
+#include "policy/policy.h"
+#include "policy/schedule.h"
+
+namespace lookat::policy {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(PolicyConfig, PresetsLoadAndOverridesApply) {
+  for (const std::string& name : preset_names()) EXPECT_NO_THROW(load_config(name)) << name;
+  PolicyConfig c = load_config("cpu");
+  EXPECT_EQ(c.down_dims, (std::vector<int>{64, 128, 256}));
+  apply_override(c, "down_dims=[32, 64]");
+  apply_override(c, "obs=state");
+  apply_override(c, "lr=3e-4");
+  EXPECT_EQ(c.down_dims, (std::vector<int>{32, 64}));
+  EXPECT_EQ(c.obs, "state");
+  EXPECT_DOUBLE_EQ(c.lr, 3e-4);
+  // The YAML a run stores reads back to the same settings.
+  EXPECT_EQ(to_yaml(parse_config(to_yaml(c), "round trip")), to_yaml(c));
+  const PolicyConfig paper = load_config("paper");
+  EXPECT_EQ(paper.down_dims, (std::vector<int>{256, 512, 1024}));
+  EXPECT_EQ(paper.encoder, "resnet18");
+}
+
+void expect_error(const std::function<void()>& f, const std::string& message) {
+  try {
+    f();
+    FAIL() << "no error, expected: " << message;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+  }
+}
+
+TEST(PolicyConfig, BadSettingsNameTheProblem) {
+  PolicyConfig c = load_config("cpu");
+  expect_error([&] { apply_override(c, "hoizon=16"); }, "unknown key 'hoizon'");
+  expect_error([&] { apply_override(c, "horizon=sixteen"); }, "'horizon' must be an integer");
+  expect_error([&] { apply_override(c, "horizon=10"); }, "horizon must be a multiple of 4");
+  expect_error([&] { apply_override(c, "down_dims=64"); }, "must be a list of integers");
+  expect_error([&] { apply_override(c, "obs=video"); }, "obs must be image or state");
+  expect_error([&] { apply_override(c, "lr=-1"); }, "lr must be positive");
+  expect_error([&] { apply_override(c, "horizon"); }, "must look like key=value");
+  expect_error([&] { parse_config("horizon: [16\nobs: image", "bad.yaml"); }, "bad.yaml: YAML syntax error");
+  expect_error([&] { load_config("gpu"); }, "unknown preset 'gpu'");
+  EXPECT_EQ(to_yaml(c), to_yaml(load_config("cpu")));  // failed overrides changed nothing
+}
+
+TEST(Schedule, SquaredCosineBetasAndClosedForms) {
+  const NoiseSchedule s(100);
+  const auto f = [](double t) { return std::pow(std::cos((t + 0.008) / 1.008 * std::numbers::pi / 2), 2); };
+  // The product of the uncapped betas telescopes to alpha_bar(t + 1) / alpha_bar(0).
+  for (int t = 0; t < 90; ++t) EXPECT_NEAR(s.alphas_cumprod()[t], f((t + 1) / 100.0) / f(0.0), 1e-12) << t;
+  EXPECT_NEAR(s.betas().back(), 0.999, 1e-12);  // capped
+  EXPECT_EQ(s.ddim_timesteps(10), (std::vector<int>{90, 80, 70, 60, 50, 40, 30, 20, 10, 0}));
+  const auto k = s.ddpm(50);
+  const double abar = s.alpha_bar(50), abar_prev = s.alpha_bar(49), beta = 1 - abar / abar_prev;
+  EXPECT_NEAR(k.x0, std::sqrt(abar_prev) * beta / (1 - abar), 1e-15);
+  EXPECT_NEAR(k.sigma * k.sigma, (1 - abar_prev) / (1 - abar) * beta, 1e-15);
+  EXPECT_EQ(s.ddpm(0).sigma, 0.0);
+}
+
+TEST(Diffusion, DdimStepIsTheClosedForm) {
+  PolicyConfig c = load_config("tiny");
+  DiffusionPolicy model(c, Shapes{3, 2, 0, 0});
+  const torch::Tensor x = torch::tensor({{0.3f, -0.2f}}).view({1, 1, 2});
+  const torch::Tensor eps = torch::tensor({{0.1f, 0.5f}}).view({1, 1, 2});
+  const NoiseSchedule& s = model->schedule;
+  const int t = 60, t_prev = 50;
+  const torch::Tensor out = model->ddim_step(x, eps, t, t_prev);
+  for (int i = 0; i < 2; ++i) {
+    const double xv = x.view({-1})[i].item<double>(), ev = eps.view({-1})[i].item<double>();
+    double x0 = (xv - std::sqrt(1 - s.alpha_bar(t)) * ev) / std::sqrt(s.alpha_bar(t));
+    x0 = std::clamp(x0, -1.0, 1.0);
+    const double e2 = (xv - std::sqrt(s.alpha_bar(t)) * x0) / std::sqrt(1 - s.alpha_bar(t));
+    const double expected = std::sqrt(s.alpha_bar(t_prev)) * x0 + std::sqrt(1 - s.alpha_bar(t_prev)) * e2;
+    EXPECT_NEAR(out.view({-1})[i].item<double>(), expected, 1e-6);
+  }
+  // The last step lands on the clipped x0 itself.
+  const torch::Tensor last = model->ddim_step(x, eps, 0, -10);
+  EXPECT_LE(last.abs().max().item<double>(), 1.0 + 1e-6);
+}
+
+TEST(Diffusion, OutputShapesForEveryPreset) {
+  for (const std::string& name : preset_names()) {
+    for (const char* obs : {"state", "image"}) {
+      PolicyConfig c = load_config(name);
+      c.obs = obs;
+      const Shapes shapes{12, 10, c.obs == std::string("image") ? 64 : 0, c.obs == std::string("image") ? 64 : 0};
+      DiffusionPolicy model(c, shapes);
+      const torch::Tensor states = torch::zeros({2, c.n_obs_steps, 12});
+      const torch::Tensor images =
+          c.obs == "image" ? torch::zeros({2, c.n_obs_steps, 64, 64, 3}, torch::kUInt8) : torch::Tensor();
+      const torch::Tensor actions = torch::zeros({2, c.horizon, 10});
+      EXPECT_EQ(model->loss(images, states, actions).dim(), 0) << name << " " << obs;
+      const torch::Tensor chunk = model->sample(images, states, true, 2);
+      EXPECT_EQ(chunk.sizes(), (std::vector<int64_t>{2, c.horizon, 10})) << name << " " << obs;
+    }
+  }
+}
+
+TEST(Diffusion, PaperPresetHasTheReferenceParameterCounts) {
+  PolicyConfig c = load_config("paper");
+  // U-Net 256/512/1024 with a 148-wide observation condition: about 65 M.
+  ConditionalUnet1d unet(10, 148, c);
+  EXPECT_NEAR(count_parameters(*unet) / 1e6, 65.0, 65.0 * 0.05);
+  ImageEncoder resnet(c);
+  EXPECT_NEAR(count_parameters(*resnet) / 1e6, 11.2, 11.2 * 0.05);
+  // With 512-wide image features per observation step, about 80 M.
+  ConditionalUnet1d with_images(10, 2 * (512 + 10), c);
+  EXPECT_NEAR(count_parameters(*with_images) / 1e6, 80.0, 80.0 * 0.05);
+}
+
+TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) {
+  torch::manual_seed(0);
+  PolicyConfig c = load_config("tiny");
+  c.lr = 3e-3;
+  DiffusionPolicy model(c, Shapes{1, 1, 0, 0});
+  torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(c.lr));
+  const int B = 64;
+  const torch::Tensor states = torch::zeros({B, c.n_obs_steps, 1});
+  for (int step = 0; step < 400; ++step) {
+    // Half the demonstrations go to -0.8, half to +0.8, from the same observation.
+    const torch::Tensor sign = torch::randint(0, 2, {B, 1, 1}).to(torch::kFloat) * 2 - 1;
+    const torch::Tensor actions = (0.8 * sign).expand({B, c.horizon, 1});
+    optimizer.zero_grad();
+    model->loss(torch::Tensor(), states, actions).backward();
+    optimizer.step();
+  }
+  model->eval();
+  const torch::Tensor chunk = model->sample(torch::Tensor(), torch::zeros({200, c.n_obs_steps, 1}), true, 10);
+  const torch::Tensor mean = chunk.mean({1, 2});
+  const double high = (mean > 0.5).to(torch::kFloat).mean().item<double>();
+  const double low = (mean < -0.5).to(torch::kFloat).mean().item<double>();
+  EXPECT_GT(high, 0.2);
+  EXPECT_GT(low, 0.2);
+  EXPECT_GT(high + low, 0.9);  // few samples between the modes
+}
+
+TEST(Normalizer, RoundTripsAndHandlesConstantDimensions) {
+  Eigen::MatrixXd rows(3, 3);
+  rows << 0, 5, 1, 2, 5, -1, 4, 5, 0;
+  const Normalizer n = Normalizer::fit(rows);
+  EXPECT_TRUE(n.normalize(Eigen::Vector3d(0, 5, -1)).isApprox(Eigen::Vector3d(-1, 0, -1)));
+  EXPECT_TRUE(n.normalize(Eigen::Vector3d(4, 5, 1)).isApprox(Eigen::Vector3d(1, 0, 1)));
+  const Eigen::Vector3d x(1.3, 5, 0.2);
+  EXPECT_TRUE(n.unnormalize(n.normalize(x)).isApprox(x, 1e-12));
+  const Normalizer back = Normalizer::from_json(n.to_json());
+  EXPECT_EQ(back.lower(), n.lower());
+  EXPECT_EQ(back.upper(), n.upper());
+}
+
+class TempDir {
+ public:
+  TempDir() : path_(fs::temp_directory_path() / ("lookat_policy_test_" + std::to_string(::getpid()))) {
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  fs::path path_;
+};
+
+// A small dataset without images: the home pose with smooth motion.
+fs::path make_dataset(const TempDir& dir) {
+  std::vector<fs::path> parts;
+  for (int e = 0; e < 3; ++e) {
+    data::Episode ep;
+    ep.seed = e;
+    ep.success = true;
+    for (int t = 0; t < 30; ++t) {
+      robot::Config q = robot::default_model().home;
+      q[2] += 0.2 * std::sin(0.1 * t + e);
+      q[11] += 0.1 * std::cos(0.1 * t);
+      ep.qpos.push_back(q);
+      q[2] += 0.01;
+      ep.actions.push_back(q);
+      ep.object.push_back({0.1 * e, 0.0, 0.025});
+    }
+    parts.push_back(dir / ("part" + std::to_string(e) + ".h5"));
+    data::write_episode_file(parts.back(), ep);
+  }
+  data::DatasetInfo info;
+  info.task = "pick_place";
+  info.control_hz = 50;
+  info.object_labels = {"a", "b", "c"};
+  info.env_args = "{}";
+  info.version = "test";
+  data::merge_episode_files(dir / "tiny.h5", parts, info);
+  return dir / "tiny.h5";
+}
+
+std::vector<Eigen::VectorXd> act_once(const fs::path& run, const std::string& checkpoint = "latest") {
+  Policy policy(run, checkpoint);
+  torch::manual_seed(123);
+  Observation obs{Eigen::VectorXd::Constant(13, 0.1), {}};  // L_E state (10) + object (3)
+  return policy.act({{obs, obs}})[0];
+}
+
+TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
+  TempDir dir;
+  const fs::path data = make_dataset(dir);
+  TrainOptions o;
+  o.data = data;
+  o.space = "L_E";
+  o.config = load_config("tiny");
+  o.config.epochs = 4;
+  o.out = dir / "straight";
+  std::vector<double> losses;
+  train(o, [&](const EpochReport& e) { losses.push_back(e.loss); }, [] { return false; });
+  ASSERT_EQ(losses.size(), 4u);
+  EXPECT_LT(losses.back(), losses.front());
+  for (const char* f : {"config.yaml", "run.json", "metrics.jsonl", "checkpoints/latest.pt", "checkpoints/epoch_2.pt",
+                        "checkpoints/epoch_4.pt"}) {
+    EXPECT_TRUE(fs::exists(o.out / f)) << f;
+  }
+  // Loading a checkpoint twice gives bit-identical actions.
+  const auto a = act_once(o.out);
+  EXPECT_EQ(a, act_once(o.out));
+  EXPECT_EQ(a.size(), 4u);  // n_action_steps
+  EXPECT_EQ(a[0].size(), 10);
+
+  // Stopped after epoch 2, then resumed: the same weights as the straight run.
+  TrainOptions s = o;
+  s.out = dir / "stopped";
+  int reports = 0;
+  const TrainResult stopped = train(s, [&](const EpochReport&) { ++reports; }, [&] { return reports >= 2; });
+  EXPECT_TRUE(stopped.interrupted);
+  EXPECT_EQ(stopped.epochs_done, 2);
+  s.resume = true;
+  train(s, [](const EpochReport&) {}, [] { return false; });
+  EXPECT_EQ(act_once(s.out), a);
+
+  // A run is never replaced or resumed in another space.
+  EXPECT_THROW(train(o, [](const EpochReport&) {}, [] { return false; }), std::runtime_error);
+  TrainOptions other = s;
+  other.space = "E_E";
+  try {
+    train(other, [](const EpochReport&) {}, [] { return false; });
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("trained in space L_E"), std::string::npos) << e.what();
+  }
+  // A damaged checkpoint is refused with its name.
+  std::ofstream(o.out / "checkpoints" / "epoch_2.pt") << "not a checkpoint";
+  try {
+    Policy broken(o.out, "2");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("epoch_2.pt"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace lookat::policy
