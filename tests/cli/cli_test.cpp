@@ -60,15 +60,15 @@ std::string q_json(const robot::Config& q) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "mjcf", "collect", "inspect",
-                          "video"}) {
+  for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "bench policy", "mjcf", "collect",
+                          "inspect", "video", "train"}) {
     const Invocation r = lookat(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
   }
   const Invocation top = lookat("--help");
   EXPECT_EQ(top.exit_code, 0);
-  for (const char* sub : {"spaces", "fk", "ik", "bench", "mjcf", "collect", "inspect", "video"}) {
+  for (const char* sub : {"spaces", "fk", "ik", "bench", "mjcf", "collect", "inspect", "video", "train"}) {
     EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
   }
 }
@@ -328,6 +328,30 @@ TEST(CliData, CtrlCKeepsFinishedEpisodesAndResumeFinishesTheSameDataset) {
   r = lookat(options + (dir / "stopped.h5") + " --resume");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(slurp(dir / "straight.h5"), slurp(dir / "stopped.h5"));
+}
+
+TEST(CliTrain, BadInputsAreNamed) {
+  TempDir dir;
+  std::ofstream(dir / "notes.h5") << "not a dataset";
+  const std::string data = " --data " + (dir / "notes.h5") + " --out " + (dir / "run");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"train --space L_X" + data, "unknown space 'L_X'"},
+      {"train --preset huge" + data, "unknown preset 'huge'"},
+      {"train" + data + " horizon=abc", "'horizon' must be an integer"},
+      {"train" + data + " colour=red", "unknown key 'colour'"},
+      {"train" + data + " horizon=10", "horizon must be a multiple of 4"},
+      {"train" + data + " device=cuda", "device must be cpu"},
+      {"train" + data, "not an HDF5 file"},
+      {"train --data " + (dir / "missing.h5") + " --out " + (dir / "run"), "does not exist"},
+      {"train --preset " + (dir / "missing.yaml") + data, "cannot read config"},
+      {"bench policy --preset tiny colour=red", "unknown key 'colour'"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Invocation r = lookat(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "run"));
 }
 
 TEST(JsonLines, InProcessMatchesTheBinary) {
