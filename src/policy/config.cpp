@@ -170,8 +170,8 @@ void validate(const PolicyConfig& c) {
   require(c.obs == "image" || c.obs == "state", "obs must be image or state, got '" + c.obs + "'");
   require(c.encoder == "small" || c.encoder == "resnet18", "encoder must be small or resnet18, got '" + c.encoder + "'");
   require(c.inference == "ddim" || c.inference == "ddpm", "inference must be ddim or ddpm, got '" + c.inference + "'");
-  // Placing the model and batches on a GPU is not written yet: refuse rather than run on the CPU unasked.
-  require(c.device == "cpu", "device must be cpu (GPU training is not supported yet), got '" + c.device + "'");
+  require(c.device == "cpu" || c.device == "cuda" || c.device.rfind("cuda:", 0) == 0,
+          "device must be cpu, cuda or cuda:N, got '" + c.device + "'");
   require(c.n_obs_steps >= 1, "n_obs_steps must be at least 1");
   require(!c.down_dims.empty(), "down_dims must not be empty");
   for (int d : c.down_dims) require(d > 0 && d % c.n_groups == 0, "each of down_dims must be a positive multiple of n_groups");

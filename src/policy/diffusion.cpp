@@ -6,21 +6,32 @@
 
 namespace lookat::policy {
 
+torch::Device device_of(const PolicyConfig& config) {
+  const torch::Device device(config.device);
+  if (device.is_cuda() && !torch::cuda::is_available()) {
+    throw std::invalid_argument("device=" + config.device +
+                                ", but this libtorch has no CUDA (Debian's is CPU-only); build lookat against a CUDA "
+                                "libtorch (cmake -DTorch_DIR=...) or use device=cpu");
+  }
+  return device;
+}
+
 DiffusionPolicyImpl::DiffusionPolicyImpl(const PolicyConfig& c, const Shapes& s)
-    : config(c), shapes(s), schedule(c.num_train_timesteps) {
+    : config(c), shapes(s), schedule(c.num_train_timesteps), device(device_of(c)) {
   int per_step = s.state_dim;
   if (c.obs == "image") {
     encoder = register_module("encoder", ImageEncoder(c));
     per_step += encoder->feature_dim;
   }
   unet = register_module("unet", ConditionalUnet1d(s.action_dim, per_step * c.n_obs_steps, c));
+  to(device);
 }
 
 torch::Tensor DiffusionPolicyImpl::condition(const torch::Tensor& images, const torch::Tensor& states, bool training) {
   const int64_t B = states.size(0), n = states.size(1);
-  torch::Tensor per_step = states;
+  torch::Tensor per_step = states.to(device);
   if (encoder) {
-    const torch::Tensor flat = images.reshape({B * n, images.size(2), images.size(3), 3});
+    const torch::Tensor flat = images.to(device).reshape({B * n, images.size(2), images.size(3), 3});
     const torch::Tensor features = encoder(crop_images(flat, config.crop_ratio, training)).view({B, n, -1});
     per_step = torch::cat({features, states}, 2);
   }
@@ -31,10 +42,14 @@ torch::Tensor DiffusionPolicyImpl::loss(const torch::Tensor& images, const torch
                                         const torch::Tensor& actions) {
   const int64_t B = actions.size(0);
   const torch::Tensor cond = condition(images, states, true);
-  const torch::Tensor noise = torch::randn_like(actions);
-  const torch::Tensor steps = torch::randint(0, schedule.train_timesteps(), {B}, torch::kLong);
-  const torch::Tensor abar = torch::tensor(schedule.alphas_cumprod(), torch::kDouble).to(torch::kFloat).index_select(0, steps).view({B, 1, 1});
-  const torch::Tensor noisy = abar.sqrt() * actions + (1 - abar).sqrt() * noise;
+  const torch::Tensor clean = actions.to(device);
+  const torch::Tensor noise = torch::randn_like(clean);
+  const torch::Tensor steps = torch::randint(0, schedule.train_timesteps(), {B}, torch::kLong).to(device);
+  const torch::Tensor abar = torch::tensor(schedule.alphas_cumprod(), torch::kDouble)
+                                 .to(device, torch::kFloat)
+                                 .index_select(0, steps)
+                                 .view({B, 1, 1});
+  const torch::Tensor noisy = abar.sqrt() * clean + (1 - abar).sqrt() * noise;
   return torch::mse_loss(unet(noisy, steps, cond), noise);
 }
 
@@ -61,8 +76,8 @@ torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const tor
   torch::NoGradGuard no_grad;
   const int64_t B = states.size(0);
   const torch::Tensor cond = condition(images, states, false);
-  torch::Tensor x = torch::randn({B, config.horizon, shapes.action_dim});
-  const auto eps_at = [&](int t) { return unet(x, torch::full({B}, t, torch::kLong), cond); };
+  torch::Tensor x = torch::randn({B, config.horizon, shapes.action_dim}).to(device);
+  const auto eps_at = [&](int t) { return unet(x, torch::full({B}, t, torch::kLong).to(device), cond); };
   if (ddim) {
     const std::vector<int> steps = schedule.ddim_timesteps(ddim_steps);
     const int ratio = schedule.train_timesteps() / ddim_steps;
@@ -70,7 +85,7 @@ torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const tor
   } else {
     for (int t = schedule.train_timesteps() - 1; t >= 0; --t) x = ddpm_step(x, eps_at(t), t);
   }
-  return x;
+  return x.to(torch::kCPU);
 }
 
 Ema::Ema(DiffusionPolicy& model, DiffusionPolicy& averaged, double power, double max_decay)

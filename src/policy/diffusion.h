@@ -33,6 +33,7 @@ struct DiffusionPolicyImpl : torch::nn::Module {
   PolicyConfig config;
   Shapes shapes;
   NoiseSchedule schedule;
+  torch::Device device;  ///< where the weights live; inputs are moved here
   ImageEncoder encoder{nullptr};
   ConditionalUnet1d unet{nullptr};
 };
@@ -55,5 +56,9 @@ class Ema {
 /// Threads, and glibc's malloc kept from returning memory to the OS after
 /// every step (measured: up to 6x slower training otherwise).
 void configure_runtime(int threads);
+
+/// The torch device of a config's `device` ("cpu", "cuda", "cuda:1"); throws
+/// when CUDA is asked for and this libtorch has none.
+torch::Device device_of(const PolicyConfig& config);
 
 }  // namespace lookat::policy

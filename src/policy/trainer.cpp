@@ -189,7 +189,7 @@ Checkpoint load_checkpoint(const fs::path& path, DiffusionPolicy& model, Diffusi
                            torch::optim::AdamW* optimizer) {
   torch::serialize::InputArchive root, m, e, o;
   try {
-    root.load_from(path.string());
+    root.load_from(path.string(), model->device);
     root.read("model", m);
     model->load(m);
     if (ema) {
@@ -220,6 +220,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                   const std::function<bool()>& stop) {
   const PolicyConfig& config = o.config;
   validate(config);
+  device_of(config);  // no CUDA here: say so before any work
   const spaces::Space& space = spaces::by_name(o.space);
   const bool image_mode = config.obs == "image";
   const fs::path latest = o.out / "checkpoints" / "latest.pt";
