@@ -77,13 +77,16 @@ target_link_libraries(lookat_policy PUBLIC lookat_policy_config PRIVATE lookat_d
 target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
 target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
 
+add_library(lookat_eval src/eval/evaluate.cpp)
+target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat_policy nlohmann_json::nlohmann_json)
+
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp src/cli/output_file.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy nlohmann_json::nlohmann_json
+target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval nlohmann_json::nlohmann_json
   CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")
 

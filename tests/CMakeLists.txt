@@ -20,6 +20,7 @@ lookat_test(test_expert SOURCES expert/expert_test.cpp LIBS lookat_expert)
 lookat_test(test_data SOURCES data/dataset_test.cpp LIBS lookat_data lookat_expert)
 lookat_test(test_policy SOURCES policy/policy_test.cpp LIBS lookat_policy lookat_data ${TORCH_LIBRARIES})
 target_include_directories(test_policy PRIVATE ${CMAKE_SOURCE_DIR}/src)
+lookat_test(test_eval SOURCES eval/evaluate_test.cpp LIBS lookat_eval lookat_expert lookat_policy)
 lookat_test(test_cli SOURCES cli/cli_test.cpp LIBS lookat_cli_lib)
 add_dependencies(test_cli lookat)
 # The CLI tests drive the real binary.

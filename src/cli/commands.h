@@ -18,5 +18,6 @@ void add_bench_policy_command(CLI::App& bench, Action& action);
 void add_mjcf_command(CLI::App& app, Action& action);
 void add_data_commands(CLI::App& app, Action& action);  ///< collect, inspect, video
 void add_train_command(CLI::App& app, Action& action);
+void add_eval_command(CLI::App& app, Action& action);
 
 }  // namespace lookat::cli

@@ -72,11 +72,11 @@ torch::Tensor DiffusionPolicyImpl::ddpm_step(const torch::Tensor& x, const torch
 }
 
 torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const torch::Tensor& states, bool ddim,
-                                          int ddim_steps) {
+                                          int ddim_steps, const torch::Tensor& noise) {
   torch::NoGradGuard no_grad;
   const int64_t B = states.size(0);
   const torch::Tensor cond = condition(images, states, false);
-  torch::Tensor x = torch::randn({B, config.horizon, shapes.action_dim}).to(device);
+  torch::Tensor x = (noise.defined() ? noise : torch::randn({B, config.horizon, shapes.action_dim})).to(device);
   const auto eps_at = [&](int t) { return unet(x, torch::full({B}, t, torch::kLong).to(device), cond); };
   if (ddim) {
     const std::vector<int> steps = schedule.ddim_timesteps(ddim_steps);

@@ -24,8 +24,10 @@ struct DiffusionPolicyImpl : torch::nn::Module {
   torch::Tensor condition(const torch::Tensor& images, const torch::Tensor& states, bool training);
   /// Mean squared error of the predicted noise; actions (B, horizon, action_dim), normalised.
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& states, const torch::Tensor& actions);
-  /// Denoises a chunk (B, horizon, action_dim) from Gaussian noise.
-  torch::Tensor sample(const torch::Tensor& images, const torch::Tensor& states, bool ddim, int ddim_steps);
+  /// Denoises a chunk (B, horizon, action_dim) from Gaussian noise (drawn
+  /// here unless given as `noise`).
+  torch::Tensor sample(const torch::Tensor& images, const torch::Tensor& states, bool ddim, int ddim_steps,
+                       const torch::Tensor& noise = {});
   /// One update rule applied to x_t with predicted noise eps (exposed for tests).
   torch::Tensor ddim_step(const torch::Tensor& x, const torch::Tensor& eps, int t, int t_prev) const;
   torch::Tensor ddpm_step(const torch::Tensor& x, const torch::Tensor& eps, int t) const;

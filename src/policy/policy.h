@@ -32,6 +32,7 @@ long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, 
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -82,11 +83,19 @@ class Policy {
   Policy(Policy&&) noexcept;
   /// \brief For each environment, its last n_obs_steps observations (oldest
   /// first) -> the next n_action_steps actions in the space (unnormalised).
-  std::vector<std::vector<Eigen::VectorXd>> act(const std::vector<std::vector<Observation>>& histories);
+  /// With one noise seed per environment, each environment's chunk depends
+  /// only on its own observations and seed (DDIM is deterministic from its
+  /// starting noise), not on which other environments share the batch.
+  std::vector<std::vector<Eigen::VectorXd>> act(const std::vector<std::vector<Observation>>& histories,
+                                                const std::vector<std::uint64_t>& noise_seeds = {});
   const PolicyConfig& config() const;
   const std::string& space() const;
   const std::string& task() const;
   int epoch() const;
+  const std::vector<std::uint64_t>& train_seeds() const;  ///< seeds of the training demonstrations
+  int state_dim() const;
+  int image_width() const;   ///< 0 in obs=state mode
+  int image_height() const;
 
  private:
   struct Impl;

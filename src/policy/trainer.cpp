@@ -31,6 +31,7 @@ struct Corpus {
   std::uint64_t fingerprint = 1469598103934665603ULL;
   std::string task;
   int image_height = 0, image_width = 0;
+  std::vector<std::uint64_t> seeds;  // of the demonstrations, so evaluation can avoid them
 };
 
 void mix(std::uint64_t& hash, double value) {  // FNV-1a over the bytes of the numbers
@@ -54,6 +55,7 @@ Corpus load_corpus(const fs::path& path, const spaces::Space& space, bool with_i
   std::vector<torch::Tensor> frames;
   for (int i = 0; i < info.num_demos; ++i) {
     const data::Episode e = reader.episode(i, with_images);
+    c.seeds.push_back(e.seed);
     const long begin = static_cast<long>(states.size());
     for (int t = 0; t < e.length(); ++t) {
       Eigen::VectorXd s = spaces::encode(space, robot::default_model(), e.qpos[t]);
@@ -283,6 +285,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                                 {"state_normalizer", nlohmann::json::parse(state_norm.to_json())},
                                 {"action_normalizer", nlohmann::json::parse(action_norm.to_json())},
                                 {"parameters", count_parameters(*model)},
+                                {"train_seeds", corpus.seeds},
                                 {"lookat_version", LOOKAT_VERSION}};
     write_text(o.out / "run.json", run.dump(2));
   }
@@ -347,6 +350,7 @@ struct Policy::Impl {
   Shapes shapes;
   DiffusionPolicy model{nullptr};
   int epoch = 0;
+  std::vector<std::uint64_t> train_seeds;
 };
 
 Policy::Policy(const fs::path& run_dir, const std::string& checkpoint) : impl_(std::make_unique<Impl>()) {
@@ -361,6 +365,7 @@ Policy::Policy(const fs::path& run_dir, const std::string& checkpoint) : impl_(s
   s.state_norm = Normalizer::from_json(run.at("state_normalizer").dump());
   s.action_norm = Normalizer::from_json(run.at("action_normalizer").dump());
   s.shapes = {run.at("state_dim"), run.at("action_dim"), run.at("image_height"), run.at("image_width")};
+  if (run.contains("train_seeds")) s.train_seeds = run.at("train_seeds").get<std::vector<std::uint64_t>>();
   if (spaces::by_name(s.space).dim != s.shapes.action_dim) {
     throw std::runtime_error(run_dir.string() + ": action_dim " + std::to_string(s.shapes.action_dim) +
                              " does not match space " + s.space);
@@ -379,10 +384,18 @@ Policy::Policy(Policy&&) noexcept = default;
 const PolicyConfig& Policy::config() const { return impl_->config; }
 const std::string& Policy::space() const { return impl_->space; }
 const std::string& Policy::task() const { return impl_->task; }
+const std::vector<std::uint64_t>& Policy::train_seeds() const { return impl_->train_seeds; }
+int Policy::state_dim() const { return impl_->shapes.state_dim; }
+int Policy::image_width() const { return impl_->shapes.image_width; }
+int Policy::image_height() const { return impl_->shapes.image_height; }
 int Policy::epoch() const { return impl_->epoch; }
 
-std::vector<std::vector<Eigen::VectorXd>> Policy::act(const std::vector<std::vector<Observation>>& histories) {
+std::vector<std::vector<Eigen::VectorXd>> Policy::act(const std::vector<std::vector<Observation>>& histories,
+                                                      const std::vector<std::uint64_t>& noise_seeds) {
   Impl& s = *impl_;
+  if (!noise_seeds.empty() && noise_seeds.size() != histories.size()) {
+    throw std::invalid_argument("act needs one noise seed per environment");
+  }
   const long B = static_cast<long>(histories.size());
   const int n = s.config.n_obs_steps;
   torch::Tensor states = torch::empty({B, n, s.shapes.state_dim});
@@ -406,7 +419,17 @@ std::vector<std::vector<Eigen::VectorXd>> Policy::act(const std::vector<std::vec
       }
     }
   }
-  const torch::Tensor chunk = s.model->sample(images, states, s.config.inference == "ddim", s.config.ddim_steps);
+  torch::Tensor noise;
+  if (!noise_seeds.empty()) {
+    std::vector<torch::Tensor> per_env;
+    for (std::uint64_t seed : noise_seeds) {
+      at::Generator generator = at::detail::createCPUGenerator(seed);
+      per_env.push_back(torch::randn({1, s.config.horizon, s.shapes.action_dim}, generator, torch::TensorOptions()));
+    }
+    noise = torch::cat(per_env, 0);
+  }
+  const torch::Tensor chunk =
+      s.model->sample(images, states, s.config.inference == "ddim", s.config.ddim_steps, noise);
   std::vector<std::vector<Eigen::VectorXd>> out(B);
   const torch::Tensor actions = chunk.to(torch::kDouble).contiguous();
   for (long b = 0; b < B; ++b) {

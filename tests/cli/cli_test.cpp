@@ -61,14 +61,14 @@ std::string q_json(const robot::Config& q) {
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "bench policy", "mjcf", "collect",
-                          "inspect", "video", "train"}) {
+                          "inspect", "video", "train", "eval"}) {
     const Invocation r = lookat(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
   }
   const Invocation top = lookat("--help");
   EXPECT_EQ(top.exit_code, 0);
-  for (const char* sub : {"spaces", "fk", "ik", "bench", "mjcf", "collect", "inspect", "video", "train"}) {
+  for (const char* sub : {"spaces", "fk", "ik", "bench", "mjcf", "collect", "inspect", "video", "train", "eval"}) {
     EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
   }
 }
@@ -346,6 +346,9 @@ TEST(CliTrain, BadInputsAreNamed) {
       {"train --data " + (dir / "missing.h5") + " --out " + (dir / "run"), "does not exist"},
       {"train --preset " + (dir / "missing.yaml") + data, "cannot read config"},
       {"bench policy --preset tiny colour=red", "unknown key 'colour'"},
+      {"eval " + (dir / "nowhere"), "is not a run directory"},
+      {"eval " + (dir / "nowhere") + " --seed -1", "--seed must not be negative"},
+      {"eval " + (dir / "nowhere") + " --video -2", "--video must not be negative"},
   };
   for (const auto& [args, message] : cases) {
     const Invocation r = lookat(args);

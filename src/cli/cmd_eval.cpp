@@ -1,0 +1,66 @@
+// `lookat eval`: closed-loop rollouts of a trained policy.
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/interrupt.h"
+#include "cli/progress.h"
+#include "eval/evaluate.h"
+
+namespace lookat::cli {
+
+void add_eval_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand(
+      "eval",
+      "Evaluate a trained policy in closed loop on held-out seeds. Writes eval/<checkpoint>/summary.json\n"
+      "(success rate with a 95 % Wilson interval, duration of the successful rollouts), rollouts.csv\n"
+      "and --video K MP4s (ego and overview) in the run directory.");
+  auto o = std::make_shared<eval::EvalOptions>();
+  auto run = std::make_shared<std::string>();
+  auto seed = std::make_shared<long long>(1000000);
+  cmd->add_option("run", *run, "run directory from lookat train")->required();
+  cmd->add_option("--episodes", o->episodes, "rollouts")->capture_default_str();
+  cmd->add_option("--seed", *seed, "seed of the first rollout (never one used for training)")->capture_default_str();
+  cmd->add_option("--checkpoint", o->checkpoint, "latest or an epoch number")->capture_default_str();
+  cmd->add_option("--video", o->videos, "MP4s of the first K rollouts")->capture_default_str();
+  cmd->add_option("--workers", o->batch, "environments stepped together (the policy runs batched)")->capture_default_str();
+  cmd->add_flag("--force", o->force, "evaluate again over an existing result");
+  cmd->add_flag("--resume", o->resume, "continue an interrupted evaluation");
+  cmd->callback([&action, o, run, seed] {
+    action = [=] {
+      if (*seed < 0) throw std::invalid_argument("--seed must not be negative, got " + std::to_string(*seed));
+      if (o->videos < 0) throw std::invalid_argument("--video must not be negative");
+      o->first_seed = static_cast<std::uint64_t>(*seed);
+      o->run_dir = *run;
+      install_interrupt_handler();
+      Progress bar("eval", o->episodes);
+      int successes = 0, seen = 0;
+      bool interrupted = false;
+      const eval::Summary s = eval::evaluate(
+          *o,
+          [&](const eval::Rollout& r, int done) {
+            successes += r.success;
+            ++seen;
+            std::ostringstream note;
+            note << "success " << std::fixed << std::setprecision(2) << static_cast<double>(successes) / seen;
+            bar.update(done, note.str());
+          },
+          interrupt_requested, &interrupted);
+      if (interrupted) {
+        std::cerr << "\nstopped; finished rollouts are kept in " << *run << "/eval/; rerun with --resume to continue\n";
+        return 130;
+      }
+      std::ostringstream note;
+      note << "success " << std::fixed << std::setprecision(2) << s.success_rate;
+      bar.finish(s.episodes, note.str());
+      std::cout << s.task << " " << s.space << " " << s.checkpoint << ": success " << std::fixed << std::setprecision(2)
+                << s.success_rate << " [" << s.success_ci95.first << ", " << s.success_ci95.second << "] over "
+                << s.episodes << " rollouts; duration " << std::setprecision(1) << s.duration_mean_steps << " ± "
+                << s.duration_std_steps << " steps; " << s.wall_s << " s\n";
+      return 0;
+    };
+  });
+}
+
+}  // namespace lookat::cli

@@ -1,0 +1,135 @@
+#include "eval/evaluate.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "data/dataset.h"
+#include "expert/expert.h"
+#include "policy/policy.h"
+
+namespace lookat::eval {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Wilson, MatchesKnownValues) {
+  auto [lo, hi] = wilson_interval(92, 100);
+  EXPECT_NEAR(lo, 0.8500, 5e-4);
+  EXPECT_NEAR(hi, 0.9589, 5e-4);
+  std::tie(lo, hi) = wilson_interval(0, 20);
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_NEAR(hi, 0.1611, 5e-4);
+  std::tie(lo, hi) = wilson_interval(20, 20);
+  EXPECT_NEAR(lo, 0.8389, 5e-4);
+  EXPECT_NEAR(hi, 1.0, 1e-12);
+  std::tie(lo, hi) = wilson_interval(5, 10);
+  EXPECT_NEAR(lo, 0.2366, 5e-4);
+  EXPECT_NEAR(hi, 0.7634, 5e-4);
+}
+
+// A scripted "policy": the expert's commands, encoded into a space and
+// executed back through that space's inverse, must still do the task.
+TEST(Execute, ExpertActionsReplayedThroughEverySpaceSucceed) {
+  for (const std::string& task : sim::task_names()) {
+    sim::World world(task);
+    expert::Expert expert;
+    const data::Episode demo = expert::record_episode(world, expert, 77, false);
+    ASSERT_TRUE(demo.success) << task;
+    ik::Solver solver;
+    for (const spaces::Space& space : spaces::all()) {
+      world.reset(demo.seed);
+      int failures = 0;
+      for (const robot::Config& action : demo.actions) {
+        failures += !execute(space, solver, spaces::encode(space, robot::default_model(), action), world);
+        if (world.success()) break;
+      }
+      EXPECT_TRUE(world.success()) << task << " through " << space.name;
+      EXPECT_LE(failures, 2) << task << " through " << space.name;
+    }
+  }
+}
+
+class TempDir {
+ public:
+  TempDir() : path_(fs::temp_directory_path() / ("lookat_eval_test_" + std::to_string(::getpid()))) {
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  fs::path path_;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
+  TempDir dir;
+  // A tiny state-mode policy trained on three expert demonstrations.
+  sim::World world("pick_place");
+  expert::Expert expert;
+  std::vector<fs::path> parts;
+  for (std::uint64_t seed = 0; seed < 3; ++seed) {
+    parts.push_back(dir / ("part" + std::to_string(seed) + ".h5"));
+    data::write_episode_file(parts.back(), expert::record_episode(world, expert, seed, false));
+  }
+  data::DatasetInfo info;
+  info.task = "pick_place";
+  info.control_hz = 50;
+  info.object_labels = world.object_labels();
+  info.env_args = "{}";
+  info.version = "test";
+  data::merge_episode_files(dir / "demos.h5", parts, info);
+  policy::TrainOptions t;
+  t.data = dir / "demos.h5";
+  t.space = "L_E";
+  t.config = policy::load_config("tiny");
+  t.config.epochs = 1;
+  t.out = dir / "run";
+  policy::train(t, [](const policy::EpochReport&) {}, [] { return false; });
+
+  EvalOptions o;
+  o.run_dir = t.out;
+  o.episodes = 3;
+  o.first_seed = 1000;
+  o.batch = 3;
+  const auto quiet = [](const Rollout&, int) {};
+  const auto never = [] { return false; };
+  const Summary s = evaluate(o, quiet, never);
+  EXPECT_EQ(s.episodes, 3);
+  EXPECT_EQ(s.space, "L_E");
+  const fs::path out = t.out / "eval" / "latest";
+  const nlohmann::json summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  for (const char* key : {"task", "space", "checkpoint", "episodes", "first_seed", "success_rate", "success_ci95",
+                          "duration_mean_steps", "duration_std_steps", "wall_s"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  const std::string rollouts = slurp(out / "rollouts.csv");
+  EXPECT_EQ(std::count(rollouts.begin(), rollouts.end(), '\n'), 4);  // header + 3
+
+  // Never overwritten without --force; run again, the same rollouts.
+  EXPECT_THROW(evaluate(o, quiet, never), std::runtime_error);
+  o.force = true;
+  evaluate(o, quiet, never);
+  EXPECT_EQ(slurp(out / "rollouts.csv"), rollouts);
+  // One environment at a time: the same seeds, each rollout finished.
+  o.batch = 1;
+  evaluate(o, quiet, never);
+  const std::string single = slurp(out / "rollouts.csv");
+  EXPECT_EQ(std::count(single.begin(), single.end(), '\n'), 4);
+  for (const char* seed : {"\n1000,", "\n1001,", "\n1002,"}) EXPECT_NE(single.find(seed), std::string::npos);
+
+  // Seeds used for the training data are refused.
+  o.first_seed = 1;
+  EXPECT_THROW(evaluate(o, quiet, never), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lookat::eval
