@@ -45,7 +45,7 @@ add_library(lookat_sim src/sim/world.cpp src/sim/gl_context.cpp src/sim/media.cp
 target_link_libraries(lookat_sim PUBLIC lookat_robot PRIVATE mujoco::mujoco OpenGL::EGL ${OSMESA_LIBRARY} stb)
 
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(lookat_data src/data/dataset.cpp)
+add_library(lookat_data src/data/dataset.cpp src/data/atomic_file.cpp)
 target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES})
 target_include_directories(lookat_data PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(lookat_data PRIVATE ${HDF5_C_DEFINITIONS})
@@ -78,11 +78,11 @@ target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSI
 target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
 
 add_library(lookat_eval src/eval/evaluate.cpp)
-target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat_policy nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat_policy lookat_data nlohmann_json::nlohmann_json)
 
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
-  src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp src/cli/output_file.cpp
+  src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
   src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)

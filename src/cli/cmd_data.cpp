@@ -8,7 +8,6 @@
 
 #include "cli/commands.h"
 #include "cli/interrupt.h"
-#include "cli/output_file.h"
 #include "cli/progress.h"
 #include "data/dataset.h"
 #include "expert/collect.h"

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "data/atomic_file.h"
 #include "policy/policy.h"
 #include "sim/media.h"
 
@@ -231,9 +232,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
                                   {"duration_mean_steps", successes ? nlohmann::json(s.duration_mean_steps) : nlohmann::json()},
                                   {"duration_std_steps", successes ? nlohmann::json(s.duration_std_steps) : nlohmann::json()},
                                   {"wall_s", s.wall_s}};
-  const fs::path temporary = out / "summary.json.tmp";
-  std::ofstream(temporary) << summary.dump(2) << "\n";
-  fs::rename(temporary, out / "summary.json");
+  data::write_file_atomically(out / "summary.json", summary.dump(2) + "\n", true);
   return s;
 }
 

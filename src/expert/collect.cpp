@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "expert/expert.h"
 #include "sim/world.h"
@@ -32,16 +33,6 @@ nlohmann::json manifest_of(const CollectOptions& o) {
           {"episodes", o.episodes},
           {"image_width", o.image_width},
           {"image_height", o.image_height}};
-}
-
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + path.string());
-  }
-  fs::rename(temporary, path);
 }
 
 // Which attempts an interrupted collection already finished.
@@ -111,7 +102,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
   }
   if (!fs::exists(parts)) {
     fs::create_directories(parts);
-    write_text_atomically(manifest_path, manifest_of(o).dump(2));
+    data::write_file_atomically(manifest_path, manifest_of(o).dump(2), true);
   }
 
   std::set<int> succeeded, failed;
@@ -167,7 +158,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
         if (episode.success) {
           data::write_episode_file(parts / attempt_name(attempt, ".h5"), episode);
         } else {
-          write_text_atomically(parts / attempt_name(attempt, ".failed"), "expert failed\n");
+          data::write_file_atomically(parts / attempt_name(attempt, ".failed"), "expert failed\n", true);
         }
         std::lock_guard lock(mutex);
         (episode.success ? succeeded : failed).insert(attempt);

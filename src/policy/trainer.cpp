@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "policy/diffusion.h"
 #include "policy/normalizer.h"
@@ -147,16 +148,6 @@ double learning_rate(const PolicyConfig& c, long step, long total_steps) {
   return c.lr * 0.5 * (1.0 + std::cos(M_PI * std::min(1.0, progress)));
 }
 
-void write_text(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + path.string());
-  }
-  fs::rename(temporary, path);
-}
-
 std::string read_text(const fs::path& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path.string());
@@ -270,7 +261,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
     at = load_checkpoint(latest, model, &ema, &optimizer);
   } else {
     fs::create_directories(o.out / "checkpoints");
-    write_text(o.out / "config.yaml", to_yaml(config));
+    data::write_file_atomically(o.out / "config.yaml", to_yaml(config), true);
     std::ostringstream fingerprint;
     fingerprint << std::hex << corpus.fingerprint;
     const nlohmann::json run = {{"space", o.space},
@@ -287,7 +278,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                                 {"parameters", count_parameters(*model)},
                                 {"train_seeds", corpus.seeds},
                                 {"lookat_version", LOOKAT_VERSION}};
-    write_text(o.out / "run.json", run.dump(2));
+    data::write_file_atomically(o.out / "run.json", run.dump(2), true);
   }
 
   const long batches_per_epoch = (static_cast<long>(windows.size()) + config.batch_size - 1) / config.batch_size;

@@ -15,7 +15,6 @@
 #include <string>
 
 #include "cli/json_lines.h"
-#include "cli/output_file.h"
 #include "robot/kinematics.h"
 #include "geometry/rotation.h"
 
@@ -319,9 +318,12 @@ TEST(CliData, CtrlCKeepsFinishedEpisodesAndResumeFinishesTheSameDataset) {
   const std::string options = "collect --task microwave --episodes 12 --seed 21 --image 16x16 --out ";
   Invocation r = lookat(options + (dir / "straight.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  // Ctrl-C after a second: the run stops cleanly and says how to go on.
-  r = run_shell("timeout --preserve-status -s INT 1.5 " + std::string(LOOKAT_BIN) + " " + options +
-                (dir / "stopped.h5"));
+  // Ctrl-C once the collection is under way: it stops cleanly and says how to go on.
+  const std::string log = dir / "stopped.log";
+  r = run_shell("sh -c '" + std::string(LOOKAT_BIN) + " " + options + (dir / "stopped.h5") + " 2>" + log +
+                " & pid=$!; for i in $(seq 300); do grep -q collect " + log +
+                " && break; sleep 0.05; done; sleep 1; kill -INT $pid; wait $pid; code=$?; cat " + log +
+                " >&2; exit $code'");
   EXPECT_EQ(r.exit_code, 130) << r.err;
   EXPECT_NE(r.err.find("run the same command with --resume"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "stopped.h5"));

@@ -1,6 +1,8 @@
 #include "eval/evaluate.h"
 
 #include <gtest/gtest.h>
+
+#include "support/temp_dir.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -53,17 +55,7 @@ TEST(Execute, ExpertActionsReplayedThroughEverySpaceSucceed) {
   }
 }
 
-class TempDir {
- public:
-  TempDir() : path_(fs::temp_directory_path() / ("lookat_eval_test_" + std::to_string(::getpid()))) {
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);

@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+
+#include "support/temp_dir.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -162,17 +164,7 @@ TEST(Normalizer, RoundTripsAndHandlesConstantDimensions) {
   EXPECT_EQ(back.upper(), n.upper());
 }
 
-class TempDir {
- public:
-  TempDir() : path_(fs::temp_directory_path() / ("lookat_policy_test_" + std::to_string(::getpid()))) {
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 // A small dataset without images: the home pose with smooth motion.
 fs::path make_dataset(const TempDir& dir) {

@@ -1,10 +1,11 @@
-// Writing result files without ever losing a good one.
+// Writing result files without ever losing a good one: every module that
+// writes a file a user keeps goes through here.
 #pragma once
 
 #include <filesystem>
 #include <string_view>
 
-namespace lookat::cli {
+namespace lookat::data {
 
 /// \brief Writes content to path through a temporary file in the same folder
 /// and a rename, so path holds either its old content or all of the new.
@@ -12,4 +13,4 @@ namespace lookat::cli {
 /// false, or when the folder is missing or not writable, or the disk is full.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content, bool force);
 
-}  // namespace lookat::cli
+}  // namespace lookat::data

@@ -1,4 +1,4 @@
-#include "cli/output_file.h"
+#include "data/atomic_file.h"
 
 #include <unistd.h>
 
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace lookat::cli {
+namespace lookat::data {
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view content, bool force) {
   namespace fs = std::filesystem;
@@ -42,4 +42,4 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   }
 }
 
-}  // namespace lookat::cli
+}  // namespace lookat::data
