@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# The README's second command (and CI's): install, build, run every test.
+# The README's second command (and CI's): install, build, run every test, then
+# run the unit tests of the modules that do not link libtorch once more under
+# AddressSanitizer and UndefinedBehaviorSanitizer (LOOKAT_SANITIZE_TESTS=0 skips that).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/install-deps.sh"
@@ -7,3 +9,17 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "${LOOKAT_BUILD_DIR:-$root/build}"
 # Tests run two at a time and each uses one thread (see DESIGN.md).
 ctest --output-on-failure -j "${LOOKAT_JOBS:-$(nproc)}"
+
+if [ "${LOOKAT_SANITIZE_TESTS:-1}" = 1 ]; then
+  asan="${LOOKAT_ASAN_BUILD_DIR:-$root/build-asan}"
+  targets=(test_geometry test_robot test_ik test_spaces test_sim test_expert test_data)
+  cmake -S "$root" -B "$asan" -DCMAKE_BUILD_TYPE=Debug -DLOOKAT_SANITIZE=ON >/dev/null
+  cmake --build "$asan" -j "${LOOKAT_JOBS:-$(nproc)}" --target "${targets[@]}"
+  # Mesa's driver keeps allocations until exit; leaks are not what this checks.
+  export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+  for t in "${targets[@]}"; do
+    echo "sanitizers: $t"
+    "$asan/tests/$t" --gtest_brief=1
+  done
+  echo "sanitizers: ${#targets[@]} test programs clean under AddressSanitizer and UndefinedBehaviorSanitizer"
+fi

@@ -90,7 +90,8 @@ void plan_microwave(Plan& plan, const std::vector<double>& o, std::mt19937_64& r
     return Vec3(hinge.x() + std::cos(angle) * arm.x() + std::sin(angle) * arm.y(),
                 hinge.y() - std::sin(angle) * arm.x() + std::cos(angle) * arm.y(), handle0.z());
   };
-  const auto R_at = [=](double angle) { return rot_z(finger_yaw - angle) * tilt; };
+  // Mat3, not auto: an Eigen product of a temporary would dangle.
+  const auto R_at = [=](double angle) -> Mat3 { return rot_z(finger_yaw - angle) * tilt; };
   const double open_to = uniform(rng, 0.75, 0.95);
   const Vec3 grip_offset(uniform(rng, -0.004, 0.004), uniform(rng, -0.01, 0.01), uniform(rng, -0.004, 0.004));
   const Vec3 view_start = handle0 + Vec3(uniform(rng, 0.10, 0.18), uniform(rng, -0.18, -0.08), uniform(rng, 0.25, 0.33));
