@@ -120,9 +120,11 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
       full << obs.state, Eigen::Map<const Eigen::VectorXd>(objects.data(), objects.size());
       obs.state = full;
     }
-    if (image_mode) obs.ego_rgb = e.world.render(sim::View::ego).rgb;
+    // One ego render serves the policy and the video.
+    sim::Image ego;
+    if (image_mode || e.video) ego = e.world.render(sim::View::ego);
+    if (image_mode) obs.ego_rgb = ego.rgb;
     if (e.video) {
-      const sim::Image ego = e.world.render(sim::View::ego, settings.image_width, settings.image_height);
       const int scale = std::max(1, 384 / std::max(1, ego.height));
       e.video->add(sim::pad_to_even(sim::side_by_side(sim::upscale(ego, scale), e.world.render(sim::View::overview, 512, 384))));
     }
