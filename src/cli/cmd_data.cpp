@@ -160,13 +160,12 @@ void add_video(CLI::App& app, Action& action) {
       if (*png && (*frame < 0 || *frame >= e.length())) {
         throw std::out_of_range("--frame " + std::to_string(*frame) + " is not in 0.." + std::to_string(e.length() - 1));
       }
-      const int scale = std::max(1, 384 / std::max(1, e.image_height));
       const size_t frame_bytes = static_cast<size_t>(e.image_width) * e.image_height * 3;
       const auto ego = [&](int t) {
         sim::Image image{e.image_width, e.image_height,
                          std::vector<std::uint8_t>(e.ego_rgb.begin() + t * frame_bytes,
                                                    e.ego_rgb.begin() + (t + 1) * frame_bytes)};
-        return sim::upscale(image, scale);
+        return image;
       };
       // The overview is not stored: replay the recorded commands from the same seed.
       std::unique_ptr<sim::World> world;
@@ -176,10 +175,10 @@ void add_video(CLI::App& app, Action& action) {
       }
       const auto compose = [&](int t) {
         sim::Image view;
-        if (world) view = world->render(sim::View::overview, 512, 384);
-        if (*camera == "ego") return ego(t);
+        if (world) view = world->render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight);
+        if (*camera == "ego") return sim::video_ego(ego(t));
         if (*camera == "overview") return view;
-        return sim::side_by_side(ego(t), view);
+        return sim::video_frame(ego(t), view);
       };
       if (*png) {
         for (int t = 0; t < *frame; ++t) {
@@ -189,14 +188,12 @@ void add_video(CLI::App& app, Action& action) {
         std::cerr << "wrote " << *out << "\n";
         return 0;
       }
-      std::unique_ptr<sim::Mp4Writer> video;
+      sim::Mp4Writer video(*out, reader.info().control_hz);
       for (int t = 0; t < e.length(); ++t) {
-        const sim::Image image = sim::pad_to_even(compose(t));
-        if (!video) video = std::make_unique<sim::Mp4Writer>(*out, image.width, image.height, 50.0);
-        video->add(image);
+        video.add(sim::pad_to_even(compose(t)));
         if (world) world->step(e.actions[t]);
       }
-      video->finish();
+      video.finish();
       std::cerr << "wrote " << *out << " (" << e.length() << " frames, seed " << e.seed << ")\n";
       return 0;
     };

@@ -125,8 +125,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
     if (image_mode || e.video) ego = e.world.render(sim::View::ego);
     if (image_mode) obs.ego_rgb = ego.rgb;
     if (e.video) {
-      const int scale = std::max(1, 384 / std::max(1, ego.height));
-      e.video->add(sim::pad_to_even(sim::side_by_side(sim::upscale(ego, scale), e.world.render(sim::View::overview, 512, 384))));
+      e.video->add(sim::video_frame(ego, e.world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
     }
     e.history.push_back(std::move(obs));
     while (static_cast<int>(e.history.size()) > n_obs) e.history.pop_front();
@@ -142,10 +141,8 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
     const int index = static_cast<int>(e.rollout.seed - o.first_seed);
     if (index < o.videos) {
       fs::create_directories(out / "videos");
-      const int scale = std::max(1, 384 / std::max(1, settings.image_height));
-      const int width = settings.image_width * scale + 512, height = std::max(settings.image_height * scale, 384);
       e.video = std::make_unique<sim::Mp4Writer>(out / "videos" / ("seed_" + std::to_string(e.rollout.seed) + ".mp4"),
-                                                 width + width % 2, height + height % 2, sim::kControlHz);
+                                                 sim::kControlHz);
     }
     observe(e);
     while (static_cast<int>(e.history.size()) < n_obs) e.history.push_front(e.history.front());

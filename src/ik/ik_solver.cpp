@@ -354,11 +354,7 @@ Result Solver::run(const Target& target, const Config& q_start) {
   const auto t0 = std::chrono::steady_clock::now();
   Result result;
   // A start with NaN or infinite entries falls back to the home pose there.
-  Config start = q_start;
-  for (int i = 0; i < robot::kConfigDim; ++i) {
-    if (!std::isfinite(start[i])) start[i] = model_.home[i];
-  }
-  start = robot::clamp_to_limits(model_, start);
+  const Config start = robot::finite_within_limits(model_, q_start);
   result.q = start;
   if (!q_start.allFinite() || !target_finite(target)) {
     result.status = Status::invalid_input;

@@ -1,6 +1,7 @@
 #include "robot/robot_model.h"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -79,6 +80,14 @@ std::string_view joint_name(int index) {
 
 Config clamp_to_limits(const RobotModel& model, const Config& c) {
   return c.cwiseMax(model.lower).cwiseMin(model.upper);
+}
+
+Config finite_within_limits(const RobotModel& model, const Config& c) {
+  Config out = c;
+  for (int i = 0; i < kConfigDim; ++i) {
+    if (!std::isfinite(out[i])) out[i] = model.home[i];
+  }
+  return clamp_to_limits(model, out);
 }
 
 bool within_limits(const RobotModel& model, const Config& c, double tolerance) {

@@ -87,6 +87,8 @@ std::string_view joint_name(int index);
 
 /// c clamped into [lower, upper].
 Config clamp_to_limits(const RobotModel& model, const Config& c);
+/// c with any NaN or infinite entry replaced by the home pose's, then clamped.
+Config finite_within_limits(const RobotModel& model, const Config& c);
 /// True when every entry of c is finite and within the limits (with a tolerance).
 bool within_limits(const RobotModel& model, const Config& c, double tolerance = 1e-9);
 

@@ -52,15 +52,13 @@ Image pad_to_even(const Image& image) {
   return out;
 }
 
-Mp4Writer::Mp4Writer(const fs::path& path, int width, int height, double fps)
-    : path_(path), temporary_(temporary_for(path)), width_(width), height_(height) {
-  if (width % 2 || height % 2) throw std::invalid_argument("MP4 frames need even sizes");
-  const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(width) +
-                              "x" + std::to_string(height) + " -r " + std::to_string(fps) +
-                              " -i - -c:v libx264 -pix_fmt yuv420p -crf 20 -f mp4 '" + temporary_.string() + "'";
-  pipe_ = ::popen(command.c_str(), "w");
-  if (!pipe_) throw std::runtime_error("cannot start ffmpeg; install it (scripts/install-deps.sh does)");
+Image video_ego(const Image& ego) { return upscale(ego, std::max(1, kVideoHeight / std::max(1, ego.height))); }
+
+Image video_frame(const Image& ego, const Image& overview) {
+  return pad_to_even(side_by_side(video_ego(ego), overview));
 }
+
+Mp4Writer::Mp4Writer(const fs::path& path, double fps) : path_(path), temporary_(temporary_for(path)), fps_(fps) {}
 
 Mp4Writer::~Mp4Writer() {
   if (pipe_) {
@@ -70,6 +68,16 @@ Mp4Writer::~Mp4Writer() {
 }
 
 void Mp4Writer::add(const Image& frame) {
+  if (!pipe_) {
+    if (frame.width % 2 || frame.height % 2) throw std::invalid_argument("MP4 frames need even sizes");
+    width_ = frame.width;
+    height_ = frame.height;
+    const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(width_) +
+                                "x" + std::to_string(height_) + " -r " + std::to_string(fps_) +
+                                " -i - -c:v libx264 -pix_fmt yuv420p -crf 20 -f mp4 '" + temporary_.string() + "'";
+    pipe_ = ::popen(command.c_str(), "w");
+    if (!pipe_) throw std::runtime_error("cannot start ffmpeg; install it (scripts/install-deps.sh does)");
+  }
   if (frame.width != width_ || frame.height != height_) throw std::invalid_argument("video frame size changed");
   if (std::fwrite(frame.rgb.data(), 1, frame.rgb.size(), pipe_) != frame.rgb.size()) {
     throw std::runtime_error("ffmpeg stopped taking frames for " + path_.string());
@@ -77,6 +85,7 @@ void Mp4Writer::add(const Image& frame) {
 }
 
 void Mp4Writer::finish() {
+  if (!pipe_) throw std::runtime_error("no frames for " + path_.string());
   const int status = ::pclose(pipe_);
   pipe_ = nullptr;
   if (status != 0 || !fs::exists(temporary_)) {

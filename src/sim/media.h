@@ -20,10 +20,19 @@ Image side_by_side(const Image& left, const Image& right);
 /// Adds a black column and row where needed so both sizes are even (H.264 needs it).
 Image pad_to_even(const Image& image);
 
+// Videos for a person: the ego image upscaled to about kVideoHeight rows,
+// beside the overview camera rendered at kOverviewWidth x kVideoHeight.
+inline constexpr int kVideoHeight = 384;
+inline constexpr int kOverviewWidth = 512;
+/// The ego image upscaled (nearest neighbour) to about kVideoHeight rows.
+Image video_ego(const Image& ego);
+/// Ego (upscaled) and overview side by side, padded to even sizes.
+Image video_frame(const Image& ego, const Image& overview);
+
 class Mp4Writer {
  public:
-  /// \brief Starts ffmpeg; frames must all be width x height (even sizes).
-  Mp4Writer(const std::filesystem::path& path, int width, int height, double fps);
+  /// \brief ffmpeg starts with the first frame, whose size (even) all frames must have.
+  Mp4Writer(const std::filesystem::path& path, double fps);
   ~Mp4Writer();
   void add(const Image& frame);
   /// \brief Waits for ffmpeg and renames the file into place; throws if ffmpeg failed.
@@ -31,7 +40,8 @@ class Mp4Writer {
 
  private:
   std::filesystem::path path_, temporary_;
-  int width_, height_;
+  double fps_;
+  int width_ = 0, height_ = 0;
   std::FILE* pipe_ = nullptr;
 };
 

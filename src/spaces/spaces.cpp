@@ -182,11 +182,7 @@ Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x,
     out.ik.iterations = 0;
     if (!x.allFinite()) {
       out.ik.status = ik::Status::invalid_input;
-      Config start = c_now;
-      for (int i = 0; i < robot::kConfigDim; ++i) {
-        if (!std::isfinite(start[i])) start[i] = model.home[i];
-      }
-      out.ik.q = robot::clamp_to_limits(model, start);
+      out.ik.q = robot::finite_within_limits(model, c_now);
     } else {
       const Config target = x;
       out.ik.q = robot::clamp_to_limits(model, target);
