@@ -45,8 +45,8 @@ add_library(lookat_sim src/sim/world.cpp src/sim/gl_context.cpp src/sim/media.cp
 target_link_libraries(lookat_sim PUBLIC lookat_robot PRIVATE mujoco::mujoco OpenGL::EGL ${OSMESA_LIBRARY} stb)
 
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(lookat_data src/data/dataset.cpp src/data/atomic_file.cpp)
-target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES})
+add_library(lookat_data src/data/dataset.cpp src/data/atomic_file.cpp src/data/normalizer.cpp)
+target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(lookat_data PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(lookat_data PRIVATE ${HDF5_C_DEFINITIONS})
 
@@ -63,7 +63,7 @@ add_custom_command(OUTPUT ${LOOKAT_PRESETS_HEADER}
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
   DEPENDS ${LOOKAT_PRESETS} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
   COMMENT "Embedding the policy presets")
-add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp src/policy/normalizer.cpp
+add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp
   ${LOOKAT_PRESETS_HEADER})
 target_include_directories(lookat_policy_config PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
@@ -80,13 +80,21 @@ target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
 add_library(lookat_eval src/eval/evaluate.cpp)
 target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat_policy lookat_data nlohmann_json::nlohmann_json)
 
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
+add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp)
+target_link_libraries(lookat_analysis PUBLIC lookat_spaces PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
+  nlohmann_json::nlohmann_json)
+
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_freq.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval nlohmann_json::nlohmann_json
+target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis
+  nlohmann_json::nlohmann_json
   CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")
 

@@ -19,6 +19,9 @@ packages=(
   libgl1-mesa-dri       # Mesa's software rasteriser (llvmpipe)
   libosmesa6-dev        # OSMesa, the fallback when EGL is unavailable
   libstb-dev            # PNG writing (stb_image_write)
+  libplplot-dev         # PNG plots for the report: heatmaps, success curves (PLplot)
+  plplot-driver-cairo   # PLplot's PNG output (pngcairo)
+  libfftw3-dev          # the real FFT of the frequency analysis (FFTW)
   ffmpeg                # MP4 videos of demonstrations
   libtorch-dev          # the diffusion policy (libtorch, CPU)
   libopenblas0-openmp   # fast BLAS for libtorch (2-6x over the reference BLAS)

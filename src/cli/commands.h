@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace lookat::cli {
 
@@ -19,5 +21,9 @@ void add_mjcf_command(CLI::App& app, Action& action);
 void add_data_commands(CLI::App& app, Action& action);  ///< collect, inspect, video
 void add_train_command(CLI::App& app, Action& action);
 void add_eval_command(CLI::App& app, Action& action);
+void add_freq_command(CLI::App& app, Action& action);
+
+/// "all" or a comma-separated list of space names, checked.
+std::vector<std::string> parse_space_list(const std::string& text);
 
 }  // namespace lookat::cli

@@ -13,7 +13,7 @@
 #include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "policy/diffusion.h"
-#include "policy/normalizer.h"
+#include "data/normalizer.h"
 #include "policy/policy.h"
 #include "spaces/spaces.h"
 
@@ -235,8 +235,8 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   configure_runtime(config.threads);
   torch::manual_seed(config.seed);
   const Corpus corpus = load_corpus(o.data, space, image_mode, !image_mode);
-  const Normalizer state_norm = Normalizer::fit(corpus.states), action_norm = Normalizer::fit(corpus.actions);
-  const auto normalize_rows = [](const Eigen::MatrixXd& m, const Normalizer& n) {
+  const data::Normalizer state_norm = data::Normalizer::fit(corpus.states), action_norm = data::Normalizer::fit(corpus.actions);
+  const auto normalize_rows = [](const Eigen::MatrixXd& m, const data::Normalizer& n) {
     Eigen::MatrixXd out = m;
     for (long r = 0; r < m.rows(); ++r) out.row(r) = n.normalize(m.row(r).transpose()).transpose();
     return to_tensor(out);
@@ -337,7 +337,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
 struct Policy::Impl {
   PolicyConfig config;
   std::string space, task;
-  Normalizer state_norm, action_norm;
+  data::Normalizer state_norm, action_norm;
   Shapes shapes;
   DiffusionPolicy model{nullptr};
   int epoch = 0;
@@ -353,8 +353,8 @@ Policy::Policy(const fs::path& run_dir, const std::string& checkpoint) : impl_(s
   const nlohmann::json run = nlohmann::json::parse(read_text(run_dir / "run.json"));
   s.space = run.at("space");
   s.task = run.at("task");
-  s.state_norm = Normalizer::from_json(run.at("state_normalizer").dump());
-  s.action_norm = Normalizer::from_json(run.at("action_normalizer").dump());
+  s.state_norm = data::Normalizer::from_json(run.at("state_normalizer").dump());
+  s.action_norm = data::Normalizer::from_json(run.at("action_normalizer").dump());
   s.shapes = {run.at("state_dim"), run.at("action_dim"), run.at("image_height"), run.at("image_width")};
   if (run.contains("train_seeds")) s.train_seeds = run.at("train_seeds").get<std::vector<std::uint64_t>>();
   if (spaces::by_name(s.space).dim != s.shapes.action_dim) {

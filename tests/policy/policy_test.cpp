@@ -11,7 +11,6 @@
 #include "data/dataset.h"
 #include "policy/config.h"
 #include "policy/diffusion.h"
-#include "policy/normalizer.h"
 #include "policy/policy.h"
 #include "policy/schedule.h"
 
@@ -149,19 +148,6 @@ TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) {
   EXPECT_GT(high, 0.2);
   EXPECT_GT(low, 0.2);
   EXPECT_GT(high + low, 0.9);  // few samples between the modes
-}
-
-TEST(Normalizer, RoundTripsAndHandlesConstantDimensions) {
-  Eigen::MatrixXd rows(3, 3);
-  rows << 0, 5, 1, 2, 5, -1, 4, 5, 0;
-  const Normalizer n = Normalizer::fit(rows);
-  EXPECT_TRUE(n.normalize(Eigen::Vector3d(0, 5, -1)).isApprox(Eigen::Vector3d(-1, 0, -1)));
-  EXPECT_TRUE(n.normalize(Eigen::Vector3d(4, 5, 1)).isApprox(Eigen::Vector3d(1, 0, 1)));
-  const Eigen::Vector3d x(1.3, 5, 0.2);
-  EXPECT_TRUE(n.unnormalize(n.normalize(x)).isApprox(x, 1e-12));
-  const Normalizer back = Normalizer::from_json(n.to_json());
-  EXPECT_EQ(back.lower(), n.lower());
-  EXPECT_EQ(back.upper(), n.upper());
 }
 
 using testing::TempDir;

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace lookat::policy {
+namespace lookat::data {
 
 class Normalizer {
  public:
@@ -28,4 +28,4 @@ class Normalizer {
   Eigen::VectorXd lower_, upper_;
 };
 
-}  // namespace lookat::policy
+}  // namespace lookat::data

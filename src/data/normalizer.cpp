@@ -1,9 +1,9 @@
-#include "policy/normalizer.h"
+#include "data/normalizer.h"
 
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-namespace lookat::policy {
+namespace lookat::data {
 namespace {
 constexpr double kConstant = 1e-9;  // a range below this is a constant dimension
 }
@@ -60,4 +60,4 @@ Normalizer Normalizer::from_json(const std::string& text) {
   return n;
 }
 
-}  // namespace lookat::policy
+}  // namespace lookat::data

@@ -1,0 +1,134 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include "analysis/frequency.h"
+#include "analysis/plot.h"
+#include "data/dataset.h"
+#include "support/temp_dir.h"
+
+namespace lookat::analysis {
+namespace {
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+Eigen::Index argmax(const Eigen::VectorXd& v) {
+  Eigen::Index k = 0;
+  v.maxCoeff(&k);
+  return k;
+}
+
+TEST(LogSpectrum, PutsASinusoidsPeakInItsBin) {
+  const int n = 256, cycles = 12;
+  Eigen::MatrixXd x(n, 2);
+  for (int t = 0; t < n; ++t) {
+    x(t, 0) = std::sin(2 * std::numbers::pi * cycles * t / n);
+    x(t, 1) = 0.5 * std::cos(2 * std::numbers::pi * cycles * t / n);
+  }
+  const Eigen::VectorXd X = log_spectrum(x);
+  ASSERT_EQ(X.size(), n / 2 + 1);
+  EXPECT_EQ(argmax(X), cycles);
+  // |FFT| of a unit sine at its bin is n/2; of the 0.5 cosine n/4; averaged over the two columns.
+  EXPECT_NEAR(X[cycles], 0.5 * (std::log1p(n / 2.0) + std::log1p(n / 4.0)), 1e-9);
+  EXPECT_LT(X.maxCoeff() - X[cycles], 1e-12);
+  EXPECT_LT((X.array() * (Eigen::ArrayXd::LinSpaced(X.size(), 0, X.size() - 1) != cycles).cast<double>()).maxCoeff(),
+            1e-9);
+}
+
+TEST(LogSpectrum, PutsAConstantOnlyInBinZero) {
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Constant(100, 3, 0.7);
+  const Eigen::VectorXd X = log_spectrum(x);
+  EXPECT_NEAR(X[0], std::log1p(70.0), 1e-9);
+  EXPECT_LT(X.tail(X.size() - 1).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(high_frequency_content(X), 1e-12);
+}
+
+TEST(LogSpectrum, HighFrequencyContentGrowsWithNoise) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  Eigen::MatrixXd smooth(512, 1), rough(512, 1);
+  for (int t = 0; t < 512; ++t) {
+    smooth(t, 0) = std::sin(0.02 * t);
+    rough(t, 0) = smooth(t, 0) + jitter(rng);
+  }
+  EXPECT_GT(high_frequency_content(log_spectrum(rough)), high_frequency_content(log_spectrum(smooth)) + 0.5);
+  EXPECT_THROW(log_spectrum(Eigen::MatrixXd(1, 3)), std::invalid_argument);
+}
+
+// Two demonstrations in which one joint swings at 8 cycles per 64 steps.
+fs::path make_dataset(const TempDir& dir) {
+  std::vector<fs::path> parts;
+  for (int e = 0; e < 2; ++e) {
+    data::Episode ep;
+    ep.seed = e;
+    ep.success = true;
+    for (int t = 0; t < 64; ++t) {
+      robot::Config q = robot::default_model().home;
+      q[3] += 0.3 * std::sin(2 * std::numbers::pi * 8 * t / 64.0);
+      ep.qpos.push_back(q);
+      ep.actions.push_back(q);
+      ep.object.push_back({0, 0, 0});
+    }
+    parts.push_back(dir / ("part" + std::to_string(e) + ".h5"));
+    data::write_episode_file(parts.back(), ep);
+  }
+  data::DatasetInfo info;
+  info.task = "pick_place";
+  info.control_hz = 50;
+  info.object_labels = {"x", "y", "z"};
+  info.env_args = "{}";
+  info.version = "test";
+  data::merge_episode_files(dir / "swing.h5", parts, info);
+  return dir / "swing.h5";
+}
+
+TEST(AnalyseDataset, FindsTheSwingInEverySpaceAndWritesItsFiles) {
+  const TempDir dir;
+  const FrequencyAnalysis a = analyse_dataset(make_dataset(dir), {"C", "L_E"});
+  EXPECT_EQ(a.task, "pick_place");
+  EXPECT_EQ(a.samples, 128);
+  ASSERT_EQ(a.spaces.size(), 2u);
+  EXPECT_EQ(a.spaces[0].dim, 17);
+  EXPECT_EQ(a.spaces[1].dim, 10);
+  for (const SpaceSpectrum& s : a.spaces) {
+    ASSERT_EQ(s.spectrum.size(), 65);
+    // 16 cycles over the 128 concatenated samples; bin 0 holds the constant columns' offsets.
+    EXPECT_EQ(argmax(s.spectrum.tail(64)) + 1, 16) << s.space;
+    EXPECT_DOUBLE_EQ(s.hfc, high_frequency_content(s.spectrum));
+  }
+  const FrequencyFiles files = write_frequency_outputs(a, dir / "freq", false);
+  std::ifstream csv(files.csv);
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  EXPECT_EQ(header.substr(0, 17), "space,bin_0,bin_1");
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 65);
+  EXPECT_EQ(row.substr(0, 2), "C,");
+  std::ifstream png(files.heatmap, std::ios::binary);
+  char magic[4] = {};
+  png.read(magic, 4);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  // Never replaced without force; replaced with it.
+  const auto size = fs::file_size(files.csv);
+  std::ofstream(files.csv) << "mine";
+  EXPECT_THROW(write_frequency_outputs(a, dir / "freq", false), std::runtime_error);
+  EXPECT_EQ(fs::file_size(files.csv), 4u);
+  write_frequency_outputs(a, dir / "freq", true);
+  EXPECT_EQ(fs::file_size(files.csv), size);
+}
+
+TEST(Plot, WritesALinePlotAndRefusesToReplaceIt) {
+  const TempDir dir;
+  LinePlot p{"success", "epoch", "success rate", {{"L_E", {10, 20, 30}, {0.2, 0.6, 0.9}}, {"C", {10, 20, 30}, {0, 0.1, 0.2}}}};
+  write_line_plot_png(dir / "curve.png", p, false);
+  EXPECT_GT(fs::file_size(dir / "curve.png"), 1000u);
+  EXPECT_THROW(write_line_plot_png(dir / "curve.png", p, false), std::runtime_error);
+  EXPECT_THROW(write_line_plot_png(dir / "empty.png", LinePlot{}, false), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir / "empty.png"));
+}
+
+}  // namespace
+}  // namespace lookat::analysis
