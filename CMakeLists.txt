@@ -60,6 +60,7 @@ file(GLOB LOOKAT_PRESETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/policy/*.
 set(LOOKAT_PRESETS_HEADER ${CMAKE_BINARY_DIR}/generated/policy/presets.h)
 add_custom_command(OUTPUT ${LOOKAT_PRESETS_HEADER}
   COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_SOURCE_DIR}/configs/policy -DOUT=${LOOKAT_PRESETS_HEADER}
+          -DNAMESPACE=lookat::policy -DARRAY=kPresets
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
   DEPENDS ${LOOKAT_PRESETS} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
   COMMENT "Embedding the policy presets")
@@ -83,17 +84,31 @@ target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
-add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp)
+add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src/analysis/report.cpp)
 target_link_libraries(lookat_analysis PUBLIC lookat_spaces PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
   nlohmann_json::nlohmann_json)
+
+# study: the comparative study as one resumable job; its configs are embedded too.
+file(GLOB LOOKAT_STUDY_CONFIGS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/study/*.yaml)
+set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
+add_custom_command(OUTPUT ${LOOKAT_STUDY_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_SOURCE_DIR}/configs/study -DOUT=${LOOKAT_STUDY_HEADER}
+          -DNAMESPACE=lookat::study -DARRAY=kStudyConfigs
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
+  DEPENDS ${LOOKAT_STUDY_CONFIGS} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
+  COMMENT "Embedding the study configs")
+add_library(lookat_study src/study/config.cpp src/study/study.cpp ${LOOKAT_STUDY_HEADER})
+target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_expert lookat_data
+  lookat_sim lookat_spaces yaml-cpp nlohmann_json::nlohmann_json)
 
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_freq.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_freq.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis
+target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study
   nlohmann_json::nlohmann_json
   CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")

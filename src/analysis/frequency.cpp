@@ -121,7 +121,6 @@ FrequencyFiles write_frequency_outputs(const FrequencyAnalysis& analysis, const 
     labels.push_back(s.space);
   }
   data::write_file_atomically(files.csv, csv.str(), force);
-  data::write_file_atomically(files.json, json.dump(2) + "\n", force);
   Heatmap h;
   h.title = "Frequency spectra, " + analysis.task + " (" + std::to_string(analysis.num_demos) + " demos)";
   h.row_labels = labels;
@@ -129,6 +128,7 @@ FrequencyFiles write_frequency_outputs(const FrequencyAnalysis& analysis, const 
   h.x_label = "frequency (Min to Max)";
   h.colorbar_label = "mean log(1 + |X|)";
   write_heatmap_png(files.heatmap, h, force);
+  data::write_file_atomically(files.json, json.dump(2) + "\n", force);  // last: marks the analysis complete
   return files;
 }
 

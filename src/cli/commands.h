@@ -22,6 +22,7 @@ void add_data_commands(CLI::App& app, Action& action);  ///< collect, inspect, v
 void add_train_command(CLI::App& app, Action& action);
 void add_eval_command(CLI::App& app, Action& action);
 void add_freq_command(CLI::App& app, Action& action);
+void add_study_commands(CLI::App& app, Action& action);  ///< study, demo
 
 /// "all" or a comma-separated list of space names, checked.
 std::vector<std::string> parse_space_list(const std::string& text);

@@ -224,7 +224,10 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
       throw std::runtime_error(o.out.string() + " was trained in space " + run.at("space").get<std::string>() +
                                ", not " + o.space);
     }
-    if (read_text(o.out / "config.yaml") != to_yaml(config)) {
+    // The thread count does not define a run: a run may resume on more or fewer cores.
+    PolicyConfig stored = parse_config(read_text(o.out / "config.yaml"), (o.out / "config.yaml").string());
+    stored.threads = config.threads;
+    if (to_yaml(stored) != to_yaml(config)) {
       throw std::runtime_error(o.out.string() + " was trained with other settings (see its config.yaml); resume with the same preset and overrides");
     }
   } else if (fs::exists(o.out) && !fs::is_empty(o.out)) {

@@ -60,7 +60,7 @@ std::string q_json(const robot::Config& q) {
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "bench policy", "mjcf", "collect",
-                          "inspect", "video", "train", "eval"}) {
+                          "inspect", "video", "train", "eval", "freq", "study", "demo"}) {
     const Invocation r = lookat(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
@@ -358,6 +358,85 @@ TEST(CliTrain, BadInputsAreNamed) {
     EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
+TEST(CliFreq, AnalysesADatasetAndNamesBadInput) {
+  TempDir dir;
+  const std::string set = dir / "pp.h5";
+  ASSERT_EQ(lookat("collect --task pick_place --episodes 2 --image 16x16 --out " + set).exit_code, 0);
+  Invocation r = lookat("freq " + set + " --spaces L_E,C --out " + (dir / "freq"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("L_E"), std::string::npos) << r.out;
+  const json hfc = json::parse(slurp(dir / "freq/hfc.json"));
+  ASSERT_EQ(hfc.at("spaces").size(), 2u);
+  EXPECT_EQ(hfc.at("spaces")[1].at("space"), "C");
+  EXPECT_GT(hfc.at("spaces")[1].at("hfc").get<double>(), 0.0);
+  EXPECT_EQ(slurp(dir / "freq/heatmap.png").substr(1, 3), "PNG");
+  const std::string before = slurp(dir / "freq/spectrum.csv");
+  r = lookat("freq " + set + " --spaces L_E,C --out " + (dir / "freq"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("already exists; pass --force"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir / "freq/spectrum.csv"), before);
+  r = lookat("freq " + set + " --spaces L_E,X_Y --out " + (dir / "freq2"));
+  EXPECT_NE(r.err.find("unknown space 'X_Y'"), std::string::npos) << r.err;
+  r = lookat("freq " + (dir / "missing.h5"));
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+}
+
+// The smoke study end to end; a second invocation reuses every stage.
+TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
+  TempDir dir;
+  const std::string out = dir / "study";
+  Invocation r = lookat("study --config smoke --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("pick_place (2)"), std::string::npos) << r.out;
+  const std::string report = slurp(out + "/REPORT.md");
+  for (const char* part : {"Table I", "| pick_place (2) | L_E |", "| pick_place (2) | C |", "success_pick_place.png",
+                           "freq/pick_place/heatmap.png", "Spearman", "## Wall time per stage", "tasks: [pick_place]"}) {
+    EXPECT_NE(report.find(part), std::string::npos) << part;
+  }
+  EXPECT_EQ(slurp(out + "/success_pick_place.png").substr(1, 3), "PNG");
+  const json summary = json::parse(slurp(out + "/runs/pick_place_L_E/eval/epoch_2/summary.json"));
+  EXPECT_EQ(summary.at("episodes"), 2);
+  const std::vector<std::string> kept = {out + "/data/pick_place.h5", out + "/runs/pick_place_C/checkpoints/epoch_2.pt",
+                                         out + "/runs/pick_place_C/eval/epoch_2/summary.json", out + "/timings.json"};
+  std::vector<fs::file_time_type> times;
+  for (const auto& f : kept) times.push_back(fs::last_write_time(f));
+  r = lookat("study --config smoke --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(0 stages run, 6 reused)"), std::string::npos) << r.out;
+  for (size_t i = 0; i < kept.size(); ++i) EXPECT_EQ(fs::last_write_time(kept[i]), times[i]) << kept[i];
+  // Another configuration over the same folder is refused, and nothing changes.
+  r = lookat("study --config smoke --out " + out + " rollouts=3");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("holds a study with another configuration"), std::string::npos) << r.err;
+  EXPECT_EQ(fs::last_write_time(kept[0]), times[0]);
+}
+
+TEST(CliStudy, BadConfigsAreNamed) {
+  TempDir dir;
+  std::ofstream(dir / "syntax.yaml") << "tasks: [pick_place\n";
+  std::ofstream(dir / "key.yaml") << "colour: red\n";
+  std::ofstream(dir / "type.yaml") << "demos: many\n";
+  std::ofstream(dir / "range.yaml") << "rollouts: 0\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"study --config huge", "unknown study config 'huge'"},
+      {"study --config " + (dir / "syntax.yaml"), "YAML syntax error"},
+      {"study --config " + (dir / "key.yaml"), "unknown key 'colour'"},
+      {"study --config " + (dir / "type.yaml"), "demos must be an integer"},
+      {"study --config " + (dir / "range.yaml"), "rollouts must be at least 1"},
+      {"study --config smoke spaces=[L_E,Q]", "unknown space 'Q'"},
+      {"study --config smoke overrides=[horizon=7]", "horizon must be a multiple of 2"},
+      {"study --config smoke tasks=[fold]", "unknown task 'fold'"},
+      {"study --config smoke --workers -1", "--workers must be at least 1"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Invocation r = lookat(args + " --out " + (dir / "s"));
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "s"));
 }
 
 TEST(JsonLines, InProcessMatchesTheBinary) {

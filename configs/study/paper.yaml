@@ -1,0 +1,17 @@
+# The paper's study (§V) for a GPU workstation: ego images, the paper's policy
+# sizes (ResNet-18 with GroupNorm, U-Net 256/512/1024), 200 epochs for
+# pick-and-place and 10 for the microwave, 100 rollouts per evaluation.
+tasks: [pick_place, microwave]
+spaces: [C, E_E, E_Q, E_AA, L_E, L_Q, L_AA]
+demos: 100
+collect_seed: 0
+image_size: 96
+preset: paper
+overrides: [device=cuda]
+epochs: {pick_place: 200, microwave: 10}
+eval_every: 50
+rollouts: 100
+eval_seed: 1000000
+eval_batch: 25
+videos: 2
+workers: 1

@@ -1,0 +1,54 @@
+// The study's report: Table I, success versus epochs (Fig. 3), the frequency
+// heatmaps and HFC table (Fig. 4) with rank correlations, wall times and the
+// configuration, as REPORT.md with PNG plots beside it.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace lookat::analysis {
+
+struct EvalPoint {
+  int epoch = 0;
+  int episodes = 0;
+  double success = 0, ci_low = 0, ci_high = 0;
+  double duration_mean = 0, duration_std = 0;  ///< steps, successful rollouts only
+};
+
+struct CellResult {
+  std::string space;
+  int dim = 0;
+  double hfc = 0;
+  std::vector<EvalPoint> evals;  ///< ascending epochs; the last is Table I's
+  std::string video;             ///< a rollout video, relative to the report
+};
+
+struct TaskResult {
+  std::string task;
+  int epochs = 0, demos = 0;
+  std::string heatmap;           ///< relative to the report
+  std::vector<CellResult> cells;
+};
+
+struct StudyReport {
+  std::string title;
+  std::string setup;             ///< one paragraph: observation mode, preset, sizes
+  std::vector<TaskResult> tasks;
+  std::vector<std::pair<std::string, double>> timings;  ///< stage, wall seconds
+  std::string config_yaml;
+  std::string rerun;             ///< the command that reproduces the study
+};
+
+/// \brief Spearman's rank correlation (ties get their mean rank); NaN when
+/// either side is constant or there are fewer than 3 pairs.
+double spearman(const std::vector<double>& a, const std::vector<double>& b);
+
+/// \brief Table I as aligned plain text (for the terminal).
+std::string table_one_text(const StudyReport& report);
+
+/// \brief Writes REPORT.md and success_<task>.png into dir (replacing them).
+std::filesystem::path write_report(const std::filesystem::path& dir, const StudyReport& report);
+
+}  // namespace lookat::analysis

@@ -1,0 +1,115 @@
+// `lookat study` (the comparative study from a config) and `lookat demo` (a
+// small study on the embedded default, the first thing a new user runs).
+#include <iostream>
+
+#include "cli/commands.h"
+#include "cli/interrupt.h"
+#include "cli/progress.h"
+#include "study/study.h"
+
+namespace lookat::cli {
+namespace {
+
+struct StudyArgs {
+  std::string config, out;
+  std::vector<std::string> overrides;
+  int workers = 0;  // 0: the config's
+  bool force = false;
+};
+
+int run(const StudyArgs& a, const std::string& what) {
+  study::StudyOptions o;
+  o.config = study::load_study_config(a.config);
+  for (const auto& s : a.overrides) study::apply_study_override(o.config, s);
+  if (a.workers < 0) throw std::invalid_argument("--workers must be at least 1");
+  if (a.workers > 0) o.config.workers = a.workers;
+  o.out = a.out;
+  o.force = a.force;
+  install_interrupt_handler();
+  std::unique_ptr<Progress> bar;
+  int last_done = 0, reported_reused = 0;
+  const study::StudyResult r = study::run_study(
+      o,
+      [&](const study::StudyEvent& e) {
+        const bool reuse_only = e.stages_done == e.stages_reused;
+        if (reuse_only) return;  // counted once below, not drawn stage by stage
+        if (!bar) {
+          if (e.stages_reused > 0) std::cerr << what << ": " << e.stages_reused << " stages finished before, reused\n";
+          reported_reused = e.stages_reused;
+          bar = std::make_unique<Progress>(what, e.stages_total, e.stages_reused);
+          last_done = e.stages_done;
+        }
+        if (e.stages_done != last_done && e.stages_reused == reported_reused) {
+          bar->finish(e.stages_done, e.stage);  // one line per finished stage
+        } else {
+          bar->update(e.stages_done, e.stage);
+        }
+        last_done = e.stages_done;
+        reported_reused = e.stages_reused;
+      },
+      interrupt_requested);
+  std::cerr << "\n";
+  if (r.interrupted) {
+    std::cerr << "stopped; every finished stage is kept in " << o.out.string()
+              << "; run the same command again to continue\n";
+    return 130;
+  }
+  std::cout << "\n" << r.table << "\nReport: " << r.report.string() << " (" << r.stages_run << " stages run, "
+            << r.stages_reused << " reused)\n";
+  return 0;
+}
+
+void add_common(CLI::App* cmd, StudyArgs& a) {
+  cmd->add_option("--workers", a.workers, "cells (task x space) trained and evaluated at once (default: the config's)");
+  cmd->add_flag("--force", a.force, "start again over a study made with another configuration");
+  cmd->add_option("overrides", a.overrides, "study settings as key=value, e.g. rollouts=20 spaces=[L_E,C]");
+}
+
+}  // namespace
+
+void add_study_commands(CLI::App& app, Action& action) {
+  std::string names;
+  for (const auto& n : study::study_config_names()) names += (names.empty() ? "" : ", ") + n;
+  auto* cmd = app.add_subcommand(
+      "study",
+      "The comparative study (paper Table I, Figs. 3 and 4) as one resumable job: for each task collect the\n"
+      "demonstrations and analyse their spectra, train a policy in each space, evaluate it every eval_every\n"
+      "epochs, and write REPORT.md with plots. A finished stage is never recomputed: run the same command\n"
+      "again after a stop to continue.");
+  auto a = std::make_shared<StudyArgs>();
+  a->config = "cpu";
+  cmd->add_option("--config", a->config, "embedded config (" + names + ") or a .yaml file")->capture_default_str();
+  cmd->add_option("--out", a->out, "study folder (default: study-<config>)");
+  add_common(cmd, *a);
+  cmd->callback([&action, a] {
+    action = [a] {
+      StudyArgs args = *a;
+      if (args.out.empty()) args.out = "study-" + std::filesystem::path(args.config).stem().string();
+      return run(args, "study");
+    };
+  });
+
+  auto* demo = app.add_subcommand(
+      "demo",
+      "The main job on an embedded default: a small study of both tasks in the L_E, E_E and C spaces (a few\n"
+      "dozen demonstrations, short training, 20 rollouts each, the frequency analysis), about 15 minutes on\n"
+      "2 cores. Prints Table I and writes REPORT.md, plots and videos.");
+  auto d = std::make_shared<StudyArgs>();
+  d->config = "demo";
+  d->out = "lookat-demo";
+  demo->add_option("--out", d->out, "output folder")->capture_default_str();
+  add_common(demo, *d);
+  demo->callback([&action, d] {
+    action = [d] {
+      const int code = run(*d, "demo");
+      if (code == 0) {
+        std::cout << "\nOpen " << d->out << "/REPORT.md for the table, the plots and the videos. The full study:\n"
+                  << "  lookat study --config cpu     (all seven spaces, sized for a 2-core CPU)\n"
+                  << "  lookat study --config paper   (the paper's sizes, for a GPU workstation)\n";
+      }
+      return code;
+    };
+  });
+}
+
+}  // namespace lookat::cli

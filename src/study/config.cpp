@@ -1,0 +1,195 @@
+#include "study/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "policy/config.h"
+#include "sim/world.h"
+#include "spaces/spaces.h"
+#include "study/configs.h"  // generated: kStudyConfigs {name, yaml}
+
+namespace lookat::study {
+namespace {
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw std::invalid_argument(message);
+}
+
+template <typename T>
+T as(const YAML::Node& node, const std::string& where, const std::string& expected) {
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    throw std::invalid_argument(where + " must be " + expected + ", got '" + YAML::Dump(node) + "'");
+  }
+}
+
+void set_value(StudyConfig& c, const std::string& key, const YAML::Node& v, const std::string& where) {
+  const std::string at = where + ": " + key;
+  if (key == "tasks") c.tasks = as<std::vector<std::string>>(v, at, "a list of task names");
+  else if (key == "spaces") c.spaces = as<std::vector<std::string>>(v, at, "a list of space names");
+  else if (key == "demos") c.demos = as<int>(v, at, "an integer");
+  else if (key == "collect_seed") c.collect_seed = as<std::int64_t>(v, at, "an integer");
+  else if (key == "image_size") c.image_size = as<int>(v, at, "an integer");
+  else if (key == "preset") c.preset = as<std::string>(v, at, "a preset name");
+  else if (key == "overrides") c.overrides = as<std::vector<std::string>>(v, at, "a list of key=value strings");
+  else if (key == "epochs") {
+    if (v.IsScalar()) {
+      const int all = as<int>(v, at, "an integer or a map task: epochs");
+      c.epochs.clear();
+      for (const auto& t : c.tasks) c.epochs[t] = all;
+    } else {
+      c.epochs = as<std::map<std::string, int>>(v, at, "an integer or a map task: epochs");
+    }
+  } else if (key == "eval_every") c.eval_every = as<int>(v, at, "an integer");
+  else if (key == "rollouts") c.rollouts = as<int>(v, at, "an integer");
+  else if (key == "eval_seed") c.eval_seed = as<std::int64_t>(v, at, "an integer");
+  else if (key == "eval_batch") c.eval_batch = as<int>(v, at, "an integer");
+  else if (key == "videos") c.videos = as<int>(v, at, "an integer");
+  else if (key == "workers") c.workers = as<int>(v, at, "an integer");
+  else {
+    throw std::invalid_argument(where + ": unknown key '" + key +
+                                "'; keys are tasks, spaces, demos, collect_seed, image_size, preset, overrides, "
+                                "epochs, eval_every, rollouts, eval_seed, eval_batch, videos, workers");
+  }
+}
+
+void validate(const StudyConfig& c, const std::string& where) {
+  const std::string at = where + ": ";
+  require(!c.tasks.empty(), at + "tasks must not be empty");
+  for (const auto& t : c.tasks) {
+    const auto names = sim::task_names();
+    require(std::find(names.begin(), names.end(), t) != names.end(), at + "unknown task '" + t + "'");
+    require(c.epochs.count(t) == 1, at + "epochs has no entry for task " + t);
+    require(c.epochs.at(t) >= 1, at + "epochs for " + t + " must be at least 1");
+  }
+  require(!c.spaces.empty(), at + "spaces must not be empty");
+  for (const auto& s : c.spaces) {
+    try {
+      spaces::by_name(s);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(at + e.what());
+    }
+  }
+  require(c.demos >= 1, at + "demos must be at least 1");
+  require(c.collect_seed >= 0, at + "collect_seed must not be negative");
+  require(c.image_size >= 16 && c.image_size <= 1024, at + "image_size must be in [16, 1024]");
+  require(c.eval_every >= 1, at + "eval_every must be at least 1");
+  require(c.rollouts >= 1, at + "rollouts must be at least 1");
+  require(c.eval_seed >= 0, at + "eval_seed must not be negative");
+  require(c.eval_batch >= 1, at + "eval_batch must be at least 1");
+  require(c.videos >= 0 && c.videos <= c.rollouts, at + "videos must be in [0, rollouts]");
+  require(c.workers >= 1, at + "workers must be at least 1");
+  policy::PolicyConfig p = policy::load_config(c.preset);  // names the presets there are
+  for (const auto& o : c.overrides) {
+    try {
+      policy::apply_override(p, o);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(at + "overrides: " + e.what());
+    }
+    require(o.rfind("epochs=", 0) != 0 && o.rfind("checkpoint_every=", 0) != 0 && o.rfind("threads=", 0) != 0,
+            at + "overrides: set epochs, eval_every and workers as study keys, not '" + o + "'");
+  }
+}
+
+}  // namespace
+
+std::vector<int> StudyConfig::eval_epochs(const std::string& task) const {
+  std::vector<int> out;
+  const int last = epochs_for(task);
+  for (int e = eval_every; e < last; e += eval_every) out.push_back(e);
+  out.push_back(last);
+  return out;
+}
+
+std::vector<std::string> study_config_names() {
+  std::vector<std::string> names;
+  for (const auto& c : kStudyConfigs) names.emplace_back(c.name);
+  return names;
+}
+
+StudyConfig parse_study_config(const std::string& yaml, const std::string& where) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    throw std::invalid_argument(where + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " +
+                                e.msg);
+  }
+  StudyConfig c;
+  if (!root.IsNull()) {
+    if (!root.IsMap()) throw std::invalid_argument(where + ": expected 'key: value' lines");
+    // tasks first, so that `epochs: N` applies to the tasks given.
+    if (root["tasks"]) set_value(c, "tasks", root["tasks"], where);
+    for (const auto& item : root) {
+      const std::string key = item.first.as<std::string>();
+      if (key != "tasks") set_value(c, key, item.second, where);
+    }
+  }
+  validate(c, where);
+  return c;
+}
+
+StudyConfig load_study_config(const std::string& name_or_path) {
+  const std::filesystem::path path(name_or_path);
+  if (path.extension() == ".yaml" || path.extension() == ".yml") {
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument("cannot read study config " + name_or_path);
+    std::stringstream text;
+    text << in.rdbuf();
+    return parse_study_config(text.str(), name_or_path);
+  }
+  for (const auto& c : kStudyConfigs) {
+    if (name_or_path == c.name) return parse_study_config(c.yaml, std::string("study config ") + c.name);
+  }
+  std::string names;
+  for (const auto& n : study_config_names()) names += (names.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown study config '" + name_or_path + "'; choose one of " + names +
+                              " or give a .yaml file");
+}
+
+void apply_study_override(StudyConfig& config, const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw std::invalid_argument("override '" + assignment + "' must look like key=value");
+  }
+  const std::string where = "override " + assignment;
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::ParserException& e) {
+    throw std::invalid_argument(where + ": " + e.msg);
+  }
+  StudyConfig changed = config;  // on a bad value the configuration stays as it was
+  set_value(changed, assignment.substr(0, eq), value, where);
+  validate(changed, where);
+  config = changed;
+}
+
+std::string to_yaml(const StudyConfig& c) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "tasks" << YAML::Value << YAML::Flow << c.tasks;
+  out << YAML::Key << "spaces" << YAML::Value << YAML::Flow << c.spaces;
+  out << YAML::Key << "demos" << YAML::Value << c.demos;
+  out << YAML::Key << "collect_seed" << YAML::Value << c.collect_seed;
+  out << YAML::Key << "image_size" << YAML::Value << c.image_size;
+  out << YAML::Key << "preset" << YAML::Value << c.preset;
+  out << YAML::Key << "overrides" << YAML::Value << YAML::Flow << c.overrides;
+  out << YAML::Key << "epochs" << YAML::Value << YAML::Flow << c.epochs;
+  out << YAML::Key << "eval_every" << YAML::Value << c.eval_every;
+  out << YAML::Key << "rollouts" << YAML::Value << c.rollouts;
+  out << YAML::Key << "eval_seed" << YAML::Value << c.eval_seed;
+  out << YAML::Key << "eval_batch" << YAML::Value << c.eval_batch;
+  out << YAML::Key << "videos" << YAML::Value << c.videos;
+  out << YAML::Key << "workers" << YAML::Value << c.workers;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace lookat::study

@@ -1,0 +1,45 @@
+// The settings of a comparative study (configs/study/*.yaml, embedded in the
+// binary): which tasks and spaces, how many demonstrations, how the policies
+// are trained and how often and how long they are evaluated.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace lookat::study {
+
+struct StudyConfig {
+  std::vector<std::string> tasks{"pick_place", "microwave"};
+  std::vector<std::string> spaces{"C", "E_E", "E_Q", "E_AA", "L_E", "L_Q", "L_AA"};
+  int demos = 100;                           ///< demonstrations collected per task
+  std::int64_t collect_seed = 0;
+  int image_size = 96;                       ///< ego image width and height
+  std::string preset = "cpu";                ///< policy preset (configs/policy)
+  std::vector<std::string> overrides;        ///< policy settings as key=value, e.g. obs=state
+  std::map<std::string, int> epochs{{"pick_place", 20}, {"microwave", 20}};  ///< training epochs per task
+  int eval_every = 10;                       ///< evaluate every this many epochs (and the last)
+  int rollouts = 50;                         ///< rollouts per evaluation
+  std::int64_t eval_seed = 1000000;          ///< first held-out seed
+  int eval_batch = 10;                       ///< environments stepped together in an evaluation
+  int videos = 1;                            ///< MP4s of the final evaluation of each cell
+  int workers = 1;                           ///< cells trained and evaluated at once
+
+  int epochs_for(const std::string& task) const { return epochs.at(task); }
+  /// The epochs at which each cell is evaluated: every eval_every and the last.
+  std::vector<int> eval_epochs(const std::string& task) const;
+};
+
+/// Names of the embedded study configs.
+std::vector<std::string> study_config_names();
+/// \brief An embedded config by name (cpu, paper, smoke, demo) or a .yaml file.
+StudyConfig load_study_config(const std::string& name_or_path);
+/// \brief Parses YAML text (`where` names it in errors); checks every value.
+StudyConfig parse_study_config(const std::string& yaml, const std::string& where);
+/// \brief Applies "key=value" (the value in YAML syntax), e.g. rollouts=20.
+void apply_study_override(StudyConfig& config, const std::string& assignment);
+/// The resolved configuration as YAML.
+std::string to_yaml(const StudyConfig& config);
+
+}  // namespace lookat::study

@@ -1,0 +1,399 @@
+#include "study/study.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "analysis/frequency.h"
+#include "analysis/report.h"
+#include "data/atomic_file.h"
+#include "expert/collect.h"
+#include "spaces/spaces.h"
+
+namespace lookat::study {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+long count_lines(const fs::path& path) {
+  std::ifstream in(path);
+  return std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
+}
+
+std::string last_line(const fs::path& path) {
+  std::istringstream in(read_text(path));
+  std::string line, last;
+  while (std::getline(in, line)) {
+    // progress bars redraw with \r: keep the text after the last one
+    const size_t cr = line.find_last_of('\r');
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+constexpr int kInterrupted = 130;
+
+// Runs program with args, its output going to log; polls `poll` about once a
+// second and forwards a stop as SIGINT (the child keeps what it finished).
+// Returns the exit status (128 + signal when killed by one).
+// With `passive`, idle OpenMP threads sleep instead of spinning (unless the
+// user chose): children side by side on few cores otherwise slow each other
+// down several times over.
+int run_child(const fs::path& program, const std::vector<std::string>& args, const fs::path& log, bool passive,
+              const std::function<bool()>& stop, const std::function<void()>& poll) {
+  std::vector<std::string> argv_text{program.string()};
+  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_text) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e; ++e) env_text.emplace_back(*e);
+  if (passive && !std::getenv("OMP_WAIT_POLICY")) env_text.emplace_back("OMP_WAIT_POLICY=PASSIVE");
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (log_fd < 0) throw std::runtime_error("cannot write the log " + log.string());
+  {
+    std::string header = "$";
+    for (const auto& a : argv_text) header += " " + a;
+    header += "\n";
+    if (::write(log_fd, header.data(), header.size()) < 0) { /* the log is a courtesy */ }
+  }
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(log_fd);
+    throw std::runtime_error("cannot start " + program.string() + ": fork failed");
+  }
+  if (pid == 0) {  // child: only async-signal-safe calls until exec
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive a killed study
+    if (::getppid() != parent) ::_exit(kInterrupted);
+    ::dup2(log_fd, STDOUT_FILENO);
+    ::dup2(log_fd, STDERR_FILENO);
+    ::execve(argv[0], argv.data(), envp.data());
+    ::_exit(127);
+  }
+  ::close(log_fd);
+  bool signalled = false;
+  auto last_poll = Clock::now();
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) throw std::runtime_error("lost the child process " + program.string());
+    if (!signalled && stop()) {
+      ::kill(pid, SIGINT);
+      signalled = true;
+    }
+    if (Clock::now() - last_poll > std::chrono::seconds(1)) {
+      poll();
+      last_poll = Clock::now();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + WTERMSIG(status);
+}
+
+struct Interrupted {};
+
+class Study {
+ public:
+  Study(const StudyOptions& o, const std::function<void(const StudyEvent&)>& on_event, const std::function<bool()>& stop)
+      : o_(o), c_(o.config), on_event_(on_event), stop_(stop) {}
+
+  StudyResult run();
+
+ private:
+  fs::path dataset(const std::string& task) const { return o_.out / "data" / (task + ".h5"); }
+  fs::path freq_dir(const std::string& task) const { return o_.out / "freq" / task; }
+  fs::path run_dir(const std::string& task, const std::string& space) const {
+    return o_.out / "runs" / (task + "_" + space);
+  }
+  fs::path summary(const std::string& task, const std::string& space, int epoch) const {
+    return run_dir(task, space) / "eval" / ("epoch_" + std::to_string(epoch)) / "summary.json";
+  }
+  int stages_total() const {
+    int n = 2 * static_cast<int>(c_.tasks.size());
+    for (const auto& t : c_.tasks) n += static_cast<int>(c_.spaces.size() * (1 + c_.eval_epochs(t).size()));
+    return n;
+  }
+
+  void prepare();
+  void collect(const std::string& task);
+  void frequency(const std::string& task);
+  void cell(const std::string& task, const std::string& space, int threads);
+  void train(const std::string& task, const std::string& space, int threads);
+  void evaluate(const std::string& task, const std::string& space, int epoch);
+  void child(const std::string& stage, const std::vector<std::string>& args, const fs::path& log,
+             const std::function<std::string()>& status);
+  analysis::StudyReport gather() const;
+
+  void event(const std::string& stage) {
+    const std::lock_guard lock(mutex_);
+    on_event_(StudyEvent{done_, stages_total(), result_.stages_reused, stage});
+  }
+  void finished(const std::string& stage, double seconds, bool reused) {
+    {
+      const std::lock_guard lock(mutex_);
+      ++done_;
+      (reused ? result_.stages_reused : result_.stages_run) += 1;
+      if (!reused) {
+        timings_[stage] = seconds;
+        data::write_file_atomically(o_.out / "timings.json", timings_.dump(2) + "\n", true);
+      }
+    }
+    event(stage + (reused ? " (done before)" : " done"));
+  }
+  bool stopping() const { return stop_(); }
+
+  const StudyOptions& o_;
+  const StudyConfig& c_;
+  const std::function<void(const StudyEvent&)>& on_event_;
+  const std::function<bool()>& stop_;
+  std::mutex mutex_;
+  int done_ = 0;
+  nlohmann::ordered_json timings_ = nlohmann::ordered_json::object();  // in the order the stages ran
+  StudyResult result_;
+};
+
+void Study::prepare() {
+  StudyConfig fixed = c_;
+  fixed.workers = 1;  // how many cells run at once does not change the results
+  const std::string yaml = to_yaml(fixed);
+  const fs::path config = o_.out / "study.yaml";
+  if (fs::exists(config) && read_text(config) != yaml) {
+    if (!o_.force) {
+      throw std::runtime_error(o_.out.string() + " holds a study with another configuration (see its study.yaml); "
+                               "use the same config to resume it, another --out, or --force to start it again");
+    }
+    for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "REPORT.md"}) fs::remove_all(o_.out / owned);
+    for (const auto& t : c_.tasks) fs::remove(o_.out / ("success_" + t + ".png"));
+  }
+  for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
+  data::write_file_atomically(config, yaml, true);
+  if (fs::exists(o_.out / "timings.json")) timings_ = nlohmann::ordered_json::parse(read_text(o_.out / "timings.json"));
+}
+
+void Study::collect(const std::string& task) {
+  const std::string stage = task + " collect";
+  if (fs::exists(dataset(task))) return finished(stage, 0, true);
+  event(stage);
+  const auto t0 = Clock::now();
+  expert::CollectOptions co;
+  co.task = task;
+  co.episodes = c_.demos;
+  co.seed = static_cast<std::uint64_t>(c_.collect_seed);
+  co.out = dataset(task);
+  co.image_width = co.image_height = c_.image_size;
+  co.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  co.resume = fs::exists(expert::parts_folder(co.out));
+  const expert::CollectResult r = expert::collect(
+      co,
+      [&](const expert::CollectProgress& p) {
+        event(stage + " " + std::to_string(p.successes) + "/" + std::to_string(p.target) + " demos");
+      },
+      stop_);
+  if (r.interrupted) throw Interrupted{};
+  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false);
+}
+
+void Study::frequency(const std::string& task) {
+  const std::string stage = task + " freq";
+  if (fs::exists(analysis::frequency_files(freq_dir(task)).json)) return finished(stage, 0, true);
+  event(stage);
+  const auto t0 = Clock::now();
+  const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset(task), c_.spaces);
+  // hfc.json is written last (after spectrum.csv): its presence marks the stage finished.
+  analysis::write_frequency_outputs(a, freq_dir(task), /*force=*/true);
+  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false);
+}
+
+void Study::child(const std::string& stage, const std::vector<std::string>& args, const fs::path& log,
+                  const std::function<std::string()>& status) {
+  event(stage);
+  const auto t0 = Clock::now();
+  const int code = run_child(o_.program, args, log, /*passive=*/c_.workers > 1, stop_,
+                             [&] { event(stage + " " + status()); });
+  if (code == kInterrupted || (stopping() && code != 0)) throw Interrupted{};
+  if (code != 0) {
+    throw std::runtime_error(stage + " failed (exit " + std::to_string(code) + "): " + last_line(log) + " (log: " +
+                             log.string() + ")");
+  }
+  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false);
+}
+
+void Study::train(const std::string& task, const std::string& space, int threads) {
+  const std::string stage = task + " " + space + " train";
+  const fs::path run = run_dir(task, space);
+  const int epochs = c_.epochs_for(task);
+  if (fs::exists(run / "checkpoints" / ("epoch_" + std::to_string(epochs) + ".pt"))) return finished(stage, 0, true);
+  std::vector<std::string> args{"train", "--data", dataset(task).string(), "--space", space, "--preset", c_.preset,
+                                "--epochs", std::to_string(epochs), "--out", run.string()};
+  if (fs::exists(run / "checkpoints" / "latest.pt")) {
+    args.push_back("--resume");
+  } else if (fs::exists(run)) {
+    args.push_back("--force");  // stopped before its first epoch: nothing to keep
+  }
+  args.insert(args.end(), c_.overrides.begin(), c_.overrides.end());
+  args.push_back("checkpoint_every=" + std::to_string(c_.eval_every));
+  args.push_back("threads=" + std::to_string(threads));
+  child(stage, args, o_.out / "logs" / (task + "_" + space + "_train.log"), [&] {
+    return std::to_string(count_lines(run / "metrics.jsonl")) + "/" + std::to_string(epochs) + " epochs";
+  });
+}
+
+void Study::evaluate(const std::string& task, const std::string& space, int epoch) {
+  const std::string stage = task + " " + space + " eval epoch " + std::to_string(epoch);
+  if (fs::exists(summary(task, space, epoch))) return finished(stage, 0, true);
+  const fs::path out = summary(task, space, epoch).parent_path();
+  const bool last = epoch == c_.epochs_for(task);
+  std::vector<std::string> args{"eval", run_dir(task, space).string(), "--checkpoint", std::to_string(epoch),
+                                "--episodes", std::to_string(c_.rollouts), "--seed", std::to_string(c_.eval_seed),
+                                "--workers", std::to_string(c_.eval_batch), "--video",
+                                std::to_string(last ? c_.videos : 0)};
+  if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
+  child(stage, args, o_.out / "logs" / (task + "_" + space + "_eval_" + std::to_string(epoch) + ".log"), [&] {
+    const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
+    return std::to_string(rows) + "/" + std::to_string(c_.rollouts) + " rollouts";
+  });
+}
+
+void Study::cell(const std::string& task, const std::string& space, int threads) {
+  train(task, space, threads);
+  for (int epoch : c_.eval_epochs(task)) evaluate(task, space, epoch);
+}
+
+analysis::StudyReport Study::gather() const {
+  analysis::StudyReport r;
+  std::string overrides;
+  for (const auto& s : c_.overrides) overrides += (overrides.empty() ? "" : " ") + s;
+  r.title = "lookat study: " + std::to_string(c_.tasks.size()) + " task(s) x " + std::to_string(c_.spaces.size()) +
+            " space(s)";
+  r.setup = std::to_string(c_.demos) + " expert demonstrations per task (seeds from " +
+            std::to_string(c_.collect_seed) + "); policy preset `" + c_.preset + "`" +
+            (overrides.empty() ? "" : " with `" + overrides + "`") + "; " + std::to_string(c_.rollouts) +
+            " rollouts per evaluation on held-out seeds from " + std::to_string(c_.eval_seed) + ", every " +
+            std::to_string(c_.eval_every) + " epochs.";
+  for (const auto& task : c_.tasks) {
+    analysis::TaskResult t;
+    t.task = task;
+    t.epochs = c_.epochs_for(task);
+    t.demos = c_.demos;
+    std::map<std::string, double> hfc;
+    const fs::path hfc_file = analysis::frequency_files(freq_dir(task)).json;
+    if (fs::exists(hfc_file)) {
+      const nlohmann::json parsed = nlohmann::json::parse(read_text(hfc_file));  // outlives the loop
+      for (const auto& s : parsed.at("spaces")) {
+        hfc[s.at("space").get<std::string>()] = s.at("hfc").get<double>();
+      }
+      t.heatmap = fs::relative(analysis::frequency_files(freq_dir(task)).heatmap, o_.out).string();
+    }
+    for (const auto& space : c_.spaces) {
+      analysis::CellResult cell;
+      cell.space = space;
+      cell.dim = spaces::by_name(space).dim;
+      cell.hfc = hfc.count(space) ? hfc[space] : NAN;
+      for (int epoch : c_.eval_epochs(task)) {
+        const fs::path file = summary(task, space, epoch);
+        if (!fs::exists(file)) continue;
+        const nlohmann::json s = nlohmann::json::parse(read_text(file));
+        const auto number = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };  // null: no success
+        cell.evals.push_back({epoch, s.at("episodes"), s.at("success_rate"), s.at("success_ci95")[0],
+                              s.at("success_ci95")[1], number(s.at("duration_mean_steps")),
+                              number(s.at("duration_std_steps"))});
+        const fs::path videos = file.parent_path() / "videos";
+        if (fs::is_directory(videos)) {
+          std::vector<fs::path> files;
+          for (const auto& f : fs::directory_iterator(videos)) files.push_back(f.path());
+          std::sort(files.begin(), files.end());
+          if (!files.empty()) cell.video = fs::relative(files.front(), o_.out).string();
+        }
+      }
+      t.cells.push_back(cell);
+    }
+    r.tasks.push_back(t);
+  }
+  for (const auto& [stage, seconds] : timings_.items()) r.timings.emplace_back(stage, seconds.get<double>());
+  r.config_yaml = read_text(o_.out / "study.yaml");
+  r.rerun = "lookat study --config " + (o_.out / "study.yaml").string() + " --out " + o_.out.string();
+  return r;
+}
+
+StudyResult Study::run() {
+  prepare();
+  try {
+    for (const auto& task : c_.tasks) {
+      collect(task);
+      frequency(task);
+    }
+    // Cells in parallel: each worker takes the next cell; libtorch threads are shared out.
+    std::vector<std::pair<std::string, std::string>> cells;
+    for (const auto& task : c_.tasks) {
+      for (const auto& space : c_.spaces) cells.emplace_back(task, space);
+    }
+    const int workers = std::min<int>(c_.workers, static_cast<int>(cells.size()));
+    const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers);
+    std::atomic<size_t> next{0};
+    std::atomic<bool> failed{false}, interrupted{false};
+    std::string error;
+    std::vector<std::thread> pool;
+    for (int w = 0; w < workers; ++w) {
+      pool.emplace_back([&] {
+        for (size_t i; !failed && !interrupted && (i = next++) < cells.size();) {
+          try {
+            cell(cells[i].first, cells[i].second, threads);
+          } catch (const Interrupted&) {
+            interrupted = true;
+          } catch (const std::exception& e) {
+            const std::lock_guard lock(mutex_);
+            if (!failed.exchange(true)) error = e.what();
+          }
+        }
+      });
+    }
+    for (auto& t : pool) t.join();
+    if (failed) throw std::runtime_error(error);
+    if (interrupted) throw Interrupted{};
+  } catch (const Interrupted&) {
+    result_.interrupted = true;
+  }
+  const analysis::StudyReport report = gather();
+  result_.report = analysis::write_report(o_.out, report);
+  result_.table = analysis::table_one_text(report);
+  return result_;
+}
+
+}  // namespace
+
+StudyResult run_study(const StudyOptions& options, const std::function<void(const StudyEvent&)>& on_event,
+                      const std::function<bool()>& stop) {
+  return Study(options, on_event, stop).run();
+}
+
+}  // namespace lookat::study

@@ -1,0 +1,59 @@
+// The comparative study as one resumable job (paper §V): for each task,
+// collect (or reuse) the demonstrations and analyse their spectra; for each
+// task and space (a cell), train a policy and evaluate it every eval_every
+// epochs; then write REPORT.md with Table I, the success curves and the
+// frequency heatmaps.
+//
+// Training and evaluation run as child processes of the lookat program (each
+// with its own log), so cells can run side by side without sharing libtorch's
+// global state, and a crash or kill of one loses nothing of the others.
+// Everything a stage finishes stays on disk under its final name; a stage whose
+// output exists is never run again, and an interrupted one is resumed.
+//
+//   <out>/study.yaml                   the resolved configuration (fixed at the first run)
+//   <out>/data/<task>.h5               demonstrations
+//   <out>/freq/<task>/                 spectrum.csv, hfc.json, heatmap.png
+//   <out>/runs/<task>_<space>/         training run; eval/<epoch>/summary.json
+//   <out>/logs/                        one log per child process
+//   <out>/timings.json                 wall time of every finished stage
+//   <out>/success_<task>.png           success versus epochs (Fig. 3)
+//   <out>/REPORT.md
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "study/config.h"
+
+namespace lookat::study {
+
+struct StudyOptions {
+  std::filesystem::path out;
+  StudyConfig config;
+  std::filesystem::path program = "/proc/self/exe";  ///< the lookat binary the children run
+  bool force = false;  ///< start again over an existing study with another configuration
+};
+
+struct StudyEvent {
+  int stages_done = 0, stages_total = 0;
+  int stages_reused = 0;  ///< of those done, found finished on disk
+  std::string stage;   ///< what runs now, e.g. "pick_place L_E train 12/30 epochs"
+};
+
+struct StudyResult {
+  bool interrupted = false;
+  int stages_run = 0;       ///< stages computed by this invocation
+  int stages_reused = 0;    ///< stages found finished on disk
+  std::filesystem::path report;
+  std::string table;        ///< Table I as plain text, for the terminal
+};
+
+/// \brief Runs (or resumes) the study. `stop` is polled; on a stop the running
+/// children are interrupted (they keep their finished epochs and rollouts) and
+/// the result says interrupted. Throws std::runtime_error naming a failed
+/// stage and its log.
+StudyResult run_study(const StudyOptions& options, const std::function<void(const StudyEvent&)>& on_event,
+                      const std::function<bool()>& stop);
+
+}  // namespace lookat::study
