@@ -17,6 +17,15 @@ if(LOOKAT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer targets (tests/fuzz) need clang; every library is instrumented for them.
+option(LOOKAT_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(LOOKAT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LOOKAT_FUZZ needs clang: configure with CC=clang CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
@@ -116,6 +125,10 @@ target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSI
 add_executable(lookat src/cli/main.cpp)
 target_link_libraries(lookat PRIVATE lookat_cli_lib)
 set_target_properties(lookat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(LOOKAT_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 option(LOOKAT_BUILD_TESTS "Build the unit tests" ON)
 if(LOOKAT_BUILD_TESTS)

@@ -27,6 +27,8 @@ packages=(
   libopenblas0-openmp   # fast BLAS for libtorch (2-6x over the reference BLAS)
   libyaml-cpp-dev       # policy presets and settings (YAML)
   libgtest-dev          # unit tests
+  clang                 # libFuzzer targets (scripts/fuzz.sh)
+  libclang-rt-14-dev    # libFuzzer and the sanitizer runtimes for clang
   python3-h5py          # a test reads the datasets the way h5py users will
 )
 

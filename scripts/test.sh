@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The README's second command (and CI's): install, build, run every test, then
 # run the unit tests of the modules that do not link libtorch once more under
-# AddressSanitizer and UndefinedBehaviorSanitizer (LOOKAT_SANITIZE_TESTS=0 skips that).
+# AddressSanitizer and UndefinedBehaviorSanitizer (LOOKAT_SANITIZE_TESTS=0 skips
+# that), then fuzz the IK JSON-lines reader and the config loaders for
+# LOOKAT_FUZZ_SECONDS each (default 60; 0 skips).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/install-deps.sh"
@@ -12,7 +14,7 @@ ctest --output-on-failure -j "${LOOKAT_JOBS:-$(nproc)}"
 
 if [ "${LOOKAT_SANITIZE_TESTS:-1}" = 1 ]; then
   asan="${LOOKAT_ASAN_BUILD_DIR:-$root/build-asan}"
-  targets=(test_geometry test_robot test_ik test_spaces test_sim test_expert test_data)
+  targets=(test_geometry test_robot test_ik test_spaces test_sim test_expert test_data test_analysis test_study)
   cmake -S "$root" -B "$asan" -DCMAKE_BUILD_TYPE=Debug -DLOOKAT_SANITIZE=ON >/dev/null
   cmake --build "$asan" -j "${LOOKAT_JOBS:-$(nproc)}" --target "${targets[@]}"
   # Mesa's driver keeps allocations until exit; leaks are not what this checks.
@@ -22,4 +24,8 @@ if [ "${LOOKAT_SANITIZE_TESTS:-1}" = 1 ]; then
     "$asan/tests/$t" --gtest_brief=1
   done
   echo "sanitizers: ${#targets[@]} test programs clean under AddressSanitizer and UndefinedBehaviorSanitizer"
+fi
+
+if [ "${LOOKAT_FUZZ_SECONDS:-60}" != 0 ]; then
+  "$root/scripts/fuzz.sh"
 fi

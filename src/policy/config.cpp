@@ -121,6 +121,9 @@ PolicyConfig parse_config(const std::string& yaml, const std::string& where) {
   if (root.IsNull()) return config;
   if (!root.IsMap()) throw std::invalid_argument(where + ": expected 'key: value' lines");
   for (const auto& item : root) {
+    if (!item.first.IsScalar()) {
+      throw std::invalid_argument(where + ": keys must be plain names, got '" + YAML::Dump(item.first) + "'");
+    }
     const std::string name = item.first.as<std::string>();
     set_value(config, find_key(name, where), item.second, where);
   }

@@ -127,6 +127,9 @@ StudyConfig parse_study_config(const std::string& yaml, const std::string& where
     // tasks first, so that `epochs: N` applies to the tasks given.
     if (root["tasks"]) set_value(c, "tasks", root["tasks"], where);
     for (const auto& item : root) {
+      if (!item.first.IsScalar()) {
+        throw std::invalid_argument(where + ": keys must be plain names, got '" + YAML::Dump(item.first) + "'");
+      }
       const std::string key = item.first.as<std::string>();
       if (key != "tasks") set_value(c, key, item.second, where);
     }

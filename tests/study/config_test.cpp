@@ -1,0 +1,72 @@
+#include "study/config.h"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "policy/config.h"
+
+namespace lookat::study {
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_study_config(yaml, "test.yaml");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StudyConfig, EmbeddedConfigsLoadAndRoundTrip) {
+  for (const std::string& name : study_config_names()) {
+    const StudyConfig c = load_study_config(name);
+    EXPECT_EQ(to_yaml(parse_study_config(to_yaml(c), "round trip")), to_yaml(c)) << name;
+  }
+  const StudyConfig cpu = load_study_config("cpu");
+  EXPECT_EQ(cpu.spaces.size(), 7u);
+  EXPECT_EQ(cpu.tasks.size(), 2u);
+  EXPECT_EQ(cpu.eval_epochs("pick_place").back(), cpu.epochs_for("pick_place"));
+  const StudyConfig demo = load_study_config("demo");
+  EXPECT_EQ(demo.rollouts, 20);
+  for (const char* space : {"L_E", "E_E", "C"}) {
+    EXPECT_NE(std::find(demo.spaces.begin(), demo.spaces.end(), space), demo.spaces.end()) << space;
+  }
+}
+
+TEST(StudyConfig, EvalEpochsAreEveryKAndTheLast) {
+  StudyConfig c = parse_study_config("epochs: 25\neval_every: 10\n", "t");
+  EXPECT_EQ(c.eval_epochs("pick_place"), (std::vector<int>{10, 20, 25}));
+  c = parse_study_config("epochs: {pick_place: 20, microwave: 5}\neval_every: 10\n", "t");
+  EXPECT_EQ(c.eval_epochs("pick_place"), (std::vector<int>{10, 20}));
+  EXPECT_EQ(c.eval_epochs("microwave"), (std::vector<int>{5}));
+}
+
+TEST(StudyConfig, BadValuesNameTheProblem) {
+  EXPECT_NE(error_of("tasks: [pick_place\n").find("YAML syntax error at line"), std::string::npos);
+  EXPECT_NE(error_of("colour: red\n").find("unknown key 'colour'"), std::string::npos);
+  EXPECT_NE(error_of("demos: many\n").find("demos must be an integer"), std::string::npos);
+  EXPECT_NE(error_of("rollouts: 0\n").find("rollouts must be at least 1"), std::string::npos);
+  EXPECT_NE(error_of("tasks: [microwave]\nepochs: {pick_place: 3}\n").find("epochs has no entry for task microwave"),
+            std::string::npos);
+  EXPECT_NE(error_of("overrides: [epochs=3]\n").find("set epochs, eval_every and workers as study keys"),
+            std::string::npos);
+  EXPECT_NE(error_of("overrides: [obs=video]\n").find("obs must be image or state"), std::string::npos);
+  // Found by fuzz_config: a key that is not a plain name was a yaml-cpp "bad conversion".
+  EXPECT_NE(error_of("[a]: 1\n").find("keys must be plain names"), std::string::npos);
+  EXPECT_THROW(policy::parse_config("{x: 1}: 2\n", "p.yaml"), std::invalid_argument);
+}
+
+TEST(StudyConfig, OverridesApplyOrLeaveTheConfigAsItWas) {
+  StudyConfig c = load_study_config("smoke");
+  apply_study_override(c, "spaces=[L_E,E_E,C]");
+  EXPECT_EQ(c.spaces.size(), 3u);
+  const std::string before = to_yaml(c);
+  EXPECT_THROW(apply_study_override(c, "spaces=[L_E,Q]"), std::invalid_argument);
+  EXPECT_THROW(apply_study_override(c, "rollouts"), std::invalid_argument);
+  EXPECT_EQ(to_yaml(c), before);
+}
+
+}  // namespace
+}  // namespace lookat::study
