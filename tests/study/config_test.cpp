@@ -53,7 +53,7 @@ TEST(StudyConfig, BadValuesNameTheProblem) {
   EXPECT_NE(error_of("overrides: [epochs=3]\n").find("set epochs, eval_every and workers as study keys"),
             std::string::npos);
   EXPECT_NE(error_of("overrides: [obs=video]\n").find("obs must be image or state"), std::string::npos);
-  // Found by fuzz_config: a key that is not a plain name was a yaml-cpp "bad conversion".
+  // A key that is not a plain name was a yaml-cpp "bad conversion" (seen while writing fuzz_config).
   EXPECT_NE(error_of("[a]: 1\n").find("keys must be plain names"), std::string::npos);
   EXPECT_THROW(policy::parse_config("{x: 1}: 2\n", "p.yaml"), std::invalid_argument);
 }
