@@ -34,19 +34,32 @@ bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::Vector
 
 namespace {
 
-std::map<std::uint64_t, Rollout> read_rollouts(const fs::path& csv) {
-  std::map<std::uint64_t, Rollout> done;
+constexpr const char* kRolloutsHeader = "seed,success,steps,ik_failures\n";
+
+std::string rollout_row(const Rollout& r) {
+  return std::to_string(r.seed) + "," + (r.success ? "1" : "0") + "," + std::to_string(r.steps) + "," +
+         std::to_string(r.ik_failures) + "\n";
+}
+
+// The finished rollouts of an interrupted evaluation. A process killed while
+// writing leaves a torn last row: only complete, well-formed rows count.
+std::vector<Rollout> read_rollouts(const fs::path& csv) {
+  std::vector<Rollout> done;
   std::ifstream in(csv);
+  std::stringstream text;
+  text << in.rdbuf();
   std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
+  std::getline(text, line);  // header
+  while (std::getline(text, line)) {
+    if (text.eof()) break;  // no newline after it: torn
     Rollout r;
     int success = 0;
     std::istringstream row(line);
-    char comma;
-    if (row >> r.seed >> comma >> success >> comma >> r.steps >> comma >> r.ik_failures) {
+    char c1 = 0, c2 = 0, c3 = 0;
+    if (row >> r.seed >> c1 >> success >> c2 >> r.steps >> c3 >> r.ik_failures && c1 == ',' && c2 == ',' &&
+        c3 == ',' && (success == 0 || success == 1) && r.steps >= 0 && (row >> std::ws).eof()) {
       r.success = success != 0;
-      done[r.seed] = r;
+      done.push_back(r);
     }
   }
   return done;
@@ -93,8 +106,17 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
     fs::remove_all(out);
   }
   fs::create_directories(out);
-  std::map<std::uint64_t, Rollout> finished = o.resume ? read_rollouts(csv) : std::map<std::uint64_t, Rollout>{};
-  if (!fs::exists(csv)) std::ofstream(csv) << "seed,success,steps,ik_failures\n";
+  std::map<std::uint64_t, Rollout> finished;
+  {
+    // Start from a clean file holding exactly the finished rows.
+    std::string kept = kRolloutsHeader;
+    if (o.resume) {
+      for (const Rollout& r : read_rollouts(csv)) {
+        if (finished.emplace(r.seed, r).second) kept += rollout_row(r);
+      }
+    }
+    data::write_file_atomically(csv, kept, /*force=*/true);
+  }
   std::ofstream csv_out(csv, std::ios::app);
 
   const bool image_mode = net.config().obs == "image";
@@ -154,8 +176,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
       e.video.reset();
     }
     finished[e.rollout.seed] = e.rollout;
-    csv_out << e.rollout.seed << "," << (e.rollout.success ? 1 : 0) << "," << e.rollout.steps << ","
-            << e.rollout.ik_failures << std::endl;
+    csv_out << rollout_row(e.rollout) << std::flush;
     on_rollout(e.rollout, static_cast<int>(finished.size()));
   };
   for (auto& e : envs) start(*e);

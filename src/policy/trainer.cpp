@@ -262,6 +262,17 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   Checkpoint at;
   if (o.resume) {
     at = load_checkpoint(latest, model, &ema, &optimizer);
+    // A run killed after logging an epoch but before its checkpoint redoes that
+    // epoch: keep only the complete lines of the epochs the checkpoint holds.
+    std::istringstream lines(fs::exists(o.out / "metrics.jsonl") ? read_text(o.out / "metrics.jsonl") : "");
+    std::string kept;
+    for (std::string line; std::getline(lines, line);) {
+      const nlohmann::json m = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+      if (m.is_object() && m.contains("epoch") && m["epoch"].is_number_integer() && m["epoch"].get<int>() <= at.epoch) {
+        kept += line + "\n";
+      }
+    }
+    data::write_file_atomically(o.out / "metrics.jsonl", kept, /*force=*/true);
   } else {
     fs::create_directories(o.out / "checkpoints");
     data::write_file_atomically(o.out / "config.yaml", to_yaml(config), true);

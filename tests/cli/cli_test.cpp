@@ -8,6 +8,8 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
+#include <random>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -437,6 +439,95 @@ TEST(CliStudy, BadConfigsAreNamed) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "s"));
+}
+
+// Starts `lookat args` in the background, waits until `ready` (a shell test)
+// holds, lets it run a random while longer, kills it with SIGKILL and waits.
+// Returns the exit status the shell saw (137 for a kill).
+int kill_at_random_moment(const std::string& args, const std::string& ready, double max_delay_s) {
+  static std::mt19937 rng(std::random_device{}());
+  const double delay = std::uniform_real_distribution<double>(0.0, max_delay_s)(rng);
+  std::ostringstream script;
+  script << std::string(LOOKAT_BIN) << " " << args << " >/dev/null 2>&1 & pid=$!; "
+         << "for i in $(seq 600); do " << ready << " && break; sleep 0.05; done; sleep " << delay
+         << "; kill -KILL $pid; wait $pid";
+  std::cerr << "killing after " << delay << " s: " << args << "\n";
+  return run_shell("sh -c '" + script.str() + "'").exit_code;
+}
+
+// What a run's metrics say, without the timings.
+std::string losses(const std::string& metrics) {
+  std::istringstream in(slurp(metrics));
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    const json m = json::parse(line);
+    out += std::to_string(m.at("epoch").get<int>()) + ":" + m.at("loss").dump() + " ";
+  }
+  return out;
+}
+
+std::string sorted_rows(const std::string& csv) {
+  std::istringstream in(slurp(csv));
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) rows.push_back(line);
+  std::sort(rows.begin(), rows.end());
+  std::string out;
+  for (const auto& r : rows) out += r + "\n";
+  return out;
+}
+
+json without_wall_time(const std::string& summary) {
+  json s = json::parse(slurp(summary));
+  s.erase("wall_s");
+  return s;
+}
+
+TEST(CliKill, CollectTrainAndEvalKilledAndResumedEqualUninterruptedRuns) {
+  TempDir dir;
+  // collect: the parts written before the kill are kept, the dataset is the same bytes.
+  const std::string collect = "collect --task pick_place --episodes 6 --seed 5 --image 16x16 --out ";
+  ASSERT_EQ(lookat(collect + (dir / "straight.h5")).exit_code, 0);
+  const std::string killed = dir / "killed.h5";
+  kill_at_random_moment(collect + killed, "ls " + killed + ".parts/*.h5 >/dev/null 2>&1", 1.5);
+  Invocation r = lookat(collect + killed + (fs::exists(killed) ? " --force" : " --resume"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "straight.h5"), slurp(killed));
+
+  // train: the resumed run has every epoch's loss of the uninterrupted one, bit for bit.
+  const std::string train = "train --data " + killed + " --space L_E --preset tiny --epochs 12 obs=state --out ";
+  ASSERT_EQ(lookat(train + (dir / "run_straight")).exit_code, 0);
+  const std::string run = dir / "run_killed";
+  kill_at_random_moment(train + run, "test -s " + run + "/metrics.jsonl", 1.0);
+  r = lookat(train + run + (fs::exists(run + "/checkpoints/latest.pt") ? " --resume" : " --force"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(losses(run + "/metrics.jsonl"), losses(dir / "run_straight/metrics.jsonl"));
+  EXPECT_EQ(slurp(run + "/checkpoints/epoch_12.pt").size(), slurp(dir / "run_straight/checkpoints/epoch_12.pt").size());
+
+  // eval (one environment at a time, so batching is the same): same rollouts, same summary.
+  const std::string eval = " --episodes 6 --workers 1";
+  ASSERT_EQ(lookat("eval " + (dir / "run_straight") + eval).exit_code, 0);
+  kill_at_random_moment("eval " + run + eval, "test -s " + run + "/eval/latest/rollouts.csv", 3.0);
+  if (!fs::exists(run + "/eval/latest/summary.json")) {  // else it finished before the kill
+    r = lookat("eval " + run + eval + " --resume");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_EQ(sorted_rows(run + "/eval/latest/rollouts.csv"), sorted_rows(dir / "run_straight/eval/latest/rollouts.csv"));
+  EXPECT_EQ(without_wall_time(run + "/eval/latest/summary.json"),
+            without_wall_time(dir / "run_straight/eval/latest/summary.json"));
+}
+
+TEST(CliKill, StudyKilledAndRerunEqualsAnUninterruptedStudy) {
+  TempDir dir;
+  ASSERT_EQ(lookat("study --config smoke --out " + (dir / "straight")).exit_code, 0);
+  const std::string out = dir / "killed";
+  kill_at_random_moment("study --config smoke --out " + out, "test -d " + out + "/runs/pick_place_L_E", 8.0);
+  const Invocation r = lookat("study --config smoke --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* summary : {"/runs/pick_place_L_E/eval/epoch_2/summary.json", "/runs/pick_place_C/eval/epoch_2/summary.json"}) {
+    EXPECT_EQ(without_wall_time(out + summary), without_wall_time(dir / "straight" + summary)) << summary;
+  }
+  EXPECT_EQ(slurp(out + "/data/pick_place.h5"), slurp(dir / "straight/data/pick_place.h5"));
+  EXPECT_EQ(slurp(out + "/freq/pick_place/spectrum.csv"), slurp(dir / "straight/freq/pick_place/spectrum.csv"));
 }
 
 TEST(JsonLines, InProcessMatchesTheBinary) {
