@@ -11,5 +11,5 @@ eval_every: 2
 rollouts: 2
 eval_seed: 1000000
 eval_batch: 2
-videos: 1
+videos: 0
 workers: 1

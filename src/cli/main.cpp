@@ -1,10 +1,14 @@
+#include <csignal>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <string>
 
 #include "cli/commands.h"
 
 int main(int argc, char** argv) {
+  // A closed pipe (ffmpeg that stopped, `lookat ik | head`) is a write error to report, not a silent death.
+  std::signal(SIGPIPE, SIG_IGN);
   using namespace lookat::cli;
   CLI::App app{
       "lookat: learn simultaneous viewpoint selection and manipulation with a dual-arm robot,\n"
@@ -43,6 +47,10 @@ int main(int argc, char** argv) {
   }
   try {
     return action ? action() : 0;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "lookat: error: " << e.path1().string() << ": " << e.code().message()
+              << " (check that the path's folders exist, are folders and are writable)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "lookat: error: " << e.what() << "\n";
     return 1;

@@ -17,7 +17,8 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   }
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(folder)) {
-    throw std::runtime_error("cannot write " + path.string() + ": folder " + folder.string() + " does not exist");
+    throw std::runtime_error("cannot write " + path.string() + ": " + folder.string() +
+                             (fs::exists(folder) ? " is not a folder" : " does not exist"));
   }
   const fs::path temporary = folder / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
   std::FILE* file = std::fopen(temporary.c_str(), "wb");

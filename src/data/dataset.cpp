@@ -1,5 +1,7 @@
 #include "data/dataset.h"
 
+#include "data/atomic_file.h"
+
 #include <hdf5.h>
 #include <unistd.h>
 
@@ -38,10 +40,12 @@ class Handle {
   herr_t (*close_)(hid_t) = nullptr;
 };
 
-struct Silence {  // HDF5 prints its own error stack otherwise
-  Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-};
-const Silence silence;
+// HDF5 prints its own error stack otherwise; the library is thread-safe, and
+// the setting is per thread (collect writes from worker threads).
+void silence_this_thread() {
+  thread_local const bool silenced = (H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), true);
+  (void)silenced;
+}
 
 Handle check(hid_t id, herr_t (*close)(hid_t), const std::string& what) {
   if (id < 0) throw std::runtime_error(what);
@@ -228,32 +232,33 @@ void write_demo(hid_t parent, const std::string& name, const Episode& e) {
   write_attr(demo.get(), "success", static_cast<long long>(e.success ? 1 : 0));
 }
 
-fs::path temporary_for(const fs::path& path) {
-  return path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
-}
-
+// Files are built in memory (HDF5's core driver) and written by
+// write_file_atomically: a full disk or a kill never leaves a partial file
+// under the final name, and HDF5 never holds a file it failed to write (its
+// exit handler crashed on one: HDF5 1.10.8).
 Handle create_file(const fs::path& path) {
-  return check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-               "cannot create " + path.string() + " (is the folder writable?)");
+  silence_this_thread();
+  Handle access = check(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "HDF5: cannot create a property list");
+  check(H5Pset_fapl_core(access.get(), 4 << 20, /*backing_store=*/false), "HDF5: cannot use the core driver");
+  return check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), H5Fclose,
+               "cannot create " + path.string() + " in memory");
 }
 
-void finish_file(Handle& file, const fs::path& temporary, const fs::path& path) {
-  if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) {
-    file.reset();
-    fs::remove(temporary);
-    throw std::runtime_error("cannot write " + path.string() + " (disk full?); nothing was changed");
+void finish_file(Handle& file, const fs::path& path) {
+  check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "HDF5: cannot finish " + path.string());
+  const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+  if (size < 0) throw std::runtime_error("HDF5: cannot get the image of " + path.string());
+  std::string image(static_cast<size_t>(size), '\0');
+  if (H5Fget_file_image(file.get(), image.data(), image.size()) != size) {
+    throw std::runtime_error("HDF5: cannot get the image of " + path.string());
   }
   file.reset();
-  std::error_code ec;
-  fs::rename(temporary, path, ec);
-  if (ec) {
-    fs::remove(temporary);
-    throw std::runtime_error("cannot write " + path.string() + ": " + ec.message());
-  }
+  write_file_atomically(path, image, /*force=*/true);
 }
 
 // Opens an HDF5 file for reading, or says clearly why it cannot be.
 Handle open_for_reading(const fs::path& path) {
+  silence_this_thread();
   std::error_code ec;
   if (!fs::exists(path, ec)) throw std::runtime_error(path.string() + " does not exist");
   if (fs::is_directory(path, ec)) throw std::runtime_error(path.string() + " is a folder, not a dataset file");
@@ -288,16 +293,9 @@ std::vector<std::string> parse_json_list(const std::string& text) {
 }  // namespace
 
 void write_episode_file(const fs::path& path, const Episode& episode) {
-  const fs::path temporary = temporary_for(path);
-  Handle file = create_file(temporary);
-  try {
-    write_demo(file.get(), "demo", episode);
-  } catch (...) {
-    file.reset();
-    fs::remove(temporary);
-    throw;
-  }
-  finish_file(file, temporary, path);
+  Handle file = create_file(path);
+  write_demo(file.get(), "demo", episode);
+  finish_file(file, path);
 }
 
 Episode read_episode_file(const fs::path& path) {
@@ -308,9 +306,8 @@ Episode read_episode_file(const fs::path& path) {
 }
 
 void merge_episode_files(const fs::path& out, const std::vector<fs::path>& parts, DatasetInfo info) {
-  const fs::path temporary = temporary_for(out);
-  Handle file = create_file(temporary);
-  try {
+  Handle file = create_file(out);
+  {
     Handle data = make_group(file.get(), "data");
     long total = 0;
     for (size_t i = 0; i < parts.size(); ++i) {
@@ -334,12 +331,8 @@ void merge_episode_files(const fs::path& out, const std::vector<fs::path>& parts
     write_attr(data.get(), "object_labels", json_list(info.object_labels));
     write_attr(data.get(), "env_args", info.env_args);
     write_attr(data.get(), "lookat_version", info.version);
-  } catch (...) {
-    file.reset();
-    fs::remove(temporary);
-    throw;
   }
-  finish_file(file, temporary, out);
+  finish_file(file, out);
 }
 
 struct DatasetReader::File {

@@ -177,6 +177,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
     }
     finished[e.rollout.seed] = e.rollout;
     csv_out << rollout_row(e.rollout) << std::flush;
+    if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
     on_rollout(e.rollout, static_cast<int>(finished.size()));
   };
   for (auto& e : envs) start(*e);

@@ -173,9 +173,15 @@ void save_checkpoint(const fs::path& path, DiffusionPolicy& model, DiffusionPoli
   root.write("epoch", torch::tensor(static_cast<int64_t>(at.epoch)));
   root.write("step", torch::tensor(static_cast<int64_t>(at.step)));
   root.write("rng", at::detail::getDefaultCPUGenerator().get_state(), /*is_buffer=*/true);
-  const fs::path temporary = path.string() + ".tmp";
-  root.save_to(temporary.string());
-  fs::rename(temporary, path);
+  // Serialised in memory, then written atomically: libtorch's file writer
+  // terminates the program when a write fails (it throws from a destructor).
+  std::ostringstream bytes;
+  root.save_to(bytes);
+  try {
+    data::write_file_atomically(path, bytes.str(), /*force=*/true);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string(e.what()) + "; the checkpoints before it are kept");
+  }
 }
 
 Checkpoint load_checkpoint(const fs::path& path, DiffusionPolicy& model, DiffusionPolicy* ema,

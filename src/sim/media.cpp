@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 
 namespace lookat::sim {
@@ -60,11 +61,26 @@ Image video_frame(const Image& ego, const Image& overview) {
 
 Mp4Writer::Mp4Writer(const fs::path& path, double fps) : path_(path), temporary_(temporary_for(path)), fps_(fps) {}
 
+namespace {
+// ffmpeg's own words go to a log beside the video, and its last line into our error.
+fs::path ffmpeg_log(const fs::path& temporary) { return temporary.string() + ".log"; }
+
+std::string last_ffmpeg_line(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last.empty() ? "" : ": " + last;
+}
+}  // namespace
+
 Mp4Writer::~Mp4Writer() {
   if (pipe_) {
     ::pclose(pipe_);
     fs::remove(temporary_);
   }
+  fs::remove(ffmpeg_log(temporary_));
 }
 
 void Mp4Writer::add(const Image& frame) {
@@ -74,13 +90,17 @@ void Mp4Writer::add(const Image& frame) {
     height_ = frame.height;
     const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(width_) +
                                 "x" + std::to_string(height_) + " -r " + std::to_string(fps_) +
-                                " -i - -c:v libx264 -pix_fmt yuv420p -crf 20 -f mp4 '" + temporary_.string() + "'";
+                                " -i - -c:v libx264 -pix_fmt yuv420p -crf 20 -f mp4 '" + temporary_.string() + "' 2>'" +
+                                ffmpeg_log(temporary_).string() + "'";
     pipe_ = ::popen(command.c_str(), "w");
     if (!pipe_) throw std::runtime_error("cannot start ffmpeg; install it (scripts/install-deps.sh does)");
   }
   if (frame.width != width_ || frame.height != height_) throw std::invalid_argument("video frame size changed");
   if (std::fwrite(frame.rgb.data(), 1, frame.rgb.size(), pipe_) != frame.rgb.size()) {
-    throw std::runtime_error("ffmpeg stopped taking frames for " + path_.string());
+    ::pclose(pipe_);  // the program ignores SIGPIPE (cli/main.cpp): a dead ffmpeg is an error, not a crash
+    pipe_ = nullptr;
+    fs::remove(temporary_);
+    throw std::runtime_error("ffmpeg stopped taking frames for " + path_.string() + last_ffmpeg_line(ffmpeg_log(temporary_)));
   }
 }
 
@@ -91,8 +111,10 @@ void Mp4Writer::finish() {
   if (status != 0 || !fs::exists(temporary_)) {
     fs::remove(temporary_);
     throw std::runtime_error("ffmpeg failed to write " + path_.string() +
-                             (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? " (ffmpeg is not installed)" : ""));
+                             (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? " (ffmpeg is not installed)"
+                                                                              : last_ffmpeg_line(ffmpeg_log(temporary_))));
   }
+  fs::remove(ffmpeg_log(temporary_));
   fs::rename(temporary_, path_);
 }
 

@@ -530,6 +530,67 @@ TEST(CliKill, StudyKilledAndRerunEqualsAnUninterruptedStudy) {
   EXPECT_EQ(slurp(out + "/freq/pick_place/spectrum.csv"), slurp(dir / "straight/freq/pick_place/spectrum.csv"));
 }
 
+// A full disk, simulated with a file-size limit (writes fail with EFBIG once
+// a file passes it): each command says so in one line and loses nothing.
+Invocation lookat_on_full_disk(const std::string& args, int limit_kb) {
+  return run_shell("bash -c \"trap '' XFSZ; ulimit -f " + std::to_string(limit_kb) + "; " + LOOKAT_BIN + " " + args +
+                   "\"");
+}
+
+std::string last_line_of(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    const size_t cr = line.find_last_of('\r');  // after a progress bar's redraws
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+TEST(CliBadOutput, FullDiskAndUnwritablePlacesAreNamedAndLoseNothing) {
+  TempDir dir;
+  const std::string set = dir / "set.h5";
+  ASSERT_EQ(lookat("collect --task pick_place --episodes 2 --image 16x16 --out " + set).exit_code, 0);
+  const std::string before = slurp(set);
+  Invocation r = lookat_on_full_disk("collect --task pick_place --episodes 2 --seed 9 --image 16x16 --force --out " + set, 20);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(last_line_of(r.err).rfind("lookat: error: cannot write ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << "HDF5's own error stack leaked";
+  EXPECT_EQ(slurp(set), before);  // the good file is still there
+
+  const std::string train = "train --data " + set + " --space L_E --preset tiny --epochs 2 obs=state --out ";
+  r = lookat_on_full_disk(train + (dir / "run"), 100);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(last_line_of(r.err).find("cannot write " + (dir / "run/checkpoints/latest.pt")), std::string::npos) << r.err;
+  for (const auto& f : fs::directory_iterator(dir / "run/checkpoints")) ADD_FAILURE() << "left behind: " << f.path();
+
+  ASSERT_EQ(lookat(train + (dir / "run2")).exit_code, 0);
+  r = lookat_on_full_disk("eval " + (dir / "run2") + " --episodes 2 --workers 1 --video 1", 1);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(last_line_of(r.err).find("File too large"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "run2/eval/latest/summary.json"));
+  EXPECT_TRUE(fs::is_empty(dir / "run2/eval/latest/videos"));
+
+  r = lookat_on_full_disk("freq " + set + " --out " + (dir / "freq"), 1);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(last_line_of(r.err).find("File too large"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "freq/hfc.json"));
+
+  // A folder that is a file: named, exit 1, nothing created.
+  std::ofstream(dir / "plain") << "a file";
+  for (const std::string& args : {"collect --task pick_place --episodes 1 --out " + (dir / "plain/x.h5"),
+                                  "freq " + set + " --out " + (dir / "plain/freq"),
+                                  "study --config smoke --out " + (dir / "plain/study"),
+                                  train + (dir / "plain/run")}) {
+    r = lookat(args);
+    EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
+    EXPECT_EQ(last_line_of(r.err).rfind("lookat: error: ", 0), 0u) << args << "\n" << r.err;
+  }
+  EXPECT_EQ(slurp(dir / "plain"), "a file");
+}
+
 TEST(JsonLines, InProcessMatchesTheBinary) {
   std::istringstream in("{\"q\":" + q_json(robot::Config::Zero()) + "}\n");
   std::ostringstream out, err;
