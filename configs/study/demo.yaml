@@ -9,7 +9,7 @@ image_size: 96
 preset: cpu
 overrides: [obs=state, lr=1.0e-3, warmup_steps=100]
 epochs: {pick_place: 8, microwave: 8}
-eval_every: 4
+eval_every: 8
 rollouts: 20
 eval_seed: 1000000
 eval_batch: 10

@@ -27,25 +27,26 @@ int run(const StudyArgs& a, const std::string& what) {
   o.force = a.force;
   install_interrupt_handler();
   std::unique_ptr<Progress> bar;
-  int last_done = 0, reported_reused = 0;
+  int last_done = 0;
+  constexpr long kScale = 1000;  // progress in 0.1 % of the weighed work
   const study::StudyResult r = study::run_study(
       o,
       [&](const study::StudyEvent& e) {
-        const bool reuse_only = e.stages_done == e.stages_reused;
-        if (reuse_only) return;  // counted once below, not drawn stage by stage
+        if (e.stages_done == e.stages_reused && e.stages_done > last_done) {  // reused: counted, not drawn
+          last_done = e.stages_done;
+          return;
+        }
+        const auto scaled = [&](double w) { return e.work_total > 0 ? std::lround(kScale * w / e.work_total) : 0L; };
         if (!bar) {
           if (e.stages_reused > 0) std::cerr << what << ": " << e.stages_reused << " stages finished before, reused\n";
-          reported_reused = e.stages_reused;
-          bar = std::make_unique<Progress>(what, e.stages_total, e.stages_reused);
-          last_done = e.stages_done;
+          bar = std::make_unique<Progress>(what, kScale, scaled(e.work_reused), /*percent=*/true);
         }
-        if (e.stages_done != last_done && e.stages_reused == reported_reused) {
-          bar->finish(e.stages_done, e.stage);  // one line per finished stage
+        if (e.stages_done != last_done) {
+          bar->finish(scaled(e.work_done), e.stage);  // one line per finished stage
         } else {
-          bar->update(e.stages_done, e.stage);
+          bar->update(scaled(e.work_done), e.stage);
         }
         last_done = e.stages_done;
-        reported_reused = e.stages_reused;
       },
       interrupt_requested);
   std::cerr << "\n";

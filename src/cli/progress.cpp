@@ -19,10 +19,11 @@ std::string format_duration(double seconds) {
   return text;
 }
 
-Progress::Progress(std::string what, long total, long already)
+Progress::Progress(std::string what, long total, long already, bool percent)
     : what_(std::move(what)),
       total_(total),
       already_(already),
+      percent_(percent),
       terminal_(::isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_ - std::chrono::hours(1)) {}
@@ -45,9 +46,15 @@ void Progress::draw(long done, const std::string& note, bool final) {
   const int filled = total_ > 0 ? static_cast<int>(kWidth * std::min(1.0, static_cast<double>(done) / total_)) : 0;
   std::string bar(filled, '#');
   bar += std::string(kWidth - filled, '.');
-  std::fprintf(stderr, "%s%s [%s] %ld/%ld  %.2f/s  %s %s  %s%s", terminal_ ? "\r\033[K" : "", what_.c_str(),
-               bar.c_str(), done, total_, rate, final ? "took" : "ETA", format_duration(final ? elapsed : eta).c_str(),
-               note.c_str(), (final || !terminal_) ? "\n" : "");
+  char count[64];
+  if (percent_) {
+    std::snprintf(count, sizeof count, "%5.1f %%", total_ > 0 ? 100.0 * done / total_ : 0.0);
+  } else {
+    std::snprintf(count, sizeof count, "%ld/%ld  %.2f/s", done, total_, rate);
+  }
+  std::fprintf(stderr, "%s%s [%s] %s  %s %s  %s%s", terminal_ ? "\r\033[K" : "", what_.c_str(), bar.c_str(), count,
+               final ? "took" : "ETA", format_duration(final ? elapsed : eta).c_str(), note.c_str(),
+               (final || !terminal_) ? "\n" : "");
   std::fflush(stderr);
 }
 

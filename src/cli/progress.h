@@ -11,7 +11,8 @@ namespace lookat::cli {
 class Progress {
  public:
   /// \param already items done before this run (a resume): not counted in the rate
-  Progress(std::string what, long total, long already = 0);
+  /// \param percent show done/total as a percentage (for work in arbitrary units)
+  Progress(std::string what, long total, long already = 0, bool percent = false);
   void update(long done, const std::string& note = "");
   void finish(long done, const std::string& note = "");
 
@@ -19,6 +20,7 @@ class Progress {
   void draw(long done, const std::string& note, bool final);
   std::string what_;
   long total_, already_;
+  bool percent_;
   bool terminal_;
   std::chrono::steady_clock::time_point start_, last_draw_;
 };

@@ -143,6 +143,23 @@ class Study {
     for (const auto& t : c_.tasks) n += static_cast<int>(c_.spaces.size() * (1 + c_.eval_epochs(t).size()));
     return n;
   }
+  // What a stage costs, roughly in seconds on 2 cores, so that progress and
+  // its ETA weigh a training epoch and a rollout as they are, not as one stage each.
+  double collect_cost() const { return 0.5 * c_.demos; }
+  double train_cost(const std::string& task) const {
+    return 0.45 * c_.demos * c_.epochs_for(task) * (image_mode() ? 3.0 : 1.0);
+  }
+  double eval_cost() const { return 1.5 * c_.rollouts; }
+  bool image_mode() const {
+    return std::find(c_.overrides.begin(), c_.overrides.end(), "obs=state") == c_.overrides.end();
+  }
+  double work_total() const {
+    double w = 0;
+    for (const auto& t : c_.tasks) {
+      w += collect_cost() + c_.spaces.size() * (train_cost(t) + eval_cost() * c_.eval_epochs(t).size());
+    }
+    return w;
+  }
 
   void prepare();
   void collect(const std::string& task);
@@ -150,18 +167,29 @@ class Study {
   void cell(const std::string& task, const std::string& space, int threads);
   void train(const std::string& task, const std::string& space, int threads);
   void evaluate(const std::string& task, const std::string& space, int epoch);
-  void child(const std::string& stage, const std::vector<std::string>& args, const fs::path& log,
-             const std::function<std::string()>& status);
+  /// status: what the child has done, as text and as a fraction of the stage
+  void child(const std::string& stage, double cost, const std::vector<std::string>& args, const fs::path& log,
+             const std::function<std::pair<std::string, double>()>& status);
   analysis::StudyReport gather() const;
 
-  void event(const std::string& stage) {
+  void event(const std::string& stage, double running_work = 0) {
     const std::lock_guard lock(mutex_);
-    on_event_(StudyEvent{done_, stages_total(), result_.stages_reused, stage});
+    StudyEvent e;
+    e.stages_done = done_;
+    e.stages_total = stages_total();
+    e.stages_reused = result_.stages_reused;
+    e.stage = stage;
+    e.work_total = work_total();
+    e.work_done = std::min(e.work_total, work_done_ + running_work);
+    e.work_reused = work_reused_;
+    on_event_(e);
   }
-  void finished(const std::string& stage, double seconds, bool reused) {
+  void finished(const std::string& stage, double seconds, bool reused, double cost) {
     {
       const std::lock_guard lock(mutex_);
       ++done_;
+      work_done_ += cost;
+      if (reused) work_reused_ += cost;
       (reused ? result_.stages_reused : result_.stages_run) += 1;
       if (!reused) {
         timings_[stage] = seconds;
@@ -178,6 +206,7 @@ class Study {
   const std::function<bool()>& stop_;
   std::mutex mutex_;
   int done_ = 0;
+  double work_done_ = 0, work_reused_ = 0;  // in the units of work_total()
   nlohmann::ordered_json timings_ = nlohmann::ordered_json::object();  // in the order the stages ran
   StudyResult result_;
 };
@@ -202,7 +231,7 @@ void Study::prepare() {
 
 void Study::collect(const std::string& task) {
   const std::string stage = task + " collect";
-  if (fs::exists(dataset(task))) return finished(stage, 0, true);
+  if (fs::exists(dataset(task))) return finished(stage, 0, true, collect_cost());
   event(stage);
   const auto t0 = Clock::now();
   expert::CollectOptions co;
@@ -216,43 +245,48 @@ void Study::collect(const std::string& task) {
   const expert::CollectResult r = expert::collect(
       co,
       [&](const expert::CollectProgress& p) {
-        event(stage + " " + std::to_string(p.successes) + "/" + std::to_string(p.target) + " demos");
+        event(stage + " " + std::to_string(p.successes) + "/" + std::to_string(p.target) + " demos",
+              collect_cost() * p.successes / std::max(1, p.target));
       },
       stop_);
   if (r.interrupted) throw Interrupted{};
-  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false);
+  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, collect_cost());
 }
 
 void Study::frequency(const std::string& task) {
   const std::string stage = task + " freq";
-  if (fs::exists(analysis::frequency_files(freq_dir(task)).json)) return finished(stage, 0, true);
+  if (fs::exists(analysis::frequency_files(freq_dir(task)).json)) return finished(stage, 0, true, 0);
   event(stage);
   const auto t0 = Clock::now();
   const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset(task), c_.spaces);
   // hfc.json is written last (after spectrum.csv): its presence marks the stage finished.
   analysis::write_frequency_outputs(a, freq_dir(task), /*force=*/true);
-  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false);
+  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, 0);
 }
 
-void Study::child(const std::string& stage, const std::vector<std::string>& args, const fs::path& log,
-                  const std::function<std::string()>& status) {
+void Study::child(const std::string& stage, double cost, const std::vector<std::string>& args, const fs::path& log,
+                  const std::function<std::pair<std::string, double>()>& status) {
   event(stage);
   const auto t0 = Clock::now();
-  const int code = run_child(o_.program, args, log, /*passive=*/c_.workers > 1, stop_,
-                             [&] { event(stage + " " + status()); });
+  const int code = run_child(o_.program, args, log, /*passive=*/c_.workers > 1, stop_, [&] {
+    const auto [text, fraction] = status();
+    event(stage + " " + text, cost * std::clamp(fraction, 0.0, 1.0));
+  });
   if (code == kInterrupted || (stopping() && code != 0)) throw Interrupted{};
   if (code != 0) {
     throw std::runtime_error(stage + " failed (exit " + std::to_string(code) + "): " + last_line(log) + " (log: " +
                              log.string() + ")");
   }
-  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false);
+  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, cost);
 }
 
 void Study::train(const std::string& task, const std::string& space, int threads) {
   const std::string stage = task + " " + space + " train";
   const fs::path run = run_dir(task, space);
   const int epochs = c_.epochs_for(task);
-  if (fs::exists(run / "checkpoints" / ("epoch_" + std::to_string(epochs) + ".pt"))) return finished(stage, 0, true);
+  if (fs::exists(run / "checkpoints" / ("epoch_" + std::to_string(epochs) + ".pt"))) {
+    return finished(stage, 0, true, train_cost(task));
+  }
   std::vector<std::string> args{"train", "--data", dataset(task).string(), "--space", space, "--preset", c_.preset,
                                 "--epochs", std::to_string(epochs), "--out", run.string()};
   if (fs::exists(run / "checkpoints" / "latest.pt")) {
@@ -263,14 +297,15 @@ void Study::train(const std::string& task, const std::string& space, int threads
   args.insert(args.end(), c_.overrides.begin(), c_.overrides.end());
   args.push_back("checkpoint_every=" + std::to_string(c_.eval_every));
   args.push_back("threads=" + std::to_string(threads));
-  child(stage, args, o_.out / "logs" / (task + "_" + space + "_train.log"), [&] {
-    return std::to_string(count_lines(run / "metrics.jsonl")) + "/" + std::to_string(epochs) + " epochs";
+  child(stage, train_cost(task), args, o_.out / "logs" / (task + "_" + space + "_train.log"), [&] {
+    const long done = count_lines(run / "metrics.jsonl");
+    return std::pair{std::to_string(done) + "/" + std::to_string(epochs) + " epochs", double(done) / epochs};
   });
 }
 
 void Study::evaluate(const std::string& task, const std::string& space, int epoch) {
   const std::string stage = task + " " + space + " eval epoch " + std::to_string(epoch);
-  if (fs::exists(summary(task, space, epoch))) return finished(stage, 0, true);
+  if (fs::exists(summary(task, space, epoch))) return finished(stage, 0, true, eval_cost());
   const fs::path out = summary(task, space, epoch).parent_path();
   const bool last = epoch == c_.epochs_for(task);
   std::vector<std::string> args{"eval", run_dir(task, space).string(), "--checkpoint", std::to_string(epoch),
@@ -278,10 +313,12 @@ void Study::evaluate(const std::string& task, const std::string& space, int epoc
                                 "--workers", std::to_string(c_.eval_batch), "--video",
                                 std::to_string(last ? c_.videos : 0)};
   if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
-  child(stage, args, o_.out / "logs" / (task + "_" + space + "_eval_" + std::to_string(epoch) + ".log"), [&] {
-    const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
-    return std::to_string(rows) + "/" + std::to_string(c_.rollouts) + " rollouts";
-  });
+  child(stage, eval_cost(), args, o_.out / "logs" / (task + "_" + space + "_eval_" + std::to_string(epoch) + ".log"),
+        [&] {
+          const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
+          return std::pair{std::to_string(rows) + "/" + std::to_string(c_.rollouts) + " rollouts",
+                           double(rows) / c_.rollouts};
+        });
 }
 
 void Study::cell(const std::string& task, const std::string& space, int threads) {

@@ -38,6 +38,10 @@ struct StudyOptions {
 struct StudyEvent {
   int stages_done = 0, stages_total = 0;
   int stages_reused = 0;  ///< of those done, found finished on disk
+  /// The work, weighed by a rough cost per stage (training epochs and rollouts),
+  /// for progress and its ETA: done so far (running stages included), found
+  /// done on disk, and in all.
+  double work_done = 0, work_reused = 0, work_total = 0;
   std::string stage;   ///< what runs now, e.g. "pick_place L_E train 12/30 epochs"
 };
 

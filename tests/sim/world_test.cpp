@@ -102,6 +102,21 @@ TEST(World, StartsWithoutSuccessAndWithTheCameraLookingAway) {
   }
 }
 
+// Nothing moves the objects while the arms hold still. The microwave door used
+// to be pushed open by its own housing at some placements (seed 1000015 opened
+// it 0.22 rad, and policies "succeeded" 0.5 s into a rollout).
+TEST(World, ObjectsStayPutWhileTheArmsHoldStill) {
+  World w("microwave");
+  for (std::uint64_t seed : {1000015ULL, 1000000ULL, 1000001ULL, 7ULL}) {
+    for (std::uint64_t k = 0; k < 10; ++k) {
+      w.reset(seed + 1000 * k);
+      const double door0 = w.object_state()[0];
+      for (int i = 0; i < 25; ++i) w.step(w.command());
+      EXPECT_NEAR(w.object_state()[0], door0, 0.005) << "seed " << seed + 1000 * k;
+    }
+  }
+}
+
 TEST(World, LookAtIkPutsTheVisualTargetInTheImageCentre) {
   // Aim the camera at the cube (visual target = TCP + offset) and look.
   World w("pick_place");

@@ -14,6 +14,7 @@ namespace {
 
 constexpr double kDepth = 0.28, kWidth = 0.38, kHeight = 0.24, kWall = 0.01;
 constexpr double kDoorHalfThickness = 0.006;
+constexpr double kDoorGap = 0.001;
 constexpr double kHandleStandoff = 0.05;  // bar axis in front of the door plane
 constexpr double kHandleHeight = kHeight - 0.04;
 constexpr double kHandleFromEdge = 0.07;  // bar centre from the door's free edge
@@ -38,7 +39,10 @@ class Microwave final : public Task {
     box(0, -kWidth / 2 + kWall / 2, kHeight / 2, kDepth / 2, kWall / 2, kHeight / 2, "mw_body");
     box(0.02, 0, 0.02, kDepth / 2 - 0.04, kWidth / 2 - 0.03, 0.01, "mw_inside");
     // Door: hinged at the front edge of the +y wall; opening turns it outward.
-    w << "<body name=\"door\" pos=\"" << -kDepth / 2 - kDoorHalfThickness << " " << kWidth / 2 << " 0\">\n"
+    // It stands 1 mm proud of the housing: MuJoCo collides a jointed child with
+    // its static parent, and a door flush with the walls was pushed open by
+    // them at some placements (0.22 rad with the arms still; seed 1000015).
+    w << "<body name=\"door\" pos=\"" << -kDepth / 2 - kDoorHalfThickness - kDoorGap << " " << kWidth / 2 << " 0\">\n"
       << "<joint name=\"door\" type=\"hinge\" axis=\"0 0 -1\" range=\"0 1.75\" damping=\"0.3\" "
          "frictionloss=\"0.05\" armature=\"0.01\"/>\n";
     box(0, -kWidth / 2, kHeight / 2, kDoorHalfThickness, kWidth / 2 - 0.002, kHeight / 2 - 0.002, "mw_door");
