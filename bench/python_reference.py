@@ -60,7 +60,7 @@ class Unet(nn.Module):
 
 def small_encoder(feat=64):
     layers, i = [], 3
-    for w, k in [(32, 5), (64, 3), (128, 3), (128, 3)]:
+    for w, k in [(16, 5), (32, 3), (64, 3), (128, 3)]:
         layers += [nn.Conv2d(i, w, k, 2, k // 2), nn.GroupNorm(8, w), nn.Mish()]; i = w
     return nn.Sequential(*layers, nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(128, feat))
 

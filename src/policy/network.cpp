@@ -134,7 +134,7 @@ nn::Sequential resnet18_group_norm() {
 nn::Sequential small_convnet() {
   nn::Sequential s;
   int in = 3;
-  for (auto [width, kernel] : {std::pair{32, 5}, std::pair{64, 3}, std::pair{128, 3}, std::pair{128, 3}}) {
+  for (auto [width, kernel] : {std::pair{16, 5}, std::pair{32, 3}, std::pair{64, 3}, std::pair{128, 3}}) {
     s->push_back(nn::Conv2d(nn::Conv2dOptions(in, width, kernel).stride(2).padding(kernel / 2)));
     s->push_back(nn::GroupNorm(8, width));
     s->push_back(nn::Mish());

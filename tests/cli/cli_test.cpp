@@ -548,6 +548,40 @@ std::string last_line_of(const std::string& text) {
   return last;
 }
 
+// Ctrl-C (SIGINT) once `ready` holds: exit 130 and a last line saying what was kept.
+Invocation interrupt_when(const std::string& args, const std::string& ready) {
+  const std::string log = fs::temp_directory_path() / ("lookat_int_" + std::to_string(::getpid()) + ".log");
+  Invocation r = run_shell("sh -c '" + std::string(LOOKAT_BIN) + " " + args + " >/dev/null 2>" + log +
+                           " & pid=$!; for i in $(seq 600); do " + ready + " && break; sleep 0.05; done; kill -INT $pid; "
+                           "wait $pid; code=$?; cat " + log + " >&2; exit $code'");
+  fs::remove(log);
+  return r;
+}
+
+TEST(CliInterrupt, CtrlCStopsTrainEvalAndStudyCleanlyAndSaysWhatWasKept) {
+  TempDir dir;
+  const std::string set = dir / "set.h5";
+  ASSERT_EQ(lookat("collect --task pick_place --episodes 2 --image 16x16 --out " + set).exit_code, 0);
+  const std::string run = dir / "run";
+  Invocation r = interrupt_when("train --data " + set + " --space L_E --preset tiny --epochs 400 obs=state --out " + run,
+                                "test -s " + run + "/metrics.jsonl");
+  EXPECT_EQ(r.exit_code, 130) << r.err;
+  EXPECT_NE(last_line_of(r.err).find("rerun with --resume --out " + run), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(run + "/checkpoints/latest.pt"));
+
+  r = interrupt_when("eval " + run + " --checkpoint latest --episodes 40 --workers 1",
+                     "test -s " + run + "/eval/latest/rollouts.csv");
+  EXPECT_EQ(r.exit_code, 130) << r.err;
+  EXPECT_NE(last_line_of(r.err).find("finished rollouts are kept"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(run + "/eval/latest/summary.json"));
+
+  const std::string study = dir / "study";
+  r = interrupt_when("study --config smoke --out " + study, "test -d " + study + "/runs/pick_place_L_E");
+  EXPECT_EQ(r.exit_code, 130) << r.err;
+  EXPECT_NE(last_line_of(r.err).find("run the same command again to continue"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(study + "/data/pick_place.h5"));
+}
+
 TEST(CliBadOutput, FullDiskAndUnwritablePlacesAreNamedAndLoseNothing) {
   TempDir dir;
   const std::string set = dir / "set.h5";
