@@ -135,7 +135,10 @@ void write_line_plot_png(const fs::path& path, const LinePlot& plot, bool force)
       first = false;
     }
   }
-  if (x_max <= x_min) x_max = x_min + 1;
+  if (x_max <= x_min) {  // one epoch only: centre it
+    x_min -= 1;
+    x_max += 1;
+  }
   const double pad = 0.03 * (x_max - x_min);
   plot_to_png(path, force, [&] {
     plvpor(0.08, 0.80, 0.13, 0.9);
@@ -143,6 +146,11 @@ void write_line_plot_png(const fs::path& path, const LinePlot& plot, bool force)
     plcol0(1);
     plbox("bcnstg", 0, 0, "bcnstgv", 0, 0);
     pllab(plot.x_label.c_str(), plot.y_label.c_str(), plot.title.c_str());
+    // Dark, distinct line colours that read on white (PLplot's defaults include yellow).
+    constexpr int kPalette[][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {148, 103, 189},
+                                   {255, 127, 14}, {140, 86, 75}, {23, 190, 207}, {127, 127, 127}};
+    constexpr int kColours = sizeof kPalette / sizeof kPalette[0];
+    for (int i = 0; i < kColours; ++i) plscol0(2 + i, kPalette[i][0], kPalette[i][1], kPalette[i][2]);
     const int n = static_cast<int>(plot.series.size());
     std::vector<PLINT> options(n, PL_LEGEND_LINE | PL_LEGEND_SYMBOL), colours(n), styles(n, 1);
     std::vector<PLFLT> widths(n, 2.0), scales(n, 1.0);
@@ -150,7 +158,7 @@ void write_line_plot_png(const fs::path& path, const LinePlot& plot, bool force)
     std::vector<const char*> labels(n), symbols(n, "#(728)");
     for (int i = 0; i < n; ++i) {
       const Series& s = plot.series[i];
-      colours[i] = 2 + i % 13;  // cmap0 colours 2.. (0 is the background, 1 black)
+      colours[i] = 2 + i % kColours;  // cmap0 colours 2.. (0 is the background, 1 black)
       plcol0(colours[i]);
       plwidth(2.0);
       plline(static_cast<PLINT>(s.x.size()), s.x.data(), s.y.data());
