@@ -65,18 +65,21 @@ target_compile_definitions(lookat_expert PRIVATE LOOKAT_VERSION="${PROJECT_VERSI
 
 # policy: the settings (no libtorch) ...
 find_package(yaml-cpp REQUIRED)
-file(GLOB LOOKAT_PRESETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/policy/*.yaml)
+# Embeds configs/<folder>/*.yaml in a generated header, so the binary needs no files at run time.
+function(lookat_embed_yaml folder header namespace array)
+  file(GLOB files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/${folder}/*.yaml)
+  add_custom_command(OUTPUT ${header}
+    COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_SOURCE_DIR}/configs/${folder} -DOUT=${header}
+            -DNAMESPACE=${namespace} -DARRAY=${array} -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
+    DEPENDS ${files} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
+    COMMENT "Embedding configs/${folder}")
+endfunction()
 set(LOOKAT_PRESETS_HEADER ${CMAKE_BINARY_DIR}/generated/policy/presets.h)
-add_custom_command(OUTPUT ${LOOKAT_PRESETS_HEADER}
-  COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_SOURCE_DIR}/configs/policy -DOUT=${LOOKAT_PRESETS_HEADER}
-          -DNAMESPACE=lookat::policy -DARRAY=kPresets
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
-  DEPENDS ${LOOKAT_PRESETS} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
-  COMMENT "Embedding the policy presets")
-add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp
+lookat_embed_yaml(policy ${LOOKAT_PRESETS_HEADER} lookat::policy kPresets)
+add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp src/policy/yaml_settings.cpp
   ${LOOKAT_PRESETS_HEADER})
 target_include_directories(lookat_policy_config PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
 
 # ... and the networks, the only sources that include libtorch.
 find_package(Torch REQUIRED)
@@ -98,14 +101,8 @@ target_link_libraries(lookat_analysis PUBLIC lookat_spaces PRIVATE lookat_data P
   nlohmann_json::nlohmann_json)
 
 # study: the comparative study as one resumable job; its configs are embedded too.
-file(GLOB LOOKAT_STUDY_CONFIGS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/study/*.yaml)
 set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
-add_custom_command(OUTPUT ${LOOKAT_STUDY_HEADER}
-  COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_SOURCE_DIR}/configs/study -DOUT=${LOOKAT_STUDY_HEADER}
-          -DNAMESPACE=lookat::study -DARRAY=kStudyConfigs
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
-  DEPENDS ${LOOKAT_STUDY_CONFIGS} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
-  COMMENT "Embedding the study configs")
+lookat_embed_yaml(study ${LOOKAT_STUDY_HEADER} lookat::study kStudyConfigs)
 add_library(lookat_study src/study/config.cpp src/study/study.cpp ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_expert lookat_data

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <variant>
 
+#include "policy/yaml_settings.h"
 #include "policy/presets.h"  // generated: kPresets {name, yaml}
 
 namespace lookat::policy {
@@ -110,22 +111,10 @@ std::vector<std::string> preset_names() {
 }
 
 PolicyConfig parse_config(const std::string& yaml, const std::string& where) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::ParserException& e) {
-    throw std::invalid_argument(where + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " +
-                                e.msg);
-  }
+  const YAML::Node root = parse_settings(yaml, where);
   PolicyConfig config;
-  if (root.IsNull()) return config;
-  if (!root.IsMap()) throw std::invalid_argument(where + ": expected 'key: value' lines");
   for (const auto& item : root) {
-    if (!item.first.IsScalar()) {
-      throw std::invalid_argument(where + ": keys must be plain names, got '" + YAML::Dump(item.first) + "'");
-    }
-    const std::string name = item.first.as<std::string>();
-    set_value(config, find_key(name, where), item.second, where);
+    set_value(config, find_key(item.first.as<std::string>(), where), item.second, where);
   }
   validate(config);
   return config;
@@ -134,11 +123,7 @@ PolicyConfig parse_config(const std::string& yaml, const std::string& where) {
 PolicyConfig load_config(const std::string& name_or_path) {
   const std::filesystem::path path(name_or_path);
   if (path.extension() == ".yaml" || path.extension() == ".yml") {
-    std::ifstream in(path);
-    if (!in) throw std::invalid_argument("cannot read config " + name_or_path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return parse_config(text.str(), name_or_path);
+    return parse_config(read_settings_file(name_or_path, "config"), name_or_path);
   }
   for (const auto& p : kPresets) {
     if (name_or_path == p.name) return parse_config(p.yaml, std::string("preset ") + p.name);
@@ -150,21 +135,10 @@ PolicyConfig load_config(const std::string& name_or_path) {
 }
 
 void apply_override(PolicyConfig& config, const std::string& assignment) {
-  const size_t eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw std::invalid_argument("override '" + assignment + "' must look like key=value");
-  }
-  const std::string name = assignment.substr(0, eq);
-  const std::string where = "override " + assignment;
-  YAML::Node value;
-  try {
-    value = YAML::Load(assignment.substr(eq + 1));
-  } catch (const YAML::ParserException& e) {
-    throw std::invalid_argument(where + ": " + e.msg);
-  }
+  const Assignment a = parse_assignment(assignment);
   // On a bad value the configuration stays as it was.
   PolicyConfig changed = config;
-  set_value(changed, find_key(name, "override"), value, where);
+  set_value(changed, find_key(a.key, "override"), a.value, a.where);
   validate(changed);
   config = changed;
 }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "policy/config.h"
+#include "policy/yaml_settings.h"
 #include "sim/world.h"
 #include "spaces/spaces.h"
 #include "study/configs.h"  // generated: kStudyConfigs {name, yaml}
@@ -114,25 +115,13 @@ std::vector<std::string> study_config_names() {
 }
 
 StudyConfig parse_study_config(const std::string& yaml, const std::string& where) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::ParserException& e) {
-    throw std::invalid_argument(where + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " +
-                                e.msg);
-  }
+  const YAML::Node root = policy::parse_settings(yaml, where);
   StudyConfig c;
-  if (!root.IsNull()) {
-    if (!root.IsMap()) throw std::invalid_argument(where + ": expected 'key: value' lines");
-    // tasks first, so that `epochs: N` applies to the tasks given.
-    if (root["tasks"]) set_value(c, "tasks", root["tasks"], where);
-    for (const auto& item : root) {
-      if (!item.first.IsScalar()) {
-        throw std::invalid_argument(where + ": keys must be plain names, got '" + YAML::Dump(item.first) + "'");
-      }
-      const std::string key = item.first.as<std::string>();
-      if (key != "tasks") set_value(c, key, item.second, where);
-    }
+  // tasks first, so that `epochs: N` applies to the tasks given.
+  if (root["tasks"]) set_value(c, "tasks", root["tasks"], where);
+  for (const auto& item : root) {
+    const std::string key = item.first.as<std::string>();
+    if (key != "tasks") set_value(c, key, item.second, where);
   }
   validate(c, where);
   return c;
@@ -141,11 +130,7 @@ StudyConfig parse_study_config(const std::string& yaml, const std::string& where
 StudyConfig load_study_config(const std::string& name_or_path) {
   const std::filesystem::path path(name_or_path);
   if (path.extension() == ".yaml" || path.extension() == ".yml") {
-    std::ifstream in(path);
-    if (!in) throw std::invalid_argument("cannot read study config " + name_or_path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return parse_study_config(text.str(), name_or_path);
+    return parse_study_config(policy::read_settings_file(name_or_path, "study config"), name_or_path);
   }
   for (const auto& c : kStudyConfigs) {
     if (name_or_path == c.name) return parse_study_config(c.yaml, std::string("study config ") + c.name);
@@ -157,20 +142,10 @@ StudyConfig load_study_config(const std::string& name_or_path) {
 }
 
 void apply_study_override(StudyConfig& config, const std::string& assignment) {
-  const size_t eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw std::invalid_argument("override '" + assignment + "' must look like key=value");
-  }
-  const std::string where = "override " + assignment;
-  YAML::Node value;
-  try {
-    value = YAML::Load(assignment.substr(eq + 1));
-  } catch (const YAML::ParserException& e) {
-    throw std::invalid_argument(where + ": " + e.msg);
-  }
+  const policy::Assignment a = policy::parse_assignment(assignment);
   StudyConfig changed = config;  // on a bad value the configuration stays as it was
-  set_value(changed, assignment.substr(0, eq), value, where);
-  validate(changed, where);
+  set_value(changed, a.key, a.value, a.where);
+  validate(changed, a.where);
   config = changed;
 }
 
