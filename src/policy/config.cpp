@@ -151,6 +151,7 @@ void validate(const PolicyConfig& c) {
           "device must be cpu, cuda or cuda:N, got '" + c.device + "'");
   require(c.n_obs_steps >= 1, "n_obs_steps must be at least 1");
   require(!c.down_dims.empty(), "down_dims must not be empty");
+  require(c.n_groups >= 1, "n_groups must be at least 1");  // before it divides, below
   for (int d : c.down_dims) require(d > 0 && d % c.n_groups == 0, "each of down_dims must be a positive multiple of n_groups");
   const int stride = 1 << (c.down_dims.size() - 1);
   require(c.horizon >= 2 && c.horizon % stride == 0,

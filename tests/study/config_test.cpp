@@ -56,6 +56,13 @@ TEST(StudyConfig, BadValuesNameTheProblem) {
   // A key that is not a plain name was a yaml-cpp "bad conversion" (seen while writing fuzz_config).
   EXPECT_NE(error_of("[a]: 1\n").find("keys must be plain names"), std::string::npos);
   EXPECT_THROW(policy::parse_config("{x: 1}: 2\n", "p.yaml"), std::invalid_argument);
+  // Found by fuzz_config in CI: n_groups 0 divided by zero while checking down_dims.
+  try {
+    policy::parse_config("n_groups: 0\n", "p.yaml");
+    ADD_FAILURE() << "n_groups: 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("n_groups must be at least 1"), std::string::npos) << e.what();
+  }
 }
 
 TEST(StudyConfig, OverridesApplyOrLeaveTheConfigAsItWas) {
