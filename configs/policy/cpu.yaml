@@ -4,6 +4,7 @@ obs: image                  # image (ego RGB + robot state) | state (robot + obj
 n_obs_steps: 2
 horizon: 16
 n_action_steps: 8
+frame_stride: 5             # one policy step = 5 control steps (10 Hz): a chunk spans 1.6 s
 down_dims: [64, 128, 256]
 kernel_size: 5
 n_groups: 8

@@ -3,6 +3,7 @@ obs: image
 n_obs_steps: 2
 horizon: 16
 n_action_steps: 8
+frame_stride: 5             # one policy step = 5 control steps (10 Hz): a chunk spans 1.6 s
 down_dims: [256, 512, 1024]
 kernel_size: 5
 n_groups: 8

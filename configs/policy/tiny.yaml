@@ -3,6 +3,7 @@ obs: state
 n_obs_steps: 2
 horizon: 8
 n_action_steps: 4
+frame_stride: 2
 down_dims: [16, 32]
 kernel_size: 3
 n_groups: 4

@@ -9,10 +9,9 @@ collect_seed: 0
 image_size: 96
 preset: cpu
 overrides: [obs=state, lr=1.0e-3, warmup_steps=500]
-epochs: {pick_place: 20, microwave: 20}
+epochs: {pick_place: 30, microwave: 30}
 eval_every: 10
 rollouts: 50
 eval_seed: 1000000
-eval_batch: 10
 videos: 1
-workers: 1
+workers: 2                  # two cells at once, one thread each: 1.45x the throughput of one cell on two

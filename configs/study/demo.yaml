@@ -12,6 +12,5 @@ epochs: {pick_place: 8, microwave: 8}
 eval_every: 8
 rollouts: 20
 eval_seed: 1000000
-eval_batch: 10
 videos: 1
-workers: 1
+workers: 2

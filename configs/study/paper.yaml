@@ -12,6 +12,5 @@ epochs: {pick_place: 200, microwave: 10}
 eval_every: 50
 rollouts: 100
 eval_seed: 1000000
-eval_batch: 25
 videos: 2
 workers: 1

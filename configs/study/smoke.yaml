@@ -10,6 +10,5 @@ epochs: 2
 eval_every: 2
 rollouts: 2
 eval_seed: 1000000
-eval_batch: 2
 videos: 0
 workers: 1

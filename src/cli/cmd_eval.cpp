@@ -24,7 +24,7 @@ void add_eval_command(CLI::App& app, Action& action) {
   cmd->add_option("--seed", *seed, "seed of the first rollout (never one used for training)")->capture_default_str();
   cmd->add_option("--checkpoint", o->checkpoint, "latest or an epoch number")->capture_default_str();
   cmd->add_option("--video", o->videos, "MP4s of the first K rollouts")->capture_default_str();
-  cmd->add_option("--workers", o->batch, "environments stepped together (the policy runs batched)")->capture_default_str();
+  cmd->add_option("--workers", o->workers, "rollouts run in parallel (threads; the results do not depend on it)")->capture_default_str();
   cmd->add_flag("--force", o->force, "evaluate again over an existing result");
   cmd->add_flag("--resume", o->resume, "continue an interrupted evaluation");
   cmd->callback([&action, o, run, seed] {

@@ -3,12 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
 #include <deque>
+#include <exception>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "data/atomic_file.h"
 #include "policy/policy.h"
@@ -26,10 +31,22 @@ std::pair<double, double> wilson_interval(int k, int n, double z) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
-bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action, sim::World& world) {
-  const spaces::Decoded d = spaces::decode(space, solver, action, world.command());
-  world.step(d.q);
-  return d.ik.status == ik::Status::converged;
+Move plan_move(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action,
+               const robot::Config& c_now, int stride) {
+  if (stride < 1) throw std::invalid_argument("a move needs at least one control step");
+  const spaces::Decoded d = spaces::decode(space, solver, action, c_now);
+  Move m;
+  m.converged = d.ik.status == ik::Status::converged;
+  for (int k = 1; k <= stride; ++k) m.commands.push_back(c_now + (static_cast<double>(k) / stride) * (d.q - c_now));
+  m.commands.back() = d.q;  // exactly, without rounding
+  return m;
+}
+
+bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action, sim::World& world,
+             int stride) {
+  const Move m = plan_move(space, solver, action, world.command(), stride);
+  for (const robot::Config& q : m.commands) world.step(q);
+  return m.converged;
 }
 
 namespace {
@@ -65,25 +82,72 @@ std::vector<Rollout> read_rollouts(const fs::path& csv) {
   return done;
 }
 
-// One environment being evaluated.
-struct Env {
-  explicit Env(sim::World w) : world(std::move(w)) {}
-  sim::World world;
+// One rollout in closed loop: observe every `stride` control steps (every
+// step into the video), ask the network when the chunk has run out, reach
+// each action over `stride` steps. Returns nothing when stopped.
+std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& space, sim::World& world,
+                                   ik::Solver& solver, std::uint64_t seed, sim::Mp4Writer* video,
+                                   const std::function<bool()>& stop) {
+  const bool image_mode = net.config().obs == "image";
+  const int n_obs = net.config().n_obs_steps;
+  const int stride = net.config().frame_stride;
+  Rollout rollout{seed, false, 0, 0};
   std::deque<policy::Observation> history;
   std::deque<Eigen::VectorXd> queued;  // actions of the current chunk still to execute
-  ik::Solver solver;                   // one per environment
-  Rollout rollout;
-  int chunk = 0;
-  bool active = false;
-  std::unique_ptr<sim::Mp4Writer> video;
-};
+  std::deque<robot::Config> commands;  // control steps of the current action still to send
+  world.reset(seed);
+  const auto observe = [&] {
+    const bool policy_frame = rollout.steps % stride == 0;
+    if (!policy_frame && !video) return;
+    policy::Observation obs;
+    obs.state = spaces::encode(space, robot::default_model(), world.configuration());
+    if (!image_mode) {
+      const std::vector<double> objects = world.object_state();
+      Eigen::VectorXd full(obs.state.size() + objects.size());
+      full << obs.state, Eigen::Map<const Eigen::VectorXd>(objects.data(), objects.size());
+      obs.state = full;
+    }
+    // One ego render serves the policy and the video.
+    sim::Image ego;
+    if ((image_mode && policy_frame) || video) ego = world.render(sim::View::ego);
+    if (image_mode) obs.ego_rgb = ego.rgb;
+    if (video) video->add(sim::video_frame(ego, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
+    if (!policy_frame) return;
+    history.push_back(std::move(obs));
+    while (static_cast<int>(history.size()) > n_obs) history.pop_front();
+  };
+  observe();
+  while (static_cast<int>(history.size()) < n_obs) history.push_front(history.front());
+  for (int chunk = 0;; ) {
+    if (stop()) return std::nullopt;
+    if (queued.empty() && commands.empty()) {
+      const std::uint64_t noise_seed = seed * 1000003ULL + static_cast<std::uint64_t>(chunk++);
+      const auto chunks = net.act({std::vector<policy::Observation>(history.begin(), history.end())}, {noise_seed});
+      queued.assign(chunks[0].begin(), chunks[0].end());
+    }
+    if (commands.empty()) {
+      const Move m = plan_move(space, solver, queued.front(), world.command(), stride);
+      queued.pop_front();
+      rollout.ik_failures += !m.converged;
+      commands.assign(m.commands.begin(), m.commands.end());
+    }
+    world.step(commands.front());
+    commands.pop_front();
+    ++rollout.steps;
+    if (world.success() || rollout.steps >= world.episode_limit()) {
+      rollout.success = world.success();
+      return rollout;
+    }
+    observe();
+  }
+}
 
 }  // namespace
 
 Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, int)>& on_rollout,
                  const std::function<bool()>& stop, bool* interrupted) {
   if (o.episodes <= 0) throw std::invalid_argument("--episodes must be at least 1");
-  if (o.batch <= 0) throw std::invalid_argument("--workers must be at least 1");
+  if (o.workers <= 0) throw std::invalid_argument("--workers must be at least 1");
   policy::Policy net(o.run_dir, o.checkpoint);
   const spaces::Space& space = spaces::by_name(net.space());
   const std::string checkpoint_name = o.checkpoint == "latest" ? "latest" : "epoch_" + o.checkpoint;
@@ -119,8 +183,6 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
   }
   std::ofstream csv_out(csv, std::ios::app);
 
-  const bool image_mode = net.config().obs == "image";
-  const int n_obs = net.config().n_obs_steps;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::uint64_t> pending;
   for (int i = 0; i < o.episodes; ++i) {
@@ -128,95 +190,57 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
   }
   std::reverse(pending.begin(), pending.end());  // pop_back gives them in order
   sim::WorldSettings settings;
-  if (image_mode) settings = {net.image_width(), net.image_height(), false};
-  std::vector<std::unique_ptr<Env>> envs;
-  for (int i = 0; i < std::min<int>(o.batch, static_cast<int>(pending.size())); ++i) {
-    envs.push_back(std::make_unique<Env>(sim::World(net.task(), settings)));
-  }
-  const auto observe = [&](Env& e) {
-    policy::Observation obs;
-    obs.state = spaces::encode(space, robot::default_model(), e.world.configuration());
-    if (!image_mode) {
-      const std::vector<double> objects = e.world.object_state();
-      Eigen::VectorXd full(obs.state.size() + objects.size());
-      full << obs.state, Eigen::Map<const Eigen::VectorXd>(objects.data(), objects.size());
-      obs.state = full;
-    }
-    // One ego render serves the policy and the video.
-    sim::Image ego;
-    if (image_mode || e.video) ego = e.world.render(sim::View::ego);
-    if (image_mode) obs.ego_rgb = ego.rgb;
-    if (e.video) {
-      e.video->add(sim::video_frame(ego, e.world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
-    }
-    e.history.push_back(std::move(obs));
-    while (static_cast<int>(e.history.size()) > n_obs) e.history.pop_front();
-  };
-  const auto start = [&](Env& e) {
-    e.rollout = Rollout{pending.back(), false, 0, 0};
-    pending.pop_back();
-    e.world.reset(e.rollout.seed);
-    e.history.clear();
-    e.queued.clear();
-    e.chunk = 0;
-    e.active = true;
-    const int index = static_cast<int>(e.rollout.seed - o.first_seed);
-    if (index < o.videos) {
-      fs::create_directories(out / "videos");
-      e.video = std::make_unique<sim::Mp4Writer>(out / "videos" / ("seed_" + std::to_string(e.rollout.seed) + ".mp4"),
-                                                 sim::kControlHz);
-    }
-    observe(e);
-    while (static_cast<int>(e.history.size()) < n_obs) e.history.push_front(e.history.front());
-  };
-  const auto finish = [&](Env& e) {
-    e.active = false;
-    if (e.video) {
-      e.video->finish();
-      e.video.reset();
-    }
-    finished[e.rollout.seed] = e.rollout;
-    csv_out << rollout_row(e.rollout) << std::flush;
-    if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
-    on_rollout(e.rollout, static_cast<int>(finished.size()));
-  };
-  for (auto& e : envs) start(*e);
-  bool stopped = false;
-  while (std::any_of(envs.begin(), envs.end(), [](const auto& e) { return e->active; })) {
-    if (stop()) {
-      stopped = true;
-      break;
-    }
-    // Batch the environments whose chunk has run out.
-    std::vector<Env*> asking;
-    for (auto& e : envs) {
-      if (e->active && e->queued.empty()) asking.push_back(e.get());
-    }
-    if (!asking.empty()) {
-      std::vector<std::vector<policy::Observation>> histories;
-      std::vector<std::uint64_t> noise_seeds;
-      for (Env* e : asking) {
-        histories.emplace_back(e->history.begin(), e->history.end());
-        noise_seeds.push_back(e->rollout.seed * 1000003ULL + static_cast<std::uint64_t>(e->chunk++));
+  if (net.config().obs == "image") settings = {net.image_width(), net.image_height(), false};
+
+  // Workers take the next seed until none is left; each has its own world and
+  // solver and one libtorch thread, and the network is only read, so a
+  // rollout's result does not depend on the number of workers.
+  std::mutex mutex;  // guards pending, finished, csv_out, on_rollout, failure
+  std::exception_ptr failure;
+  std::atomic<bool> stopped = false;
+  const auto work = [&] {
+    try {
+      policy::set_thread_count(1);
+      sim::World world(net.task(), settings);
+      ik::Solver solver;
+      for (;;) {
+        std::uint64_t seed = 0;
+        {
+          const std::lock_guard lock(mutex);
+          if (pending.empty() || failure || stopped) return;
+          seed = pending.back();
+          pending.pop_back();
+        }
+        std::unique_ptr<sim::Mp4Writer> video;
+        if (seed - o.first_seed < static_cast<std::uint64_t>(o.videos)) {
+          fs::create_directories(out / "videos");
+          video = std::make_unique<sim::Mp4Writer>(out / "videos" / ("seed_" + std::to_string(seed) + ".mp4"),
+                                                   sim::kControlHz);
+        }
+        const auto stop_now = [&] { return stopped || failure || stop(); };
+        const std::optional<Rollout> r = run_rollout(net, space, world, solver, seed, video.get(), stop_now);
+        if (!r) {
+          stopped = true;
+          return;
+        }
+        if (video) video->finish();
+        const std::lock_guard lock(mutex);
+        finished[seed] = *r;
+        csv_out << rollout_row(*r) << std::flush;
+        if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
+        on_rollout(*r, static_cast<int>(finished.size()));
       }
-      const auto chunks = net.act(histories, noise_seeds);
-      for (size_t i = 0; i < asking.size(); ++i) asking[i]->queued.assign(chunks[i].begin(), chunks[i].end());
+    } catch (...) {
+      const std::lock_guard lock(mutex);
+      if (!failure) failure = std::current_exception();
     }
-    for (auto& e : envs) {
-      if (!e->active) continue;
-      const Eigen::VectorXd action = e->queued.front();
-      e->queued.pop_front();
-      e->rollout.ik_failures += !execute(space, e->solver, action, e->world);
-      ++e->rollout.steps;
-      if (e->world.success() || e->rollout.steps >= e->world.episode_limit()) {
-        e->rollout.success = e->world.success();
-        finish(*e);
-        if (!pending.empty()) start(*e);
-      } else {
-        observe(*e);
-      }
-    }
+  };
+  {
+    std::vector<std::jthread> workers;
+    for (int i = 1; i < std::min<int>(o.workers, static_cast<int>(pending.size())); ++i) workers.emplace_back(work);
+    work();
   }
+  if (failure) std::rethrow_exception(failure);
   if (interrupted) *interrupted = stopped;
   Summary s;
   s.task = net.task();
@@ -225,6 +249,11 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
   s.first_seed = o.first_seed;
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stopped) return s;
+  // Finished: the rows in seed order, whatever order the workers ended in.
+  std::string rows = kRolloutsHeader;
+  for (const auto& [seed, r] : finished) rows += rollout_row(r);
+  csv_out.close();
+  data::write_file_atomically(csv, rows, /*force=*/true);
   int successes = 0;
   double sum = 0, sum_sq = 0;
   for (int i = 0; i < o.episodes; ++i) {

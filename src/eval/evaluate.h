@@ -1,15 +1,15 @@
 // Closed-loop evaluation of a trained policy in its task: many environments
 // step together so the network runs batched; each keeps its last n_obs_steps
-// observations, predicts a chunk, and executes n_action_steps of it through
-// its space's inverse (identity, EE IK or Look-At IK, warm-started from the
-// current command), until success or the episode limit.
+// observations (one every frame_stride control steps), predicts a chunk, and
+// executes n_action_steps of it through its space's inverse (identity, EE IK
+// or Look-At IK, warm-started from the current command), each action over
+// frame_stride control steps, until success or the episode limit.
 //
 // A rollout's world resets from its seed and the policy's starting noise is
-// drawn from it too, so the same settings give the same results. The network
-// runs batched, and a batch's size and make-up change float32 rounding (seen:
-// 1e-7 in an action), which a long failing rollout can amplify: results are
-// reproducible for a given --workers, not across --workers counts. Finished
-// rollouts survive an interruption (rollouts.csv); --resume runs the rest.
+// drawn from it too, and the network sees one environment at a time (a
+// batch's size and make-up would change float32 rounding), so the same
+// settings give the same results for any --workers. Finished rollouts survive
+// an interruption (rollouts.csv); --resume runs the rest.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +17,7 @@
 #include <functional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -29,10 +30,21 @@ namespace lookat::eval {
 /// \brief Wilson score interval for k successes in n trials (z = 1.96: 95 %).
 std::pair<double, double> wilson_interval(int successes, int trials, double z = 1.96);
 
-/// \brief Executes one action of a space: decodes it to a configuration
-/// (warm-started from the world's command) and steps the world. Returns
-/// whether the decode converged.
-bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action, sim::World& world);
+/// The joint commands that carry out one policy action: its configuration
+/// (decoded warm-started from c_now) reached over `stride` control steps by
+/// linear interpolation from c_now, as the demonstrations move between the
+/// policy's frames.
+struct Move {
+  std::vector<robot::Config> commands;  ///< one per control step; the last is the decoded action
+  bool converged = true;                ///< whether the decode converged
+};
+Move plan_move(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action,
+               const robot::Config& c_now, int stride);
+
+/// \brief Executes one policy action (plan_move from the world's command) and
+/// steps the world through it. Returns whether the decode converged.
+bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action, sim::World& world,
+             int stride = 1);
 
 struct EvalOptions {
   std::filesystem::path run_dir;
@@ -40,7 +52,7 @@ struct EvalOptions {
   int episodes = 100;
   std::uint64_t first_seed = 1000000;  ///< far from collection seeds; checked against the run's
   int videos = 0;                      ///< MP4s of the first rollouts (ego and overview)
-  int batch = 10;                      ///< environments stepped together
+  int workers = 2;                     ///< rollouts in parallel (threads)
   bool force = false;
   bool resume = false;
 };

@@ -30,6 +30,7 @@ const std::vector<Key>& keys() {
       {"n_obs_steps", &PolicyConfig::n_obs_steps},
       {"horizon", &PolicyConfig::horizon},
       {"n_action_steps", &PolicyConfig::n_action_steps},
+      {"frame_stride", &PolicyConfig::frame_stride},
       {"down_dims", &PolicyConfig::down_dims},
       {"kernel_size", &PolicyConfig::kernel_size},
       {"n_groups", &PolicyConfig::n_groups},
@@ -159,8 +160,8 @@ void validate(const PolicyConfig& c) {
               std::to_string(c.horizon));
   require(c.n_action_steps >= 1 && c.n_action_steps + c.n_obs_steps - 1 <= c.horizon,
           "n_action_steps must be at least 1 and n_obs_steps - 1 + n_action_steps at most horizon");
+  require(c.frame_stride >= 1, "frame_stride must be at least 1");
   require(c.kernel_size >= 1 && c.kernel_size % 2 == 1, "kernel_size must be odd");
-  require(c.n_groups >= 1, "n_groups must be at least 1");
   require(c.diffusion_step_embed_dim >= 2 && c.diffusion_step_embed_dim % 2 == 0,
           "diffusion_step_embed_dim must be even and at least 2");
   require(c.image_feature_dim >= 1, "image_feature_dim must be at least 1");

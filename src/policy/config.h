@@ -14,6 +14,9 @@ struct PolicyConfig {
   int n_obs_steps = 2;
   int horizon = 16;
   int n_action_steps = 8;
+  /// The policy's time step in control steps: its observations, its action
+  /// chunk and its execution all run at kControlHz / frame_stride.
+  int frame_stride = 1;
   std::vector<int> down_dims = {64, 128, 256};
   int kernel_size = 5;
   int n_groups = 8;

@@ -1,5 +1,7 @@
 #include "policy/diffusion.h"
 
+#include "policy/policy.h"
+
 #include <malloc.h>
 
 #include <cmath>
@@ -61,29 +63,42 @@ torch::Tensor DiffusionPolicyImpl::ddim_step(const torch::Tensor& x, const torch
   return std::sqrt(abar_prev) * x0 + std::sqrt(1 - abar_prev) * eps_clipped;
 }
 
-torch::Tensor DiffusionPolicyImpl::ddpm_step(const torch::Tensor& x, const torch::Tensor& eps, int t) const {
+torch::Tensor DiffusionPolicyImpl::ddpm_step(const torch::Tensor& x, const torch::Tensor& eps, int t,
+                                             const torch::Tensor& noise) const {
   const double abar = schedule.alpha_bar(t);
   torch::Tensor x0 = (x - std::sqrt(1 - abar) * eps) / std::sqrt(abar);
   if (config.clip_sample) x0 = x0.clamp(-1, 1);
   const NoiseSchedule::DdpmCoefficients k = schedule.ddpm(t);
   torch::Tensor prev = k.x0 * x0 + k.xt * x;
-  if (t > 0) prev = prev + k.sigma * torch::randn_like(x);
+  if (t > 0) prev = prev + k.sigma * noise;
   return prev;
 }
 
 torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const torch::Tensor& states, bool ddim,
-                                          int ddim_steps, const torch::Tensor& noise) {
+                                          int ddim_steps, std::vector<at::Generator> generators) {
   torch::NoGradGuard no_grad;
   const int64_t B = states.size(0);
+  if (!generators.empty() && static_cast<int64_t>(generators.size()) != B) {
+    throw std::invalid_argument("sample needs one generator per batch row");
+  }
+  const auto gaussian = [&] {
+    if (generators.empty()) return torch::randn({B, config.horizon, shapes.action_dim});
+    std::vector<torch::Tensor> rows;
+    for (at::Generator& g : generators) rows.push_back(torch::randn({1, config.horizon, shapes.action_dim}, g, torch::TensorOptions()));
+    return torch::cat(rows, 0);
+  };
   const torch::Tensor cond = condition(images, states, false);
-  torch::Tensor x = (noise.defined() ? noise : torch::randn({B, config.horizon, shapes.action_dim})).to(device);
+  torch::Tensor x = gaussian().to(device);
   const auto eps_at = [&](int t) { return unet(x, torch::full({B}, t, torch::kLong).to(device), cond); };
   if (ddim) {
     const std::vector<int> steps = schedule.ddim_timesteps(ddim_steps);
     const int ratio = schedule.train_timesteps() / ddim_steps;
     for (int t : steps) x = ddim_step(x, eps_at(t), t, t - ratio);
   } else {
-    for (int t = schedule.train_timesteps() - 1; t >= 0; --t) x = ddpm_step(x, eps_at(t), t);
+    for (int t = schedule.train_timesteps() - 1; t >= 0; --t) {
+      const torch::Tensor eps = eps_at(t);
+      x = ddpm_step(x, eps, t, t > 0 ? gaussian().to(device) : torch::Tensor());
+    }
   }
   return x.to(torch::kCPU);
 }
@@ -106,6 +121,8 @@ void Ema::update(int step) {
   auto target_buffers = averaged_->buffers();
   for (size_t i = 0; i < source_buffers.size(); ++i) target_buffers[i].copy_(source_buffers[i]);
 }
+
+void set_thread_count(int threads) { torch::set_num_threads(threads); }
 
 void configure_runtime(int threads) {
   torch::set_num_threads(threads);

@@ -24,13 +24,15 @@ struct DiffusionPolicyImpl : torch::nn::Module {
   torch::Tensor condition(const torch::Tensor& images, const torch::Tensor& states, bool training);
   /// Mean squared error of the predicted noise; actions (B, horizon, action_dim), normalised.
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& states, const torch::Tensor& actions);
-  /// Denoises a chunk (B, horizon, action_dim) from Gaussian noise (drawn
-  /// here unless given as `noise`).
+  /// Denoises a chunk (B, horizon, action_dim) from Gaussian noise. With one
+  /// generator per batch row, all its noise (the start, and DDPM's at each
+  /// step) comes from that row's generator; else from the global one.
   torch::Tensor sample(const torch::Tensor& images, const torch::Tensor& states, bool ddim, int ddim_steps,
-                       const torch::Tensor& noise = {});
+                       std::vector<at::Generator> generators = {});
   /// One update rule applied to x_t with predicted noise eps (exposed for tests).
   torch::Tensor ddim_step(const torch::Tensor& x, const torch::Tensor& eps, int t, int t_prev) const;
-  torch::Tensor ddpm_step(const torch::Tensor& x, const torch::Tensor& eps, int t) const;
+  /// `noise` is DDPM's fresh noise for this step (like x; unused at t = 0).
+  torch::Tensor ddpm_step(const torch::Tensor& x, const torch::Tensor& eps, int t, const torch::Tensor& noise) const;
 
   PolicyConfig config;
   Shapes shapes;

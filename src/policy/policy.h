@@ -27,6 +27,10 @@ BenchResult bench(const PolicyConfig& config, const std::string& preset_name, in
 /// \brief Parameters of the model a configuration builds (for the given dims).
 long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, int image_size);
 
+/// \brief The threads libtorch's operations use when started from the calling
+/// thread (evaluation's workers each use one).
+void set_thread_count(int threads);
+
 }  // namespace lookat::policy
 
 #include <filesystem>
@@ -82,7 +86,8 @@ class Policy {
   ~Policy();
   Policy(Policy&&) noexcept;
   /// \brief For each environment, its last n_obs_steps observations (oldest
-  /// first) -> the next n_action_steps actions in the space (unnormalised).
+  /// first, frame_stride control steps apart) -> the next n_action_steps
+  /// actions in the space (unnormalised), one per frame_stride control steps.
   /// With one noise seed per environment, each environment's chunk depends
   /// only on its own observations and seed (DDIM is deterministic from its
   /// starting noise), not on which other environments share the batch.

@@ -89,27 +89,31 @@ Corpus load_corpus(const fs::path& path, const spaces::Space& space, bool with_i
   return c;
 }
 
-// Diffusion Policy's windows: each covers `horizon` steps starting from
-// -(n_obs - 1) to T - horizon + (n_action - 1); steps outside the episode
-// repeat its first or last frame.
+// Diffusion Policy's windows, on the policy's clock (every frame_stride-th
+// control step): each covers `horizon` policy steps, its first n_obs_steps
+// being the observations and all of them the action chunk. Windows start at
+// every control step, from (n_obs - 1) policy steps before the episode to the
+// last start whose executed actions (the n_action_steps after the
+// observations) still begin inside it; steps outside the episode repeat its
+// first or last frame.
 struct Window {
   long episode_begin, episode_end, start;
 };
 
 std::vector<Window> make_windows(const Corpus& c, const PolicyConfig& config) {
   std::vector<Window> windows;
-  const long pad_before = config.n_obs_steps - 1, pad_after = config.n_action_steps - 1;
+  const long stride = config.frame_stride;
+  const long first = -(config.n_obs_steps - 1) * stride;
   for (const auto& [begin, end] : c.episodes) {
-    const long T = end - begin;
-    for (long start = -pad_before; start <= T - config.horizon + pad_after; ++start) {
-      windows.push_back({begin, end, start});
-    }
+    const long last = (end - begin) - 1 - (config.horizon - config.n_action_steps) * stride;
+    for (long start = first; start <= std::max(first, last); ++start) windows.push_back({begin, end, start});
   }
   return windows;
 }
 
-long row_at(const Window& w, long offset) {
-  return std::clamp(w.episode_begin + w.start + offset, w.episode_begin, w.episode_end - 1);
+// The dataset row of the window's k-th policy step.
+long row_at(const Window& w, long k, const PolicyConfig& config) {
+  return std::clamp(w.episode_begin + w.start + k * config.frame_stride, w.episode_begin, w.episode_end - 1);
 }
 
 torch::Tensor to_tensor(const Eigen::MatrixXd& m) {
@@ -127,8 +131,8 @@ Batch gather(const Corpus& c, const torch::Tensor& states_n, const torch::Tensor
   std::vector<long> obs_rows, action_rows;
   for (size_t i = first; i < first + count; ++i) {
     const Window& w = windows[order[i]];
-    for (int k = 0; k < config.n_obs_steps; ++k) obs_rows.push_back(row_at(w, k));
-    for (int k = 0; k < config.horizon; ++k) action_rows.push_back(row_at(w, k));
+    for (int k = 0; k < config.n_obs_steps; ++k) obs_rows.push_back(row_at(w, k, config));
+    for (int k = 0; k < config.horizon; ++k) action_rows.push_back(row_at(w, k, config));
   }
   const torch::Tensor obs_index = torch::tensor(obs_rows, torch::kLong);
   const torch::Tensor action_index = torch::tensor(action_rows, torch::kLong);
@@ -430,17 +434,10 @@ std::vector<std::vector<Eigen::VectorXd>> Policy::act(const std::vector<std::vec
       }
     }
   }
-  torch::Tensor noise;
-  if (!noise_seeds.empty()) {
-    std::vector<torch::Tensor> per_env;
-    for (std::uint64_t seed : noise_seeds) {
-      at::Generator generator = at::detail::createCPUGenerator(seed);
-      per_env.push_back(torch::randn({1, s.config.horizon, s.shapes.action_dim}, generator, torch::TensorOptions()));
-    }
-    noise = torch::cat(per_env, 0);
-  }
+  std::vector<at::Generator> generators;
+  for (std::uint64_t seed : noise_seeds) generators.push_back(at::detail::createCPUGenerator(seed));
   const torch::Tensor chunk =
-      s.model->sample(images, states, s.config.inference == "ddim", s.config.ddim_steps, noise);
+      s.model->sample(images, states, s.config.inference == "ddim", s.config.ddim_steps, std::move(generators));
   std::vector<std::vector<Eigen::VectorXd>> out(B);
   const torch::Tensor actions = chunk.to(torch::kDouble).contiguous();
   for (long b = 0; b < B; ++b) {

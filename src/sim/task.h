@@ -30,7 +30,9 @@ class Task {
   virtual bool success(const mjModel* m, const mjData* d) const = 0;
   virtual std::vector<std::string> object_labels() const = 0;
   virtual std::vector<double> object_state(const mjModel* m, const mjData* d) const = 0;
-  virtual int episode_limit() const { return 600; }
+  /// Control steps: 18 s, 2.6 times an expert demonstration's mean, leaves a
+  /// policy time to recover from a missed grasp.
+  virtual int episode_limit() const { return 900; }
 };
 
 std::unique_ptr<Task> make_pick_place();

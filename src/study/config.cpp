@@ -50,13 +50,12 @@ void set_value(StudyConfig& c, const std::string& key, const YAML::Node& v, cons
   } else if (key == "eval_every") c.eval_every = as<int>(v, at, "an integer");
   else if (key == "rollouts") c.rollouts = as<int>(v, at, "an integer");
   else if (key == "eval_seed") c.eval_seed = as<std::int64_t>(v, at, "an integer");
-  else if (key == "eval_batch") c.eval_batch = as<int>(v, at, "an integer");
   else if (key == "videos") c.videos = as<int>(v, at, "an integer");
   else if (key == "workers") c.workers = as<int>(v, at, "an integer");
   else {
     throw std::invalid_argument(where + ": unknown key '" + key +
                                 "'; keys are tasks, spaces, demos, collect_seed, image_size, preset, overrides, "
-                                "epochs, eval_every, rollouts, eval_seed, eval_batch, videos, workers");
+                                "epochs, eval_every, rollouts, eval_seed, videos, workers");
   }
 }
 
@@ -83,7 +82,6 @@ void validate(const StudyConfig& c, const std::string& where) {
   require(c.eval_every >= 1, at + "eval_every must be at least 1");
   require(c.rollouts >= 1, at + "rollouts must be at least 1");
   require(c.eval_seed >= 0, at + "eval_seed must not be negative");
-  require(c.eval_batch >= 1, at + "eval_batch must be at least 1");
   require(c.videos >= 0 && c.videos <= c.rollouts, at + "videos must be in [0, rollouts]");
   require(c.workers >= 1, at + "workers must be at least 1");
   policy::PolicyConfig p = policy::load_config(c.preset);  // names the presets there are
@@ -163,7 +161,6 @@ std::string to_yaml(const StudyConfig& c) {
   out << YAML::Key << "eval_every" << YAML::Value << c.eval_every;
   out << YAML::Key << "rollouts" << YAML::Value << c.rollouts;
   out << YAML::Key << "eval_seed" << YAML::Value << c.eval_seed;
-  out << YAML::Key << "eval_batch" << YAML::Value << c.eval_batch;
   out << YAML::Key << "videos" << YAML::Value << c.videos;
   out << YAML::Key << "workers" << YAML::Value << c.workers;
   out << YAML::EndMap;

@@ -22,7 +22,6 @@ struct StudyConfig {
   int eval_every = 10;                       ///< evaluate every this many epochs (and the last)
   int rollouts = 50;                         ///< rollouts per evaluation
   std::int64_t eval_seed = 1000000;          ///< first held-out seed
-  int eval_batch = 10;                       ///< environments stepped together in an evaluation
   int videos = 1;                            ///< MP4s of the final evaluation of each cell
   int workers = 1;                           ///< cells trained and evaluated at once
 

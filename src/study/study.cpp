@@ -166,7 +166,7 @@ class Study {
   void frequency(const std::string& task);
   void cell(const std::string& task, const std::string& space, int threads);
   void train(const std::string& task, const std::string& space, int threads);
-  void evaluate(const std::string& task, const std::string& space, int epoch);
+  void evaluate(const std::string& task, const std::string& space, int epoch, int threads);
   /// status: what the child has done, as text and as a fraction of the stage
   void child(const std::string& stage, double cost, const std::vector<std::string>& args, const fs::path& log,
              const std::function<std::pair<std::string, double>()>& status);
@@ -303,14 +303,14 @@ void Study::train(const std::string& task, const std::string& space, int threads
   });
 }
 
-void Study::evaluate(const std::string& task, const std::string& space, int epoch) {
+void Study::evaluate(const std::string& task, const std::string& space, int epoch, int threads) {
   const std::string stage = task + " " + space + " eval epoch " + std::to_string(epoch);
   if (fs::exists(summary(task, space, epoch))) return finished(stage, 0, true, eval_cost());
   const fs::path out = summary(task, space, epoch).parent_path();
   const bool last = epoch == c_.epochs_for(task);
   std::vector<std::string> args{"eval", run_dir(task, space).string(), "--checkpoint", std::to_string(epoch),
                                 "--episodes", std::to_string(c_.rollouts), "--seed", std::to_string(c_.eval_seed),
-                                "--workers", std::to_string(c_.eval_batch), "--video",
+                                "--workers", std::to_string(threads), "--video",
                                 std::to_string(last ? c_.videos : 0)};
   if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
   child(stage, eval_cost(), args, o_.out / "logs" / (task + "_" + space + "_eval_" + std::to_string(epoch) + ".log"),
@@ -323,7 +323,7 @@ void Study::evaluate(const std::string& task, const std::string& space, int epoc
 
 void Study::cell(const std::string& task, const std::string& space, int threads) {
   train(task, space, threads);
-  for (int epoch : c_.eval_epochs(task)) evaluate(task, space, epoch);
+  for (int epoch : c_.eval_epochs(task)) evaluate(task, space, epoch, threads);
 }
 
 analysis::StudyReport Study::gather() const {

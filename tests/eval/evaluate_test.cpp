@@ -55,6 +55,44 @@ TEST(Execute, ExpertActionsReplayedThroughEverySpaceSucceed) {
   }
 }
 
+// The same at the policy's clock: only every 5th command, each reached over 5
+// control steps by interpolation, as a policy with frame_stride 5 acts.
+TEST(Execute, EveryFifthExpertActionOverFiveStepsSucceeds) {
+  constexpr int kStride = 5;
+  for (const std::string& task : sim::task_names()) {
+    sim::World world(task);
+    expert::Expert expert;
+    const data::Episode demo = expert::record_episode(world, expert, 78, false);
+    ASSERT_TRUE(demo.success) << task;
+    ik::Solver solver;
+    for (const std::string space_name : {"C", "L_E"}) {
+      const spaces::Space& space = spaces::by_name(space_name);
+      world.reset(demo.seed);
+      for (size_t t = kStride - 1; t < demo.actions.size() && !world.success(); t += kStride) {
+        execute(space, solver, spaces::encode(space, robot::default_model(), demo.actions[t]), world, kStride);
+      }
+      EXPECT_TRUE(world.success()) << task << " through " << space.name;
+    }
+  }
+}
+
+TEST(PlanMove, InterpolatesLinearlyToTheDecodedAction) {
+  const spaces::Space& space = spaces::by_name("C");
+  ik::Solver solver;
+  const robot::Config from = robot::default_model().home;
+  robot::Config to = from;
+  to[robot::kManipRail] += 0.1;
+  to[robot::kGripper] = 0.0;
+  const Move m = plan_move(space, solver, spaces::encode(space, robot::default_model(), to), from, 4);
+  ASSERT_EQ(m.commands.size(), 4u);
+  EXPECT_TRUE(m.converged);
+  EXPECT_NEAR(m.commands[0][robot::kManipRail], from[robot::kManipRail] + 0.025, 1e-12);
+  EXPECT_NEAR(m.commands[1][robot::kGripper], from[robot::kGripper] / 2, 1e-12);
+  EXPECT_EQ(m.commands[3], to);
+  EXPECT_THROW(plan_move(space, solver, spaces::encode(space, robot::default_model(), to), from, 0),
+               std::invalid_argument);
+}
+
 using testing::TempDir;
 
 std::string slurp(const fs::path& p) {
@@ -91,7 +129,7 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   o.run_dir = t.out;
   o.episodes = 3;
   o.first_seed = 1000;
-  o.batch = 3;
+  o.workers = 3;
   const auto quiet = [](const Rollout&, int) {};
   const auto never = [] { return false; };
   const Summary s = evaluate(o, quiet, never);
@@ -111,12 +149,17 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   o.force = true;
   evaluate(o, quiet, never);
   EXPECT_EQ(slurp(out / "rollouts.csv"), rollouts);
-  // One environment at a time: the same seeds, each rollout finished.
-  o.batch = 1;
+  // One worker instead of three: the same rollouts (900-step failures here,
+  // where a rounding difference would show) and the same summary.
+  o.workers = 1;
   evaluate(o, quiet, never);
-  const std::string single = slurp(out / "rollouts.csv");
-  EXPECT_EQ(std::count(single.begin(), single.end(), '\n'), 4);
-  for (const char* seed : {"\n1000,", "\n1001,", "\n1002,"}) EXPECT_NE(single.find(seed), std::string::npos);
+  EXPECT_EQ(slurp(out / "rollouts.csv"), rollouts);
+  nlohmann::json single = nlohmann::json::parse(slurp(out / "summary.json"));
+  single.erase("wall_s");
+  nlohmann::json parallel = summary;
+  parallel.erase("wall_s");
+  EXPECT_EQ(single, parallel);
+  for (const char* seed : {"\n1000,", "\n1001,", "\n1002,"}) EXPECT_NE(rollouts.find(seed), std::string::npos);
 
   // Seeds used for the training data are refused.
   o.first_seed = 1;

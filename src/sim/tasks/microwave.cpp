@@ -39,12 +39,14 @@ class Microwave final : public Task {
     box(0, -kWidth / 2 + kWall / 2, kHeight / 2, kDepth / 2, kWall / 2, kHeight / 2, "mw_body");
     box(0.02, 0, 0.02, kDepth / 2 - 0.04, kWidth / 2 - 0.03, 0.01, "mw_inside");
     // Door: hinged at the front edge of the +y wall; opening turns it outward.
+    // Its hinge is stiff (damping, friction), as a real door's is: it moves
+    // while pulled and stops soon after, so a knock does not fling it open.
     // It stands 1 mm proud of the housing: MuJoCo collides a jointed child with
     // its static parent, and a door flush with the walls was pushed open by
     // them at some placements (0.22 rad with the arms still; seed 1000015).
     w << "<body name=\"door\" pos=\"" << -kDepth / 2 - kDoorHalfThickness - kDoorGap << " " << kWidth / 2 << " 0\">\n"
-      << "<joint name=\"door\" type=\"hinge\" axis=\"0 0 -1\" range=\"0 1.75\" damping=\"0.3\" "
-         "frictionloss=\"0.05\" armature=\"0.01\"/>\n";
+      << "<joint name=\"door\" type=\"hinge\" axis=\"0 0 -1\" range=\"0 1.75\" damping=\"1.0\" "
+         "frictionloss=\"0.2\" armature=\"0.01\"/>\n";
     box(0, -kWidth / 2, kHeight / 2, kDoorHalfThickness, kWidth / 2 - 0.002, kHeight / 2 - 0.002, "mw_door");
     box(-kDoorHalfThickness - 0.0005, -kWidth / 2 + 0.03, kHeight / 2, 0.0005, kWidth / 2 - 0.09,
         kHeight / 2 - 0.04, "mw_glass");

@@ -13,6 +13,5 @@ epochs: {pick_place: 20, microwave: 20}
 eval_every: 10
 rollouts: 50
 eval_seed: 1000000
-eval_batch: 10
 videos: 1
 workers: 1
