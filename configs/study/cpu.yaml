@@ -1,4 +1,4 @@
-# The comparative study sized for a 2-core CPU (about 4 hours): all seven
+# The comparative study sized for a 2-core CPU (under 4 hours): all seven
 # spaces on both tasks with the privileged state observation (robot state in
 # the space + object state; no images), so that training fits a CPU. The
 # paper's image-based setting is configs/study/paper.yaml.
@@ -8,8 +8,11 @@ demos: 100
 collect_seed: 0
 image_size: 96
 preset: cpu
+# The preset's U-Net (64/128/256): a 32/64/128 one trains 2.3x faster and did
+# well in L_E, but its loss stalls at 0.125 in C (17-dim actions), which would
+# bias the comparison.
 overrides: [obs=state, lr=1.0e-3, warmup_steps=500]
-epochs: {pick_place: 30, microwave: 30}
+epochs: {pick_place: 40, microwave: 20}
 eval_every: 10
 rollouts: 50
 eval_seed: 1000000

@@ -8,8 +8,8 @@ collect_seed: 0
 image_size: 96
 preset: cpu
 overrides: [obs=state, lr=1.0e-3, warmup_steps=100]
-epochs: {pick_place: 8, microwave: 8}
-eval_every: 8
+epochs: {pick_place: 12, microwave: 12}
+eval_every: 6
 rollouts: 20
 eval_seed: 1000000
 videos: 1

@@ -111,9 +111,9 @@ std::vector<Window> make_windows(const Corpus& c, const PolicyConfig& config) {
   return windows;
 }
 
-// The dataset row of the window's k-th policy step.
-long row_at(const Window& w, long k, const PolicyConfig& config) {
-  return std::clamp(w.episode_begin + w.start + k * config.frame_stride, w.episode_begin, w.episode_end - 1);
+// The dataset row of the window's k-th policy step, `delay` control steps later.
+long row_at(const Window& w, long k, const PolicyConfig& config, long delay = 0) {
+  return std::clamp(w.episode_begin + w.start + k * config.frame_stride + delay, w.episode_begin, w.episode_end - 1);
 }
 
 torch::Tensor to_tensor(const Eigen::MatrixXd& m) {
@@ -132,7 +132,12 @@ Batch gather(const Corpus& c, const torch::Tensor& states_n, const torch::Tensor
   for (size_t i = first; i < first + count; ++i) {
     const Window& w = windows[order[i]];
     for (int k = 0; k < config.n_obs_steps; ++k) obs_rows.push_back(row_at(w, k, config));
-    for (int k = 0; k < config.horizon; ++k) action_rows.push_back(row_at(w, k, config));
+    // A recorded command is reached one control step later, and a policy
+    // action is reached at the end of its frame_stride steps: action k is the
+    // command recorded frame_stride - 1 steps after frame k, the one that
+    // brings the robot to frame k + 1. (Frame k's own command would lag the
+    // demonstration by frame_stride - 1 steps at every action.)
+    for (int k = 0; k < config.horizon; ++k) action_rows.push_back(row_at(w, k, config, config.frame_stride - 1));
   }
   const torch::Tensor obs_index = torch::tensor(obs_rows, torch::kLong);
   const torch::Tensor action_index = torch::tensor(action_rows, torch::kLong);

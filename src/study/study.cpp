@@ -172,15 +172,20 @@ class Study {
              const std::function<std::pair<std::string, double>()>& status);
   analysis::StudyReport gather() const;
 
-  void event(const std::string& stage, double running_work = 0) {
+  /// A message; with `running_stage`, also the work that stage's child has
+  /// done so far (cells in parallel each count theirs).
+  void event(const std::string& message, const std::string& running_stage = "", double running_work = 0) {
     const std::lock_guard lock(mutex_);
+    if (!running_stage.empty()) running_[running_stage] = running_work;
+    double running = 0;
+    for (const auto& [stage, work] : running_) running += work;
     StudyEvent e;
     e.stages_done = done_;
     e.stages_total = stages_total();
     e.stages_reused = result_.stages_reused;
-    e.stage = stage;
+    e.stage = message;
     e.work_total = work_total();
-    e.work_done = std::min(e.work_total, work_done_ + running_work);
+    e.work_done = std::min(e.work_total, work_done_ + running);
     e.work_reused = work_reused_;
     on_event_(e);
   }
@@ -188,6 +193,7 @@ class Study {
     {
       const std::lock_guard lock(mutex_);
       ++done_;
+      running_.erase(stage);
       work_done_ += cost;
       if (reused) work_reused_ += cost;
       (reused ? result_.stages_reused : result_.stages_run) += 1;
@@ -207,6 +213,7 @@ class Study {
   std::mutex mutex_;
   int done_ = 0;
   double work_done_ = 0, work_reused_ = 0;  // in the units of work_total()
+  std::map<std::string, double> running_;     // stage -> work its child has done so far
   nlohmann::ordered_json timings_ = nlohmann::ordered_json::object();  // in the order the stages ran
   StudyResult result_;
 };
@@ -245,7 +252,7 @@ void Study::collect(const std::string& task) {
   const expert::CollectResult r = expert::collect(
       co,
       [&](const expert::CollectProgress& p) {
-        event(stage + " " + std::to_string(p.successes) + "/" + std::to_string(p.target) + " demos",
+        event(stage + " " + std::to_string(p.successes) + "/" + std::to_string(p.target) + " demos", stage,
               collect_cost() * p.successes / std::max(1, p.target));
       },
       stop_);
@@ -270,7 +277,7 @@ void Study::child(const std::string& stage, double cost, const std::vector<std::
   const auto t0 = Clock::now();
   const int code = run_child(o_.program, args, log, /*passive=*/c_.workers > 1, stop_, [&] {
     const auto [text, fraction] = status();
-    event(stage + " " + text, cost * std::clamp(fraction, 0.0, 1.0));
+    event(stage + " " + text, stage, cost * std::clamp(fraction, 0.0, 1.0));
   });
   if (code == kInterrupted || (stopping() && code != 0)) throw Interrupted{};
   if (code != 0) {
