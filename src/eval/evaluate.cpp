@@ -197,7 +197,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
   // rollout's result does not depend on the number of workers.
   std::mutex mutex;  // guards pending, finished, csv_out, on_rollout, failure
   std::exception_ptr failure;
-  std::atomic<bool> stopped = false;
+  std::atomic<bool> stopped = false, failed = false;  // read by every worker at each step, without the lock
   const auto work = [&] {
     try {
       policy::set_thread_count(1);
@@ -207,7 +207,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
         std::uint64_t seed = 0;
         {
           const std::lock_guard lock(mutex);
-          if (pending.empty() || failure || stopped) return;
+          if (pending.empty() || failed || stopped) return;
           seed = pending.back();
           pending.pop_back();
         }
@@ -217,7 +217,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
           video = std::make_unique<sim::Mp4Writer>(out / "videos" / ("seed_" + std::to_string(seed) + ".mp4"),
                                                    sim::kControlHz);
         }
-        const auto stop_now = [&] { return stopped || failure || stop(); };
+        const auto stop_now = [&] { return stopped || failed || stop(); };
         const std::optional<Rollout> r = run_rollout(net, space, world, solver, seed, video.get(), stop_now);
         if (!r) {
           stopped = true;
@@ -233,6 +233,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
     } catch (...) {
       const std::lock_guard lock(mutex);
       if (!failure) failure = std::current_exception();
+      failed = true;
     }
   };
   {

@@ -1,15 +1,15 @@
-// Closed-loop evaluation of a trained policy in its task: many environments
-// step together so the network runs batched; each keeps its last n_obs_steps
-// observations (one every frame_stride control steps), predicts a chunk, and
-// executes n_action_steps of it through its space's inverse (identity, EE IK
-// or Look-At IK, warm-started from the current command), each action over
+// Closed-loop evaluation of a trained policy in its task: worker threads run
+// rollouts in parallel; each rollout keeps its last n_obs_steps observations
+// (one every frame_stride control steps), predicts a chunk, and executes
+// n_action_steps of it through its space's inverse (identity, EE IK or
+// Look-At IK, warm-started from the current command), each action over
 // frame_stride control steps, until success or the episode limit.
 //
-// A rollout's world resets from its seed and the policy's starting noise is
-// drawn from it too, and the network sees one environment at a time (a
-// batch's size and make-up would change float32 rounding), so the same
-// settings give the same results for any --workers. Finished rollouts survive
-// an interruption (rollouts.csv); --resume runs the rest.
+// A rollout's world resets from its seed and all the policy's noise is drawn
+// from it too, and the network sees one rollout at a time (a batch's size and
+// make-up would change float32 rounding), so the same settings give the same
+// results for any --workers. Finished rollouts survive an interruption
+// (rollouts.csv); --resume runs the rest.
 #pragma once
 
 #include <cstdint>

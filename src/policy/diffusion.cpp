@@ -125,7 +125,7 @@ void Ema::update(int step) {
 void set_thread_count(int threads) { torch::set_num_threads(threads); }
 
 void configure_runtime(int threads) {
-  torch::set_num_threads(threads);
+  set_thread_count(threads);
   ::mallopt(M_MMAP_MAX, 0);
   ::mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
 }

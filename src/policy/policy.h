@@ -88,9 +88,9 @@ class Policy {
   /// \brief For each environment, its last n_obs_steps observations (oldest
   /// first, frame_stride control steps apart) -> the next n_action_steps
   /// actions in the space (unnormalised), one per frame_stride control steps.
-  /// With one noise seed per environment, each environment's chunk depends
-  /// only on its own observations and seed (DDIM is deterministic from its
-  /// starting noise), not on which other environments share the batch.
+  /// With one noise seed per environment, all of that environment's noise
+  /// comes from its seed; its chunk can still differ in float32 rounding with
+  /// the batch's size and make-up (evaluation therefore asks one at a time).
   std::vector<std::vector<Eigen::VectorXd>> act(const std::vector<std::vector<Observation>>& histories,
                                                 const std::vector<std::uint64_t>& noise_seeds = {});
   const PolicyConfig& config() const;
