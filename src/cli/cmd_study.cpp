@@ -41,6 +41,7 @@ int run(const StudyArgs& a, const std::string& what) {
           if (e.stages_reused > 0) std::cerr << what << ": " << e.stages_reused << " stages finished before, reused\n";
           bar = std::make_unique<Progress>(what, kScale, scaled(e.work_reused), /*percent=*/true);
         }
+        bar->set_already(scaled(e.work_reused));
         if (e.stages_done != last_done) {
           bar->finish(scaled(e.work_done), e.stage);  // one line per finished stage
         } else {

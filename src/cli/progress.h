@@ -14,6 +14,8 @@ class Progress {
   /// \param percent show done/total as a percentage (for work in arbitrary units)
   Progress(std::string what, long total, long already = 0, bool percent = false);
   void update(long done, const std::string& note = "");
+  /// Items found done during the run (a resumed part): not counted in the rate either.
+  void set_already(long already) { already_ = already; }
   void finish(long done, const std::string& note = "");
 
  private:

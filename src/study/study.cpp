@@ -273,7 +273,14 @@ void Study::frequency(const std::string& task) {
 
 void Study::child(const std::string& stage, double cost, const std::vector<std::string>& args, const fs::path& log,
                   const std::function<std::pair<std::string, double>()>& status) {
-  event(stage);
+  // What an interrupted child finished before (a resumed training's epochs) is
+  // done, but reused: counting it as this run's work would inflate the rate.
+  const double resumed = cost * std::clamp(status().second, 0.0, 1.0);
+  {
+    const std::lock_guard lock(mutex_);
+    work_reused_ += resumed;
+  }
+  event(stage, stage, resumed);
   const auto t0 = Clock::now();
   const int code = run_child(o_.program, args, log, /*passive=*/c_.workers > 1, stop_, [&] {
     const auto [text, fraction] = status();

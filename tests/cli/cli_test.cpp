@@ -17,6 +17,7 @@
 #include <string>
 
 #include "cli/json_lines.h"
+#include "study/study.h"
 #include "robot/kinematics.h"
 #include "geometry/rotation.h"
 
@@ -413,6 +414,38 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("holds a study with another configuration"), std::string::npos) << r.err;
   EXPECT_EQ(fs::last_write_time(kept[0]), times[0]);
+}
+
+// A resumed study counts the epochs its interrupted training had finished as
+// reused work, so that the ETA's rate is this invocation's own.
+TEST(CliStudy, ResumedTrainingCountsItsFinishedEpochsAsReused) {
+  TempDir dir;
+  study::StudyOptions o;
+  o.out = dir / "study";
+  o.program = LOOKAT_BIN;
+  o.config = study::load_study_config("smoke");
+  for (const char* s : {"spaces=[L_E]", "epochs=10", "eval_every=10"}) study::apply_study_override(o.config, s);
+  const fs::path metrics = o.out / "runs/pick_place_L_E/metrics.jsonl";
+  const auto epochs_done = [&] {
+    std::ifstream in(metrics);
+    return std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
+  };
+  std::vector<study::StudyEvent> events;
+  const auto record = [&](const study::StudyEvent& e) { events.push_back(e); };
+  ASSERT_TRUE(study::run_study(o, record, [&] { return epochs_done() >= 2; }).interrupted);
+  ASSERT_LT(epochs_done(), 10);
+  for (const auto& e : events) EXPECT_EQ(e.work_reused, 0) << e.stage;  // a fresh study reuses nothing
+
+  events.clear();
+  ASSERT_FALSE(study::run_study(o, record, [] { return false; }).interrupted);
+  const auto train = std::find_if(events.begin(), events.end(),
+                                  [](const auto& e) { return e.stage == "pick_place L_E train"; });
+  ASSERT_NE(train, events.end());
+  ASSERT_NE(train, events.begin());
+  // collect and freq were reused before; the training's finished epochs join them
+  EXPECT_GT(train->work_reused, std::prev(train)->work_reused);
+  EXPECT_GE(train->work_done, train->work_reused);
+  EXPECT_EQ(events.back().work_done, events.back().work_total);
 }
 
 TEST(CliStudy, BadConfigsAreNamed) {
