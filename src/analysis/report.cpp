@@ -58,9 +58,37 @@ Best best_of(const TaskResult& t) {
   return b;
 }
 
+/// The names whose value is the largest, "A / B" on a tie.
+std::string best_names(const std::vector<std::string>& names, const std::vector<double>& values) {
+  const double best = *std::max_element(values.begin(), values.end());
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (values[i] == best) out += (out.empty() ? "" : " / ") + names[i];
+  }
+  return out;
+}
+
 std::string bold_if(bool best, const std::string& text) { return best ? "**" + text + "**" : text; }
 
 }  // namespace
+
+double paper_success(const std::string& task, const std::string& space) {
+  struct Row {
+    const char *task, *space;
+    double success;
+  };
+  static constexpr Row kTableOne[] = {
+      {"pick_place", "C", 0.00},  {"pick_place", "E_E", 0.84}, {"pick_place", "E_Q", 0.46},
+      {"pick_place", "E_AA", 0.13}, {"pick_place", "L_E", 0.92}, {"pick_place", "L_Q", 0.56},
+      {"pick_place", "L_AA", 0.21}, {"microwave", "C", 0.30},   {"microwave", "E_E", 0.81},
+      {"microwave", "E_Q", 0.34},  {"microwave", "E_AA", 0.09}, {"microwave", "L_E", 1.00},
+      {"microwave", "L_Q", 0.91},  {"microwave", "L_AA", 0.41},
+  };
+  for (const Row& r : kTableOne) {
+    if (task == r.task && space == r.space) return r.success;
+  }
+  return NAN;
+}
 
 double spearman(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size() || a.size() < 3) return NAN;
@@ -80,14 +108,16 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
 std::string table_one_text(const StudyReport& report) {
   std::ostringstream s;
   s << std::left << std::setw(22) << "Task (epochs)" << std::setw(7) << "Space" << std::right << std::setw(10)
-    << "Duration" << std::setw(8) << "Std" << "  " << "Success (95% CI)\n";
+    << "Duration" << std::setw(8) << "Std" << "  " << std::left << std::setw(20) << "Success (95% CI)"
+    << "Paper\n";
   for (const TaskResult& t : report.tasks) {
     for (const CellResult& c : t.cells) {
       if (c.evals.empty()) continue;
       const EvalPoint& e = c.evals.back();
       s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space
         << std::right << std::setw(10) << (has_duration(e) ? fixed(e.duration_mean, 1) : "-") << std::setw(8)
-        << (has_duration(e) ? fixed(e.duration_std, 1) : "-") << "  " << success_text(e) << "\n";
+        << (has_duration(e) ? fixed(e.duration_std, 1) : "-") << "  " << std::left << std::setw(20) << success_text(e)
+        << fixed(paper_success(t.task, c.space), 2) << "\n";
     }
   }
   return s.str();
@@ -98,9 +128,10 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   md << "# " << report.title << "\n\n" << report.setup << "\n\n";
   md << "## Table I: success and duration at the last epoch\n\n"
      << "Duration is in control steps (50 Hz) over the successful rollouts; the interval is Wilson's 95 % "
-        "interval. Best per column in bold.\n\n"
-     << "| Task (epochs) | Space | Mean duration | Std duration | Success rate (95 % CI) |\n"
-     << "|---|---|---|---|---|\n";
+        "interval. Best per column in bold. The last column is the paper's success rate for the same task and "
+        "space (its Table I: 200 epochs for pick-and-place, 10 for the microwave, image observations).\n\n"
+     << "| Task (epochs) | Space | Mean duration | Std duration | Success rate (95 % CI) | Paper |\n"
+     << "|---|---|---|---|---|---|\n";
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
     for (const CellResult& c : t.cells) {
@@ -109,8 +140,26 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
       md << "| " << t.task << " (" << t.epochs << ") | " << c.space << " | "
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
-         << bold_if(e.success == b.success, success_text(e)) << " |\n";
+         << bold_if(e.success == b.success, success_text(e)) << " | " << fixed(paper_success(t.task, c.space), 2)
+         << " |\n";
     }
+  }
+  md << "\n";
+  for (const TaskResult& t : report.tasks) {
+    std::vector<std::string> spaces;
+    std::vector<double> ours, paper;
+    for (const CellResult& c : t.cells) {
+      const double p = paper_success(t.task, c.space);
+      if (c.evals.empty() || !std::isfinite(p)) continue;
+      spaces.push_back(c.space);
+      ours.push_back(c.evals.back().success);
+      paper.push_back(p);
+    }
+    if (ours.empty()) continue;
+    md << "- " << t.task << ": best space here " << best_names(spaces, ours) << ", in the paper "
+       << best_names(spaces, paper)
+       << "; Spearman's ρ of this study's success with the paper's over the spaces: " << fixed(spearman(ours, paper), 2)
+       << " (n = " << ours.size() << ").\n";
   }
   md << "\n## Success versus training epochs (Fig. 3)\n\n";
   for (const TaskResult& t : report.tasks) {
@@ -186,7 +235,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     md << "| " << stage << " | " << fixed(seconds, 1) << " |\n";
     total += seconds;
   }
-  md << "| total | " << fixed(total, 1) << " |\n\n";
+  md << "| sum over the stages (cells in parallel overlap) | " << fixed(total, 1) << " |\n\n";
   md << "## Configuration\n\nReproduce with `" << report.rerun << "`.\n\n```yaml\n" << report.config_yaml << "```\n";
   const fs::path path = dir / "REPORT.md";
   data::write_file_atomically(path, md.str(), /*force=*/true);

@@ -41,6 +41,11 @@ struct StudyReport {
   std::string rerun;             ///< the command that reproduces the study
 };
 
+/// \brief The paper's success rate for a simulated task and space (its Table I:
+/// pick-and-place after 200 epochs, microwave after 10, image observations);
+/// NaN for a task the paper does not report.
+double paper_success(const std::string& task, const std::string& space);
+
 /// \brief Spearman's rank correlation (ties get their mean rank); NaN when
 /// either side is constant or there are fewer than 3 pairs.
 double spearman(const std::vector<double>& a, const std::vector<double>& b);

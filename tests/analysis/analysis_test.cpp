@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <random>
 
 #include "analysis/frequency.h"
 #include "analysis/plot.h"
+#include "analysis/report.h"
 #include "data/dataset.h"
 #include "support/temp_dir.h"
 
@@ -128,6 +130,48 @@ TEST(Plot, WritesALinePlotAndRefusesToReplaceIt) {
   EXPECT_THROW(write_line_plot_png(dir / "curve.png", p, false), std::runtime_error);
   EXPECT_THROW(write_line_plot_png(dir / "empty.png", LinePlot{}, false), std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir / "empty.png"));
+}
+
+TEST(Spearman, MatchesKnownValuesAndIsUndefinedForConstants) {
+  // scipy.stats.spearmanr([1, 2, 3, 4, 5], [5, 6, 7, 8, 7]): ties share their mean rank
+  EXPECT_NEAR(spearman({1, 2, 3, 4, 5}, {5, 6, 7, 8, 7}), 0.8207826816681233, 1e-12);
+  EXPECT_NEAR(spearman({0.1, 0.5, 0.9}, {3, 2, 1}), -1.0, 1e-12);
+  EXPECT_TRUE(std::isnan(spearman({0.5, 0.5, 0.5}, {1, 2, 3})));
+  EXPECT_TRUE(std::isnan(spearman({1, 2}, {1, 2})));
+}
+
+EvalPoint at_epoch(int epoch, double success, double duration = 300) {
+  return {epoch, 50, success, success - 0.1, success + 0.1, duration, 40};
+}
+
+TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
+  const TempDir dir;
+  StudyReport r;
+  r.title = "study";
+  TaskResult pp{"pick_place", 40, 100, "", {}};
+  pp.cells = {{"L_E", 10, 1.0, {at_epoch(20, 0.5), at_epoch(40, 0.86)}, ""},
+              {"E_E", 13, 1.1, {at_epoch(40, 0.86, 320)}, ""},
+              {"C", 17, 0.9, {at_epoch(40, 0.64, 350)}, ""}};
+  TaskResult other{"stacking", 10, 30, "", {{"L_E", 10, 1.0, {at_epoch(10, 1.0)}, ""}}};
+  r.tasks = {pp, other};
+  r.timings = {{"pick_place collect", 40}, {"pick_place L_E train", 600}};
+  const fs::path path = write_report(dir.path(), r);
+  std::ifstream in(path);
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* row : {"| pick_place (40) | L_E | **300.0** | **40.0** | **0.86 [0.76, 0.96]** | 0.92 |",
+                          "| pick_place (40) | C | 350.0 | **40.0** | 0.64 [0.54, 0.74] | 0.00 |",
+                          "| stacking (10) | L_E | **300.0** | **40.0** | **1.00 [0.90, 1.10]** | n/a |",
+                          // ranks here 2.5, 2.5, 1 against the paper's 3, 2, 1
+                          "- pick_place: best space here L_E / E_E, in the paper L_E; Spearman's ρ of this study's "
+                          "success with the paper's over the spaces: 0.87 (n = 3).",
+                          "| sum over the stages (cells in parallel overlap) | 640.0 |"}) {
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+  }
+  EXPECT_EQ(md.find("- stacking:"), std::string::npos);  // the paper has no such task
+  EXPECT_NEAR(paper_success("microwave", "L_Q"), 0.91, 1e-12);
+  EXPECT_TRUE(std::isnan(paper_success("microwave", "X")));
+  const std::string text = table_one_text(r);
+  EXPECT_NE(text.find("0.64 [0.54, 0.74]   0.00"), std::string::npos) << text;
 }
 
 }  // namespace
