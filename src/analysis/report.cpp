@@ -40,6 +40,12 @@ std::string success_text(const EvalPoint& e) {
 
 bool has_duration(const EvalPoint& e) { return e.success > 0; }
 
+/// The evaluation at the task's last epoch, the one Table I reports; null
+/// while the cell has not reached it (a study still running).
+const EvalPoint* final_eval(const TaskResult& t, const CellResult& c) {
+  return !c.evals.empty() && c.evals.back().epoch == t.epochs ? &c.evals.back() : nullptr;
+}
+
 struct Best {
   double success = -1, mean = INFINITY, std = INFINITY;
 };
@@ -47,8 +53,9 @@ struct Best {
 Best best_of(const TaskResult& t) {
   Best b;
   for (const CellResult& c : t.cells) {
-    if (c.evals.empty()) continue;
-    const EvalPoint& e = c.evals.back();
+    const EvalPoint* last = final_eval(t, c);
+    if (!last) continue;
+    const EvalPoint& e = *last;
     b.success = std::max(b.success, e.success);
     if (has_duration(e)) {
       b.mean = std::min(b.mean, e.duration_mean);
@@ -112,8 +119,9 @@ std::string table_one_text(const StudyReport& report) {
     << "Paper\n";
   for (const TaskResult& t : report.tasks) {
     for (const CellResult& c : t.cells) {
-      if (c.evals.empty()) continue;
-      const EvalPoint& e = c.evals.back();
+      const EvalPoint* last = final_eval(t, c);
+      if (!last) continue;
+      const EvalPoint& e = *last;
       s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space
         << std::right << std::setw(10) << (has_duration(e) ? fixed(e.duration_mean, 1) : "-") << std::setw(8)
         << (has_duration(e) ? fixed(e.duration_std, 1) : "-") << "  " << std::left << std::setw(20) << success_text(e)
@@ -125,7 +133,9 @@ std::string table_one_text(const StudyReport& report) {
 
 fs::path write_report(const fs::path& dir, const StudyReport& report) {
   std::ostringstream md;
-  md << "# " << report.title << "\n\n" << report.setup << "\n\n";
+  md << "# " << report.title << "\n\n";
+  if (!report.status.empty()) md << "**" << report.status << "**\n\n";
+  md << report.setup << "\n\n";
   md << "## Table I: success and duration at the last epoch\n\n"
      << "Duration is in control steps (50 Hz) over the successful rollouts; the interval is Wilson's 95 % "
         "interval. Best per column in bold. The last column is the paper's success rate for the same task and "
@@ -135,8 +145,9 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
     for (const CellResult& c : t.cells) {
-      if (c.evals.empty()) continue;
-      const EvalPoint& e = c.evals.back();
+      const EvalPoint* last = final_eval(t, c);
+      if (!last) continue;
+      const EvalPoint& e = *last;
       md << "| " << t.task << " (" << t.epochs << ") | " << c.space << " | "
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
@@ -150,9 +161,10 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     std::vector<double> ours, paper;
     for (const CellResult& c : t.cells) {
       const double p = paper_success(t.task, c.space);
-      if (c.evals.empty() || !std::isfinite(p)) continue;
+      const EvalPoint* last = final_eval(t, c);
+      if (!last || !std::isfinite(p)) continue;
       spaces.push_back(c.space);
-      ours.push_back(c.evals.back().success);
+      ours.push_back(last->success);
       paper.push_back(p);
     }
     if (ours.empty()) continue;
@@ -181,10 +193,10 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     for (size_t k = 0; k < epochs.size(); ++k) md << "---|";
     md << "\n";
     for (const CellResult& c : t.cells) {
-      md << "| " << c.space << " | ";
+      md << "| " << c.space << " |";
       for (int epoch : epochs) {
         const auto it = std::find_if(c.evals.begin(), c.evals.end(), [&](const EvalPoint& e) { return e.epoch == epoch; });
-        md << (it == c.evals.end() ? "-" : fixed(it->success, 2)) << " | ";
+        md << " " << (it == c.evals.end() ? "-" : fixed(it->success, 2)) << " |";
       }
       md << "\n";
     }
@@ -204,11 +216,11 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     md << "| Space | Dimension | HFC | Success |\n|---|---|---|---|\n";
     std::vector<double> success, hfc, dim;
     for (const CellResult& c : t.cells) {
-      const bool evaluated = !c.evals.empty();
+      const EvalPoint* last = final_eval(t, c);
       md << "| " << c.space << " | " << c.dim << " | " << fixed(c.hfc, 4) << " | "
-         << (evaluated ? fixed(c.evals.back().success, 2) : "-") << " |\n";
-      if (evaluated) {
-        success.push_back(c.evals.back().success);
+         << (last ? fixed(last->success, 2) : "-") << " |\n";
+      if (last) {
+        success.push_back(last->success);
         hfc.push_back(c.hfc);
         dim.push_back(c.dim);
       }

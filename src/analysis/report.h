@@ -21,7 +21,7 @@ struct CellResult {
   std::string space;
   int dim = 0;
   double hfc = 0;
-  std::vector<EvalPoint> evals;  ///< ascending epochs; the last is Table I's
+  std::vector<EvalPoint> evals;  ///< ascending epochs; Table I's is the task's last epoch
   std::string video;             ///< a rollout video, relative to the report
 };
 
@@ -34,6 +34,7 @@ struct TaskResult {
 
 struct StudyReport {
   std::string title;
+  std::string status;            ///< empty when finished, else what is still to run
   std::string setup;             ///< one paragraph: observation mode, preset, sizes
   std::vector<TaskResult> tasks;
   std::vector<std::pair<std::string, double>> timings;  ///< stage, wall seconds

@@ -171,6 +171,12 @@ class Study {
   void child(const std::string& stage, double cost, const std::vector<std::string>& args, const fs::path& log,
              const std::function<std::pair<std::string, double>()>& status);
   analysis::StudyReport gather() const;
+  analysis::StudyReport write_report() {
+    const std::lock_guard lock(report_mutex_);  // cells finish in parallel; one writer at a time
+    analysis::StudyReport report = gather();
+    analysis::write_report(o_.out, report);
+    return report;
+  }
 
   /// A message; with `running_stage`, also the work that stage's child has
   /// done so far (cells in parallel each count theirs).
@@ -210,7 +216,8 @@ class Study {
   const StudyConfig& c_;
   const std::function<void(const StudyEvent&)>& on_event_;
   const std::function<bool()>& stop_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
+  std::mutex report_mutex_;
   int done_ = 0;
   double work_done_ = 0, work_reused_ = 0;  // in the units of work_total()
   std::map<std::string, double> running_;     // stage -> work its child has done so far
@@ -333,6 +340,7 @@ void Study::evaluate(const std::string& task, const std::string& space, int epoc
           return std::pair{std::to_string(rows) + "/" + std::to_string(c_.rollouts) + " rollouts",
                            double(rows) / c_.rollouts};
         });
+  write_report();  // so that a long study's results can be read as they come
 }
 
 void Study::cell(const std::string& task, const std::string& space, int threads) {
@@ -351,6 +359,7 @@ analysis::StudyReport Study::gather() const {
             (overrides.empty() ? "" : " with `" + overrides + "`") + "; " + std::to_string(c_.rollouts) +
             " rollouts per evaluation on held-out seeds from " + std::to_string(c_.eval_seed) + ", every " +
             std::to_string(c_.eval_every) + " epochs.";
+  int evals_done = 0, evals_total = 0;
   for (const auto& task : c_.tasks) {
     analysis::TaskResult t;
     t.task = task;
@@ -372,7 +381,9 @@ analysis::StudyReport Study::gather() const {
       cell.hfc = hfc.count(space) ? hfc[space] : NAN;
       for (int epoch : c_.eval_epochs(task)) {
         const fs::path file = summary(task, space, epoch);
+        ++evals_total;
         if (!fs::exists(file)) continue;
+        ++evals_done;
         const nlohmann::json s = nlohmann::json::parse(read_text(file));
         const auto number = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };  // null: no success
         cell.evals.push_back({epoch, s.at("episodes"), s.at("success_rate"), s.at("success_ci95")[0],
@@ -390,9 +401,17 @@ analysis::StudyReport Study::gather() const {
     }
     r.tasks.push_back(t);
   }
-  for (const auto& [stage, seconds] : timings_.items()) r.timings.emplace_back(stage, seconds.get<double>());
+  {
+    const std::lock_guard lock(mutex_);
+    for (const auto& [stage, seconds] : timings_.items()) r.timings.emplace_back(stage, seconds.get<double>());
+  }
   r.config_yaml = read_text(o_.out / "study.yaml");
   r.rerun = "lookat study --config " + (o_.out / "study.yaml").string() + " --out " + o_.out.string();
+  if (evals_done < evals_total) {
+    r.status = "Partial report: " + std::to_string(evals_done) + " of " + std::to_string(evals_total) +
+               " evaluations done; Table I lists the cells that reached their last epoch. The study is running, "
+               "or `" + r.rerun + "` continues it.";
+  }
   return r;
 }
 
@@ -434,8 +453,8 @@ StudyResult Study::run() {
   } catch (const Interrupted&) {
     result_.interrupted = true;
   }
-  const analysis::StudyReport report = gather();
-  result_.report = analysis::write_report(o_.out, report);
+  const analysis::StudyReport report = write_report();
+  result_.report = o_.out / "REPORT.md";
   result_.table = analysis::table_one_text(report);
   return result_;
 }

@@ -17,7 +17,7 @@
 //   <out>/logs/                        one log per child process
 //   <out>/timings.json                 wall time of every finished stage
 //   <out>/success_<task>.png           success versus epochs (Fig. 3)
-//   <out>/REPORT.md
+//   <out>/REPORT.md                    rewritten after every evaluation (marked partial until the end)
 #pragma once
 
 #include <filesystem>

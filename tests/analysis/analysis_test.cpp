@@ -151,10 +151,12 @@ TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
   TaskResult pp{"pick_place", 40, 100, "", {}};
   pp.cells = {{"L_E", 10, 1.0, {at_epoch(20, 0.5), at_epoch(40, 0.86)}, ""},
               {"E_E", 13, 1.1, {at_epoch(40, 0.86, 320)}, ""},
-              {"C", 17, 0.9, {at_epoch(40, 0.64, 350)}, ""}};
+              {"C", 17, 0.9, {at_epoch(40, 0.64, 350)}, ""},
+              {"L_Q", 10, 1.2, {at_epoch(20, 0.99, 200)}, ""}};  // still training: not in Table I
   TaskResult other{"stacking", 10, 30, "", {{"L_E", 10, 1.0, {at_epoch(10, 1.0)}, ""}}};
   r.tasks = {pp, other};
   r.timings = {{"pick_place collect", 40}, {"pick_place L_E train", 600}};
+  r.status = "Partial report: 5 of 6 evaluations done";
   const fs::path path = write_report(dir.path(), r);
   std::ifstream in(path);
   const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -168,6 +170,9 @@ TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   }
   EXPECT_EQ(md.find("- stacking:"), std::string::npos);  // the paper has no such task
+  EXPECT_EQ(md.find("| pick_place (40) | L_Q |"), std::string::npos);
+  EXPECT_NE(md.find("| L_Q | 0.99 | - |"), std::string::npos);  // in the success-versus-epochs table
+  EXPECT_NE(md.find("# study\n\n**Partial report: 5 of 6 evaluations done**\n"), std::string::npos);
   EXPECT_NEAR(paper_success("microwave", "L_Q"), 0.91, 1e-12);
   EXPECT_TRUE(std::isnan(paper_success("microwave", "X")));
   const std::string text = table_one_text(r);

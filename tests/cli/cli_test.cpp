@@ -398,6 +398,7 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
                            "freq/pick_place/heatmap.png", "Spearman", "## Wall time per stage", "tasks: [pick_place]"}) {
     EXPECT_NE(report.find(part), std::string::npos) << part;
   }
+  EXPECT_EQ(report.find("Partial report"), std::string::npos);
   EXPECT_EQ(slurp(out + "/success_pick_place.png").substr(1, 3), "PNG");
   const json summary = json::parse(slurp(out + "/runs/pick_place_L_E/eval/epoch_2/summary.json"));
   EXPECT_EQ(summary.at("episodes"), 2);
@@ -613,6 +614,7 @@ TEST(CliInterrupt, CtrlCStopsTrainEvalAndStudyCleanlyAndSaysWhatWasKept) {
   EXPECT_EQ(r.exit_code, 130) << r.err;
   EXPECT_NE(last_line_of(r.err).find("run the same command again to continue"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(study + "/data/pick_place.h5"));
+  EXPECT_NE(slurp(study + "/REPORT.md").find("**Partial report: 0 of 2 evaluations done;"), std::string::npos);
 }
 
 TEST(CliBadOutput, FullDiskAndUnwritablePlacesAreNamedAndLoseNothing) {
