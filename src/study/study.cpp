@@ -43,6 +43,17 @@ long count_lines(const fs::path& path) {
   return std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
 }
 
+/// The training time of the epochs a run's metrics.jsonl records (0 without one).
+double seconds_trained(const fs::path& metrics) {
+  std::ifstream in(metrics);
+  double seconds = 0;
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json m = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);  // a torn last line
+    if (m.is_object() && m.contains("epoch_s") && m["epoch_s"].is_number()) seconds += m["epoch_s"].get<double>();
+  }
+  return seconds;
+}
+
 std::string last_line(const fs::path& path) {
   std::istringstream in(read_text(path));
   std::string line, last;
@@ -168,8 +179,10 @@ class Study {
   void train(const std::string& task, const std::string& space, int threads);
   void evaluate(const std::string& task, const std::string& space, int epoch, int threads);
   /// status: what the child has done, as text and as a fraction of the stage
+  /// earlier_s: the time an interrupted run of this stage spent before, so
+  /// that its wall time counts every invocation
   void child(const std::string& stage, double cost, const std::vector<std::string>& args, const fs::path& log,
-             const std::function<std::pair<std::string, double>()>& status);
+             const std::function<std::pair<std::string, double>()>& status, double earlier_s = 0);
   analysis::StudyReport gather() const;
   analysis::StudyReport write_report() {
     const std::lock_guard lock(report_mutex_);  // cells finish in parallel; one writer at a time
@@ -279,7 +292,7 @@ void Study::frequency(const std::string& task) {
 }
 
 void Study::child(const std::string& stage, double cost, const std::vector<std::string>& args, const fs::path& log,
-                  const std::function<std::pair<std::string, double>()>& status) {
+                  const std::function<std::pair<std::string, double>()>& status, double earlier_s) {
   // What an interrupted child finished before (a resumed training's epochs) is
   // done, but reused: counting it as this run's work would inflate the rate.
   const double resumed = cost * std::clamp(status().second, 0.0, 1.0);
@@ -298,7 +311,7 @@ void Study::child(const std::string& stage, double cost, const std::vector<std::
     throw std::runtime_error(stage + " failed (exit " + std::to_string(code) + "): " + last_line(log) + " (log: " +
                              log.string() + ")");
   }
-  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, cost);
+  finished(stage, earlier_s + std::chrono::duration<double>(Clock::now() - t0).count(), false, cost);
 }
 
 void Study::train(const std::string& task, const std::string& space, int threads) {
@@ -310,8 +323,10 @@ void Study::train(const std::string& task, const std::string& space, int threads
   }
   std::vector<std::string> args{"train", "--data", dataset(task).string(), "--space", space, "--preset", c_.preset,
                                 "--epochs", std::to_string(epochs), "--out", run.string()};
+  double earlier_s = 0;
   if (fs::exists(run / "checkpoints" / "latest.pt")) {
     args.push_back("--resume");
+    earlier_s = seconds_trained(run / "metrics.jsonl");
   } else if (fs::exists(run)) {
     args.push_back("--force");  // stopped before its first epoch: nothing to keep
   }
@@ -321,7 +336,7 @@ void Study::train(const std::string& task, const std::string& space, int threads
   child(stage, train_cost(task), args, o_.out / "logs" / (task + "_" + space + "_train.log"), [&] {
     const long done = count_lines(run / "metrics.jsonl");
     return std::pair{std::to_string(done) + "/" + std::to_string(epochs) + " epochs", double(done) / epochs};
-  });
+  }, earlier_s);
 }
 
 void Study::evaluate(const std::string& task, const std::string& space, int epoch, int threads) {
