@@ -22,6 +22,7 @@
 #include "analysis/frequency.h"
 #include "analysis/report.h"
 #include "data/atomic_file.h"
+#include "data/dataset.h"
 #include "expert/collect.h"
 #include "spaces/spaces.h"
 
@@ -155,12 +156,19 @@ class Study {
     return n;
   }
   // What a stage costs, roughly in seconds on 2 cores, so that progress and
-  // its ETA weigh a training epoch and a rollout as they are, not as one stage each.
+  // its ETA weigh a training epoch and a rollout as they are, not as one stage
+  // each. Fitted to the cpu study: a pick_place epoch (34,110 steps) about 45,
+  // 50 rollouts about 30. An epoch's cost follows its dataset's steps.
   double collect_cost() const { return 0.5 * c_.demos; }
   double train_cost(const std::string& task) const {
-    return 0.45 * c_.demos * c_.epochs_for(task) * (image_mode() ? 3.0 : 1.0);
+    return 1.3e-3 * dataset_steps(task) * c_.epochs_for(task) * (image_mode() ? 3.0 : 1.0);
   }
-  double eval_cost() const { return 1.5 * c_.rollouts; }
+  double eval_cost() const { return 0.6 * c_.rollouts; }
+  /// Known once the task's dataset exists; an estimate of 300 steps a demo before.
+  double dataset_steps(const std::string& task) const {
+    const auto known = dataset_steps_.find(task);
+    return known != dataset_steps_.end() ? known->second : 300.0 * c_.demos;
+  }
   bool image_mode() const {
     return std::find(c_.overrides.begin(), c_.overrides.end(), "obs=state") == c_.overrides.end();
   }
@@ -234,6 +242,9 @@ class Study {
   int done_ = 0;
   double work_done_ = 0, work_reused_ = 0;  // in the units of work_total()
   std::map<std::string, double> running_;     // stage -> work its child has done so far
+  // task -> its dataset's steps; written only while the datasets are collected,
+  // before cells run in parallel
+  std::map<std::string, double> dataset_steps_;
   nlohmann::ordered_json timings_ = nlohmann::ordered_json::object();  // in the order the stages ran
   StudyResult result_;
 };
@@ -258,7 +269,14 @@ void Study::prepare() {
 
 void Study::collect(const std::string& task) {
   const std::string stage = task + " collect";
-  if (fs::exists(dataset(task))) return finished(stage, 0, true, collect_cost());
+  const auto known = [&] {
+    const std::lock_guard lock(mutex_);
+    dataset_steps_[task] = static_cast<double>(data::DatasetReader(dataset(task)).info().total_steps);
+  };
+  if (fs::exists(dataset(task))) {
+    known();
+    return finished(stage, 0, true, collect_cost());
+  }
   event(stage);
   const auto t0 = Clock::now();
   expert::CollectOptions co;
@@ -277,6 +295,7 @@ void Study::collect(const std::string& task) {
       },
       stop_);
   if (r.interrupted) throw Interrupted{};
+  known();
   finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, collect_cost());
 }
 
