@@ -187,7 +187,12 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
       if (!s.x.empty()) plot.series.push_back(s);
     }
     std::sort(epochs.begin(), epochs.end());
-    md << "### " << t.task << "\n\n| Space |";
+    md << "### " << t.task << "\n\n";
+    if (epochs.empty()) {
+      md << "No evaluation yet.\n\n";
+      continue;
+    }
+    md << "| Space |";
     for (int e : epochs) md << " epoch " << e << " |";
     md << "\n|---|";
     for (size_t k = 0; k < epochs.size(); ++k) md << "---|";
@@ -203,8 +208,9 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     if (!plot.series.empty()) {
       const std::string png = "success_" + t.task + ".png";
       write_line_plot_png(dir / png, plot, /*force=*/true);
-      md << "\n![success versus epochs, " << t.task << "](" << png << ")\n\n";
+      md << "\n![success versus epochs, " << t.task << "](" << png << ")\n";
     }
+    md << "\n";
   }
   md << "## Frequency analysis (Fig. 4)\n\n"
      << "X_k = (1/M) Σ_m log(1 + |FFT(x_m)|_k) over the normalised state and action columns of all demonstrations; "

@@ -154,7 +154,8 @@ TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
               {"C", 17, 0.9, {at_epoch(40, 0.64, 350)}, ""},
               {"L_Q", 10, 1.2, {at_epoch(20, 0.99, 200)}, ""}};  // still training: not in Table I
   TaskResult other{"stacking", 10, 30, "", {{"L_E", 10, 1.0, {at_epoch(10, 1.0)}, ""}}};
-  r.tasks = {pp, other};
+  TaskResult waiting{"microwave", 20, 100, "", {{"L_E", 10, 1.0, {}, ""}}};  // not evaluated yet
+  r.tasks = {pp, other, waiting};
   r.timings = {{"pick_place collect", 40}, {"pick_place L_E train", 600}};
   r.status = "Partial report: 5 of 6 evaluations done";
   const fs::path path = write_report(dir.path(), r);
@@ -172,6 +173,7 @@ TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
   EXPECT_EQ(md.find("- stacking:"), std::string::npos);  // the paper has no such task
   EXPECT_EQ(md.find("| pick_place (40) | L_Q |"), std::string::npos);
   EXPECT_NE(md.find("| L_Q | 0.99 | - |"), std::string::npos);  // in the success-versus-epochs table
+  EXPECT_NE(md.find("### microwave\n\nNo evaluation yet.\n\n## Frequency analysis"), std::string::npos) << md;
   EXPECT_NE(md.find("# study\n\n**Partial report: 5 of 6 evaluations done**\n"), std::string::npos);
   EXPECT_NEAR(paper_success("microwave", "L_Q"), 0.91, 1e-12);
   EXPECT_TRUE(std::isnan(paper_success("microwave", "X")));
