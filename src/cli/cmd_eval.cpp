@@ -35,16 +35,14 @@ void add_eval_command(CLI::App& app, Action& action) {
       o->run_dir = *run;
       install_interrupt_handler();
       Progress bar("eval", o->episodes);
-      int successes = 0, seen = 0;
       bool interrupted = false;
       const eval::Summary s = eval::evaluate(
           *o,
-          [&](const eval::Rollout& r, int done) {
-            successes += r.success;
-            ++seen;
+          [&](const eval::EvalProgress& p) {
+            bar.set_already(p.resumed);  // found finished: not this run's rate
             std::ostringstream note;
-            note << "success " << std::fixed << std::setprecision(2) << static_cast<double>(successes) / seen;
-            bar.update(done, note.str());
+            note << "success " << std::fixed << std::setprecision(2) << static_cast<double>(p.successes) / p.done;
+            bar.update(p.done, note.str());
           },
           interrupt_requested, &interrupted);
       if (interrupted) {

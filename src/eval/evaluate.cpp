@@ -144,7 +144,7 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
 
 }  // namespace
 
-Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, int)>& on_rollout,
+Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgress&)>& on_rollout,
                  const std::function<bool()>& stop, bool* interrupted) {
   if (o.episodes <= 0) throw std::invalid_argument("--episodes must be at least 1");
   if (o.workers <= 0) throw std::invalid_argument("--workers must be at least 1");
@@ -182,6 +182,9 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
     data::write_file_atomically(csv, kept, /*force=*/true);
   }
   std::ofstream csv_out(csv, std::ios::app);
+  EvalProgress progress;
+  progress.resumed = progress.done = static_cast<int>(finished.size());
+  for (const auto& [seed, r] : finished) progress.successes += r.success;
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::uint64_t> pending;
@@ -195,7 +198,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
   // Workers take the next seed until none is left; each has its own world and
   // solver and one libtorch thread, and the network is only read, so a
   // rollout's result does not depend on the number of workers.
-  std::mutex mutex;  // guards pending, finished, csv_out, on_rollout, failure
+  std::mutex mutex;  // guards pending, finished, csv_out, progress, on_rollout, failure
   std::exception_ptr failure;
   std::atomic<bool> stopped = false, failed = false;  // read by every worker at each step, without the lock
   const auto work = [&] {
@@ -228,7 +231,10 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const Rollout&, 
         finished[seed] = *r;
         csv_out << rollout_row(*r) << std::flush;
         if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
-        on_rollout(*r, static_cast<int>(finished.size()));
+        progress.last = *r;
+        ++progress.done;
+        progress.successes += r->success;
+        on_rollout(progress);
       }
     } catch (...) {
       const std::lock_guard lock(mutex);

@@ -74,10 +74,17 @@ struct Summary {
   double wall_s = 0;
 };
 
+/// What an evaluation has done when a rollout finishes; done and successes
+/// include the rollouts a resumed evaluation found finished (resumed of them).
+struct EvalProgress {
+  Rollout last;
+  int done = 0, successes = 0, resumed = 0;
+};
+
 /// \brief Runs the evaluation, writing eval/<checkpoint>/{summary.json,
-/// rollouts.csv, videos/} in the run directory. on_rollout sees each finished
-/// rollout; stop is polled between control steps.
-Summary evaluate(const EvalOptions& options, const std::function<void(const Rollout&, int done)>& on_rollout,
+/// rollouts.csv, videos/} in the run directory. on_rollout is called after
+/// each finished rollout; stop is polled between control steps.
+Summary evaluate(const EvalOptions& options, const std::function<void(const EvalProgress&)>& on_rollout,
                  const std::function<bool()>& stop, bool* interrupted = nullptr);
 
 }  // namespace lookat::eval

@@ -130,7 +130,7 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   o.episodes = 3;
   o.first_seed = 1000;
   o.workers = 3;
-  const auto quiet = [](const Rollout&, int) {};
+  const auto quiet = [](const EvalProgress&) {};
   const auto never = [] { return false; };
   const Summary s = evaluate(o, quiet, never);
   EXPECT_EQ(s.episodes, 3);
@@ -160,6 +160,25 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   parallel.erase("wall_s");
   EXPECT_EQ(single, parallel);
   for (const char* seed : {"\n1000,", "\n1001,", "\n1002,"}) EXPECT_NE(rollouts.find(seed), std::string::npos);
+
+  // An interrupted evaluation (its last row lost) resumed: the progress counts
+  // the finished rollouts, and the result is the same.
+  fs::remove(out / "summary.json");
+  {
+    const std::string header_and_two = rollouts.substr(0, rollouts.find("\n1002,") + 1);
+    std::ofstream(out / "rollouts.csv") << header_and_two;
+  }
+  o.force = false;
+  o.resume = true;
+  std::vector<EvalProgress> seen;
+  evaluate(o, [&](const EvalProgress& p) { seen.push_back(p); }, never);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].last.seed, 1002u);
+  EXPECT_EQ(seen[0].resumed, 2);
+  EXPECT_EQ(seen[0].done, 3);
+  EXPECT_EQ(seen[0].successes, static_cast<int>(std::lround(summary["success_rate"].get<double>() * 3)));
+  EXPECT_EQ(slurp(out / "rollouts.csv"), rollouts);
+  o.resume = false;
 
   // Seeds used for the training data are refused.
   o.first_seed = 1;
