@@ -46,16 +46,27 @@ const EvalPoint* final_eval(const TaskResult& t, const CellResult& c) {
   return !c.evals.empty() && c.evals.back().epoch == t.epochs ? &c.evals.back() : nullptr;
 }
 
+struct TableOneRow {
+  const CellResult& cell;
+  const EvalPoint& eval;
+};
+
+/// Table I's rows of a task: the cells that reached its last epoch, in order.
+std::vector<TableOneRow> table_one_rows(const TaskResult& t) {
+  std::vector<TableOneRow> rows;
+  for (const CellResult& c : t.cells) {
+    if (const EvalPoint* last = final_eval(t, c)) rows.push_back({c, *last});
+  }
+  return rows;
+}
+
 struct Best {
   double success = -1, mean = INFINITY, std = INFINITY;
 };
 
 Best best_of(const TaskResult& t) {
   Best b;
-  for (const CellResult& c : t.cells) {
-    const EvalPoint* last = final_eval(t, c);
-    if (!last) continue;
-    const EvalPoint& e = *last;
+  for (const auto& [c, e] : table_one_rows(t)) {
     b.success = std::max(b.success, e.success);
     if (has_duration(e)) {
       b.mean = std::min(b.mean, e.duration_mean);
@@ -118,10 +129,7 @@ std::string table_one_text(const StudyReport& report) {
     << "Duration" << std::setw(8) << "Std" << "  " << std::left << std::setw(20) << "Success (95% CI)"
     << "Paper\n";
   for (const TaskResult& t : report.tasks) {
-    for (const CellResult& c : t.cells) {
-      const EvalPoint* last = final_eval(t, c);
-      if (!last) continue;
-      const EvalPoint& e = *last;
+    for (const auto& [c, e] : table_one_rows(t)) {
       s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space
         << std::right << std::setw(10) << (has_duration(e) ? fixed(e.duration_mean, 1) : "-") << std::setw(8)
         << (has_duration(e) ? fixed(e.duration_std, 1) : "-") << "  " << std::left << std::setw(20) << success_text(e)
@@ -144,10 +152,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
      << "|---|---|---|---|---|---|\n";
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
-    for (const CellResult& c : t.cells) {
-      const EvalPoint* last = final_eval(t, c);
-      if (!last) continue;
-      const EvalPoint& e = *last;
+    for (const auto& [c, e] : table_one_rows(t)) {
       md << "| " << t.task << " (" << t.epochs << ") | " << c.space << " | "
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
@@ -159,12 +164,11 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   for (const TaskResult& t : report.tasks) {
     std::vector<std::string> spaces;
     std::vector<double> ours, paper;
-    for (const CellResult& c : t.cells) {
+    for (const auto& [c, e] : table_one_rows(t)) {
       const double p = paper_success(t.task, c.space);
-      const EvalPoint* last = final_eval(t, c);
-      if (!last || !std::isfinite(p)) continue;
+      if (!std::isfinite(p)) continue;
       spaces.push_back(c.space);
-      ours.push_back(last->success);
+      ours.push_back(e.success);
       paper.push_back(p);
     }
     if (ours.empty()) continue;

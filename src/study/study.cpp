@@ -269,12 +269,12 @@ void Study::prepare() {
 
 void Study::collect(const std::string& task) {
   const std::string stage = task + " collect";
-  const auto known = [&] {
+  const auto note_dataset_steps = [&] {
     const std::lock_guard lock(mutex_);
     dataset_steps_[task] = static_cast<double>(data::DatasetReader(dataset(task)).info().total_steps);
   };
   if (fs::exists(dataset(task))) {
-    known();
+    note_dataset_steps();
     return finished(stage, 0, true, collect_cost());
   }
   event(stage);
@@ -295,7 +295,7 @@ void Study::collect(const std::string& task) {
       },
       stop_);
   if (r.interrupted) throw Interrupted{};
-  known();
+  note_dataset_steps();
   finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, collect_cost());
 }
 
