@@ -54,7 +54,14 @@ add_library(lookat_sim src/sim/world.cpp src/sim/gl_context.cpp src/sim/media.cp
 target_link_libraries(lookat_sim PUBLIC lookat_robot PRIVATE mujoco::mujoco OpenGL::EGL ${OSMESA_LIBRARY} stb)
 
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(lookat_data src/data/dataset.cpp src/data/atomic_file.cpp src/data/normalizer.cpp)
+# The commit the binary is built from, checked at every build.
+add_custom_target(lookat_commit_header
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/lookat_commit.h
+          -P ${CMAKE_SOURCE_DIR}/cmake/write_commit.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/lookat_commit.h)
+add_library(lookat_data src/data/dataset.cpp src/data/atomic_file.cpp src/data/normalizer.cpp src/data/provenance.cpp)
+add_dependencies(lookat_data lookat_commit_header)
+target_include_directories(lookat_data PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(lookat_data PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(lookat_data PRIVATE ${HDF5_C_DEFINITIONS})
@@ -81,17 +88,21 @@ add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp s
 target_include_directories(lookat_policy_config PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
 
+# observation: what the policy sees in each mode, from a dataset frame or a live world.
+add_library(lookat_observation src/observation/observation.cpp)
+target_link_libraries(lookat_observation PUBLIC lookat_policy_config lookat_spaces)
+
 # ... and the networks, the only sources that include libtorch.
 find_package(Torch REQUIRED)
 add_library(lookat_policy src/policy/network.cpp src/policy/diffusion.cpp src/policy/bench.cpp
-  src/policy/trainer.cpp)
-target_link_libraries(lookat_policy PUBLIC lookat_policy_config PRIVATE lookat_data lookat_spaces ${TORCH_LIBRARIES}
+  src/policy/corpus.cpp src/policy/batches.cpp src/policy/run_files.cpp src/policy/trainer.cpp src/policy/policy.cpp)
+target_link_libraries(lookat_policy PUBLIC lookat_policy_config lookat_observation PRIVATE lookat_data ${TORCH_LIBRARIES}
   nlohmann_json::nlohmann_json)
 target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
 target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
 
 add_library(lookat_eval src/eval/evaluate.cpp)
-target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat_policy lookat_data nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat_observation lookat_policy lookat_data nlohmann_json::nlohmann_json)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
@@ -103,7 +114,7 @@ target_link_libraries(lookat_analysis PUBLIC lookat_spaces PRIVATE lookat_data P
 # study: the comparative study as one resumable job; its configs are embedded too.
 set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
 lookat_embed_yaml(study ${LOOKAT_STUDY_HEADER} lookat::study kStudyConfigs)
-add_library(lookat_study src/study/config.cpp src/study/study.cpp ${LOOKAT_STUDY_HEADER})
+add_library(lookat_study src/study/config.cpp src/study/child_process.cpp src/study/study.cpp ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_expert lookat_data
   lookat_sim lookat_spaces yaml-cpp nlohmann_json::nlohmann_json)

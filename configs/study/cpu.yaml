@@ -1,20 +1,19 @@
-# The comparative study sized for a 2-core CPU (under 4 hours): all seven
-# spaces on both tasks with the privileged state observation (robot state in
-# the space + object state; no images), so that training fits a CPU. The
-# paper's image-based setting is configs/study/paper.yaml.
+# The comparative study as the paper runs it, sized for a 2-core CPU (about
+# 5 hours with two cells at once): all seven spaces on both tasks, the policy
+# seeing the ego camera's image and the robot state in its space, nothing
+# else. Training is counted in gradient steps (an epoch is 1000 steps of
+# batch 64), the same for every space. The privileged-state upper bound is
+# configs/study/cpu-privileged.yaml.
 tasks: [pick_place, microwave]
 spaces: [C, E_E, E_Q, E_AA, L_E, L_Q, L_AA]
 demos: 100
 collect_seed: 0
 image_size: 96
 preset: cpu
-# The preset's U-Net (64/128/256): a 32/64/128 one trains 2.3x faster and did
-# well in L_E, but its loss stalls at 0.125 in C (17-dim actions), which would
-# bias the comparison.
-overrides: [obs=state, lr=1.0e-3, warmup_steps=500]
-epochs: {pick_place: 40, microwave: 20}
-eval_every: 10
+overrides: [obs=image, lr=1.0e-3, warmup_steps=500, steps_per_epoch=1000]
+epochs: {pick_place: 15, microwave: 8}
+eval_every: 5
 rollouts: 50
 eval_seed: 1000000
 videos: 1
-workers: 2                  # two cells at once, one thread each: 1.45x the throughput of one cell on two
+workers: 2                  # two cells at once, one thread each

@@ -7,7 +7,7 @@ demos: 30
 collect_seed: 0
 image_size: 96
 preset: cpu
-overrides: [obs=state, lr=1.0e-3, warmup_steps=100]
+overrides: [obs=privileged, lr=1.0e-3, warmup_steps=100]
 epochs: {pick_place: 12, microwave: 12}
 eval_every: 6
 rollouts: 20

@@ -11,23 +11,26 @@ namespace lookat::cli {
 void add_bench_policy_command(CLI::App& bench, Action& action) {
   auto* cmd = bench.add_subcommand("policy",
                                    "Diffusion policy speed on synthetic data (state and actions of 10 dims as L_E,\n"
-                                   "96x96 images): training samples/s at batch 64, ms per action chunk (DDIM, DDPM).");
+                                   "square images of --image px): training samples/s at batch 64, ms per action chunk\n"
+                                   "(DDIM, DDPM).");
   auto preset = std::make_shared<std::string>("cpu");
   auto obs = std::make_shared<std::string>();
   auto json_out = std::make_shared<bool>(false);
   auto batch = std::make_shared<int>(64);
+  auto image = std::make_shared<int>(96);
   auto overrides = std::make_shared<std::vector<std::string>>();
   cmd->add_option("--preset", *preset, "preset name or .yaml file")->capture_default_str();
-  cmd->add_option("--obs", *obs, "image|state (default: the preset's)")->check(CLI::IsMember({"image", "state"}));
+  cmd->add_option("--obs", *obs, "image|privileged (default: the preset's)");
+  cmd->add_option("--image", *image, "image width and height in px")->capture_default_str()->check(CLI::Range(16, 1024));
   cmd->add_option("--batch", *batch, "training batch")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_flag("--json", *json_out, "print JSON");
   cmd->add_option("overrides", *overrides, "key=value settings");
-  cmd->callback([&action, preset, obs, json_out, batch, overrides] {
+  cmd->callback([&action, preset, obs, json_out, batch, image, overrides] {
     action = [=] {
       policy::PolicyConfig config = policy::load_config(*preset);
-      if (!obs->empty()) config.obs = *obs;
+      if (!obs->empty()) config.obs = policy::parse_obs_mode(*obs);
       for (const auto& o : *overrides) policy::apply_override(config, o);
-      const policy::BenchResult r = policy::bench(config, *preset, *batch, 10);
+      const policy::BenchResult r = policy::bench(config, *preset, *batch, 10, *image);
       const nlohmann::json j = {{"preset", r.preset},
                                 {"obs", r.obs},
                                 {"params", r.params},
@@ -36,6 +39,7 @@ void add_bench_policy_command(CLI::App& bench, Action& action) {
                                 {"ddim_steps", r.ddim_steps},
                                 {"infer_ms_ddpm", std::round(r.infer_ms_ddpm * 100) / 100},
                                 {"batch", r.batch},
+                                {"image_size", r.image_size},
                                 {"threads", r.threads}};
       if (*json_out) {
         std::cout << j.dump() << std::endl;

@@ -16,6 +16,8 @@
 #include <thread>
 
 #include "data/atomic_file.h"
+#include "data/provenance.h"
+#include "observation/observation.h"
 #include "policy/policy.h"
 #include "sim/media.h"
 
@@ -85,10 +87,12 @@ std::vector<Rollout> read_rollouts(const fs::path& csv) {
 // One rollout in closed loop: observe every `stride` control steps (every
 // step into the video), ask the network when the chunk has run out, reach
 // each action over `stride` steps. Returns nothing when stopped.
-std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& space, sim::World& world,
+std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& space, const robot::RobotModel& model,
+                                   sim::World& world,
                                    ik::Solver& solver, std::uint64_t seed, sim::Mp4Writer* video,
                                    const std::function<bool()>& stop) {
-  const bool image_mode = net.config().obs == "image";
+  const policy::ObsMode mode = net.config().obs;
+  const bool image_mode = observation::uses_image(mode);
   const int n_obs = net.config().n_obs_steps;
   const int stride = net.config().frame_stride;
   Rollout rollout{seed, false, 0, 0};
@@ -99,21 +103,14 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
   const auto observe = [&] {
     const bool policy_frame = rollout.steps % stride == 0;
     if (!policy_frame && !video) return;
-    policy::Observation obs;
-    obs.state = spaces::encode(space, robot::default_model(), world.configuration());
-    if (!image_mode) {
-      const std::vector<double> objects = world.object_state();
-      Eigen::VectorXd full(obs.state.size() + objects.size());
-      full << obs.state, Eigen::Map<const Eigen::VectorXd>(objects.data(), objects.size());
-      obs.state = full;
-    }
     // One ego render serves the policy and the video.
     sim::Image ego;
     if ((image_mode && policy_frame) || video) ego = world.render(sim::View::ego);
-    if (image_mode) obs.ego_rgb = ego.rgb;
     if (video) video->add(sim::video_frame(ego, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
     if (!policy_frame) return;
-    history.push_back(std::move(obs));
+    const std::vector<double> objects = world.object_state();
+    const std::span<const std::uint8_t> image = image_mode ? std::span<const std::uint8_t>(ego.rgb) : std::span<const std::uint8_t>();
+    history.push_back(observation::observe(mode, space, model, {world.configuration(), objects, image}));
     while (static_cast<int>(history.size()) > n_obs) history.pop_front();
   };
   observe();
@@ -193,7 +190,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   }
   std::reverse(pending.begin(), pending.end());  // pop_back gives them in order
   sim::WorldSettings settings;
-  if (net.config().obs == "image") settings = {net.image_width(), net.image_height(), false};
+  if (observation::uses_image(net.config().obs)) settings = {net.image_width(), net.image_height(), false};
 
   // Workers take the next seed until none is left; each has its own world and
   // solver and one libtorch thread, and the network is only read, so a
@@ -221,7 +218,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                                    sim::kControlHz);
         }
         const auto stop_now = [&] { return stopped || failed || stop(); };
-        const std::optional<Rollout> r = run_rollout(net, space, world, solver, seed, video.get(), stop_now);
+        const std::optional<Rollout> r = run_rollout(net, space, robot::default_model(), world, solver, seed, video.get(), stop_now);
         if (!r) {
           stopped = true;
           return;
@@ -261,12 +258,13 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   for (const auto& [seed, r] : finished) rows += rollout_row(r);
   csv_out.close();
   data::write_file_atomically(csv, rows, /*force=*/true);
-  int successes = 0;
+  int successes = 0, early_successes = 0;
   double sum = 0, sum_sq = 0;
   for (int i = 0; i < o.episodes; ++i) {
     const Rollout& r = finished.at(o.first_seed + i);
     if (r.success) {
       ++successes;
+      early_successes += r.steps <= kPaperEpisodeLimit;
       sum += r.steps;
       sum_sq += static_cast<double>(r.steps) * r.steps;
     }
@@ -274,6 +272,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   s.episodes = o.episodes;
   s.success_rate = static_cast<double>(successes) / o.episodes;
   s.success_ci95 = wilson_interval(successes, o.episodes);
+  s.success_rate_paper_limit = static_cast<double>(early_successes) / o.episodes;
   if (successes > 0) {
     s.duration_mean_steps = sum / successes;
     s.duration_std_steps = std::sqrt(std::max(0.0, sum_sq / successes - s.duration_mean_steps * s.duration_mean_steps));
@@ -286,9 +285,13 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                   {"first_seed", s.first_seed},
                                   {"success_rate", s.success_rate},
                                   {"success_ci95", {s.success_ci95.first, s.success_ci95.second}},
+                                  {"paper_episode_limit", kPaperEpisodeLimit},
+                                  {"success_rate_within_paper_limit", s.success_rate_paper_limit},
                                   {"duration_mean_steps", successes ? nlohmann::json(s.duration_mean_steps) : nlohmann::json()},
                                   {"duration_std_steps", successes ? nlohmann::json(s.duration_std_steps) : nlohmann::json()},
-                                  {"wall_s", s.wall_s}};
+                                  {"wall_s", s.wall_s},
+                                  {"obs", policy::to_string(net.config().obs)},
+                                  {"commit", data::lookat_commit()}};
   data::write_file_atomically(out / "summary.json", summary.dump(2) + "\n", true);
   return s;
 }

@@ -27,6 +27,11 @@
 
 namespace lookat::eval {
 
+/// The episode limit of the paper's release, in control steps: its durations
+/// come from episodes of at most this many steps (ours run to the task's
+/// limit), so each evaluation also counts the successes within it.
+constexpr int kPaperEpisodeLimit = 500;
+
 /// \brief Wilson score interval for k successes in n trials (z = 1.96: 95 %).
 std::pair<double, double> wilson_interval(int successes, int trials, double z = 1.96);
 
@@ -70,6 +75,7 @@ struct Summary {
   std::uint64_t first_seed = 0;
   double success_rate = 0;
   std::pair<double, double> success_ci95;
+  double success_rate_paper_limit = 0;  ///< successes within kPaperEpisodeLimit steps, over all rollouts
   double duration_mean_steps = 0, duration_std_steps = 0;  ///< successful rollouts only
   double wall_s = 0;
 };

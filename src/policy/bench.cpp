@@ -11,7 +11,7 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 Shapes shapes_for(const PolicyConfig& c, int state_dim, int action_dim, int image_size) {
   Shapes s{state_dim, action_dim, 0, 0};
-  if (c.obs == "image") s.image_height = s.image_width = image_size;
+  if (c.obs == ObsMode::image) s.image_height = s.image_width = image_size;
   return s;
 }
 
@@ -22,20 +22,23 @@ long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, 
   return count_parameters(*model);
 }
 
-BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int batch, int dim) {
+BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int batch, int dim, int image_size) {
   configure_runtime(c.threads);
   torch::manual_seed(c.seed);
-  constexpr int kImage = 96;
-  const Shapes shapes = shapes_for(c, dim, dim, kImage);
+  const Shapes shapes = shapes_for(c, dim, dim, image_size);
   DiffusionPolicy model(c, shapes);
   torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(c.lr).weight_decay(c.weight_decay));
   const torch::Tensor images =
-      c.obs == "image" ? torch::randint(0, 256, {batch, c.n_obs_steps, kImage, kImage, 3}, torch::kUInt8) : torch::Tensor();
+      c.obs == ObsMode::image ? torch::randint(0, 256, {batch, c.n_obs_steps, image_size, image_size, 3}, torch::kUInt8) : torch::Tensor();
   const torch::Tensor states = torch::rand({batch, c.n_obs_steps, dim}) * 2 - 1;
   const torch::Tensor actions = torch::rand({batch, c.horizon, dim}) * 2 - 1;
+  std::uint64_t next_key = 0;
   const auto train_step = [&] {
+    // As in training: each sample's draws from its own generator.
+    std::vector<std::uint64_t> keys(batch);
+    for (auto& k : keys) k = next_key++;
     optimizer.zero_grad();
-    model->loss(images, states, actions).backward();
+    model->loss(images, states, actions, draw_training(c, shapes, keys)).backward();
     optimizer.step();
   };
   train_step();  // warm-up: allocations, OpenMP threads
@@ -44,11 +47,12 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   for (int i = 0; i < steps; ++i) train_step();
   BenchResult r;
   r.preset = preset_name;
-  r.obs = c.obs;
+  r.obs = to_string(c.obs);
   r.params = count_parameters(*model);
   r.train_samples_per_s = steps * batch / (ms_since(t0) / 1000.0);
   r.batch = batch;
   r.threads = c.threads;
+  r.image_size = shapes.image_height;
   r.ddim_steps = c.ddim_steps;
   model->eval();
   const torch::Tensor one_image = images.defined() ? images.slice(0, 0, 1) : torch::Tensor();

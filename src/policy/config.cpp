@@ -15,8 +15,75 @@
 namespace lookat::policy {
 namespace {
 
-using Member = std::variant<std::string PolicyConfig::*, int PolicyConfig::*, double PolicyConfig::*,
-                            bool PolicyConfig::*, std::vector<int> PolicyConfig::*>;
+// The names of each setting that is one of a few choices; the first name of a
+// value is the one written back.
+template <typename E>
+struct Choices;
+template <>
+struct Choices<ObsMode> {
+  static constexpr const char* key = "obs";
+  static constexpr std::pair<const char*, ObsMode> list[] = {
+      {"image", ObsMode::image}, {"privileged", ObsMode::privileged}, {"state", ObsMode::privileged}};
+};
+template <>
+struct Choices<Encoder> {
+  static constexpr const char* key = "encoder";
+  static constexpr std::pair<const char*, Encoder> list[] = {{"small", Encoder::small}, {"resnet18", Encoder::resnet18}};
+};
+template <>
+struct Choices<Inference> {
+  static constexpr const char* key = "inference";
+  static constexpr std::pair<const char*, Inference> list[] = {{"ddim", Inference::ddim}, {"ddpm", Inference::ddpm}};
+};
+template <>
+struct Choices<Precision> {
+  static constexpr const char* key = "precision";
+  static constexpr std::pair<const char*, Precision> list[] = {{"fp32", Precision::fp32}, {"bf16", Precision::bf16}};
+};
+
+template <typename E>
+std::string name_of(E value) {
+  for (const auto& [name, v] : Choices<E>::list) {
+    if (v == value) return name;
+  }
+  throw std::logic_error(std::string("a ") + Choices<E>::key + " value without a name");
+}
+
+template <typename E>
+E parse_choice(const std::string& text) {
+  std::string names;
+  for (const auto& [name, v] : Choices<E>::list) {
+    if (text == name) return v;
+    names += (names.empty() ? "" : " or ") + std::string(name);
+  }
+  throw std::invalid_argument(std::string(Choices<E>::key) + " must be " + names + ", got '" + text + "'");
+}
+
+Device parse_device(const std::string& text) {
+  if (text == "cpu") return {};
+  if (text == "cuda") return {true, -1};
+  if (text.rfind("cuda:", 0) == 0 && text.size() > 5 && text.size() < 9 &&
+      text.find_first_not_of("0123456789", 5) == std::string::npos) {
+    return {true, std::stoi(text.substr(5))};
+  }
+  throw std::invalid_argument("device must be cpu, cuda or cuda:N, got '" + text + "'");
+}
+
+template <typename T>
+constexpr bool is_choice = std::is_enum_v<std::remove_cv_t<T>> || std::is_same_v<std::remove_cv_t<T>, Device>;
+
+template <typename T>
+T parse_text(const std::string& text) {
+  if constexpr (std::is_same_v<T, Device>) {
+    return parse_device(text);
+  } else {
+    return parse_choice<T>(text);
+  }
+}
+
+using Member = std::variant<int PolicyConfig::*, double PolicyConfig::*, bool PolicyConfig::*,
+                            std::vector<int> PolicyConfig::*, ObsMode PolicyConfig::*, Encoder PolicyConfig::*,
+                            Inference PolicyConfig::*, Precision PolicyConfig::*, Device PolicyConfig::*>;
 
 struct Key {
   const char* name;
@@ -47,6 +114,8 @@ const std::vector<Key>& keys() {
       {"weight_decay", &PolicyConfig::weight_decay},
       {"warmup_steps", &PolicyConfig::warmup_steps},
       {"epochs", &PolicyConfig::epochs},
+      {"steps_per_epoch", &PolicyConfig::steps_per_epoch},
+      {"precision", &PolicyConfig::precision},
       {"checkpoint_every", &PolicyConfig::checkpoint_every},
       {"ema_power", &PolicyConfig::ema_power},
       {"ema_max_decay", &PolicyConfig::ema_max_decay},
@@ -81,7 +150,15 @@ void set_value(PolicyConfig& c, const Key& key, const YAML::Node& node, const st
           } else if (!node.IsScalar()) {
             throw std::invalid_argument(at + " must be a single value");
           }
-          c.*member = node.as<T>();
+          if constexpr (is_choice<T>) {
+            try {
+              c.*member = parse_text<T>(node.as<std::string>());
+            } catch (const std::invalid_argument& e) {
+              throw std::invalid_argument(where + ": " + e.what());
+            }
+          } else {
+            c.*member = node.as<T>();
+          }
         },
         key.member);
   } catch (const YAML::BadConversion&) {
@@ -91,7 +168,7 @@ void set_value(PolicyConfig& c, const Key& key, const YAML::Node& node, const st
           if constexpr (std::is_same_v<T, int>) return "an integer";
           if constexpr (std::is_same_v<T, double>) return "a number";
           if constexpr (std::is_same_v<T, bool>) return "true or false";
-          if constexpr (std::is_same_v<T, std::string>) return "a word";
+          if constexpr (is_choice<T>) return "a word";
           return "a list of integers";
         },
         key.member);
@@ -104,6 +181,17 @@ void require(bool ok, const std::string& message) {
 }
 
 }  // namespace
+
+std::string to_string(ObsMode mode) { return name_of(mode); }
+std::string to_string(Encoder encoder) { return name_of(encoder); }
+std::string to_string(Inference inference) { return name_of(inference); }
+std::string to_string(Precision precision) { return name_of(precision); }
+std::string to_string(const Device& d) {
+  if (!d.cuda) return "cpu";
+  return d.index < 0 ? "cuda" : "cuda:" + std::to_string(d.index);
+}
+ObsMode parse_obs_mode(const std::string& name) { return parse_choice<ObsMode>(name); }
+std::string describe(ObsMode mode) { return mode == ObsMode::privileged ? "privileged state" : to_string(mode); }
 
 std::vector<std::string> preset_names() {
   std::vector<std::string> names;
@@ -145,11 +233,6 @@ void apply_override(PolicyConfig& config, const std::string& assignment) {
 }
 
 void validate(const PolicyConfig& c) {
-  require(c.obs == "image" || c.obs == "state", "obs must be image or state, got '" + c.obs + "'");
-  require(c.encoder == "small" || c.encoder == "resnet18", "encoder must be small or resnet18, got '" + c.encoder + "'");
-  require(c.inference == "ddim" || c.inference == "ddpm", "inference must be ddim or ddpm, got '" + c.inference + "'");
-  require(c.device == "cpu" || c.device == "cuda" || c.device.rfind("cuda:", 0) == 0,
-          "device must be cpu, cuda or cuda:N, got '" + c.device + "'");
   require(c.n_obs_steps >= 1, "n_obs_steps must be at least 1");
   require(!c.down_dims.empty(), "down_dims must not be empty");
   require(c.n_groups >= 1, "n_groups must be at least 1");  // before it divides, below
@@ -173,11 +256,17 @@ void validate(const PolicyConfig& c) {
   require(c.weight_decay >= 0.0, "weight_decay must not be negative");
   require(c.warmup_steps >= 0, "warmup_steps must not be negative");
   require(c.epochs >= 1, "epochs must be at least 1");
+  require(c.steps_per_epoch >= 0, "steps_per_epoch must not be negative (0: one pass over the windows)");
   require(c.checkpoint_every >= 1, "checkpoint_every must be at least 1");
   require(c.ema_power > 0.0, "ema_power must be positive");
   require(c.ema_max_decay >= 0.0 && c.ema_max_decay < 1.0, "ema_max_decay must be in [0, 1)");
   require(c.seed >= 0, "seed must not be negative");
   require(c.threads >= 1, "threads must be at least 1");
+}
+
+long steps_per_epoch(const PolicyConfig& config, long windows) {
+  if (config.steps_per_epoch > 0) return config.steps_per_epoch;
+  return (windows + config.batch_size - 1) / config.batch_size;
 }
 
 std::string to_yaml(const PolicyConfig& c) {
@@ -190,6 +279,8 @@ std::string to_yaml(const PolicyConfig& c) {
           using T = std::remove_reference_t<decltype(c.*member)>;
           if constexpr (std::is_same_v<T, std::vector<int>>) {
             out << YAML::Flow << c.*member;
+          } else if constexpr (is_choice<T>) {
+            out << to_string(c.*member);
           } else {
             out << c.*member;
           }

@@ -9,8 +9,36 @@
 
 namespace lookat::policy {
 
+/// What the policy observes (README "Observation modes").
+enum class ObsMode {
+  image,       ///< ego RGB + robot state in the space: the paper's
+  privileged,  ///< robot + object state, no image ("state" is its old name)
+};
+enum class Encoder { small, resnet18 };
+enum class Inference { ddim, ddpm };
+/// bf16 runs the convolutions and linear layers under CPU autocast (AVX-512
+/// BF16); GroupNorm, Mish and the loss stay in float32.
+enum class Precision { fp32, bf16 };
+/// "cpu", "cuda" (the current CUDA device) or "cuda:N".
+struct Device {
+  bool cuda = false;
+  int index = -1;
+  bool operator==(const Device&) const = default;
+};
+
+std::string to_string(ObsMode mode);
+std::string to_string(Encoder encoder);
+std::string to_string(Inference inference);
+std::string to_string(Precision precision);
+std::string to_string(const Device& device);
+/// \brief Parses a mode by name ("state" is read as privileged); throws
+/// std::invalid_argument naming the choices.
+ObsMode parse_obs_mode(const std::string& name);
+/// \brief What a result's title says of its observation ("privileged state" for privileged).
+std::string describe(ObsMode mode);
+
 struct PolicyConfig {
-  std::string obs = "image";  ///< image | state
+  ObsMode obs = ObsMode::image;
   int n_obs_steps = 2;
   int horizon = 16;
   int n_action_steps = 8;
@@ -21,23 +49,28 @@ struct PolicyConfig {
   int kernel_size = 5;
   int n_groups = 8;
   int diffusion_step_embed_dim = 128;
-  std::string encoder = "small";  ///< small | resnet18
+  Encoder encoder = Encoder::small;
   int image_feature_dim = 64;
   double crop_ratio = 0.9;
   int num_train_timesteps = 100;
   bool clip_sample = true;
-  std::string inference = "ddim";  ///< ddim | ddpm
+  Inference inference = Inference::ddim;
   int ddim_steps = 10;
   int batch_size = 64;
   double lr = 1e-4;
   double weight_decay = 1e-6;
   int warmup_steps = 200;
   int epochs = 60;
+  /// Gradient steps in an epoch; 0: one pass over the windows. With a count,
+  /// batches come from a stream of passes, each a fresh permutation, so that
+  /// training is counted in gradient steps whatever the dataset's size.
+  int steps_per_epoch = 0;
+  Precision precision = Precision::fp32;
   int checkpoint_every = 10;
   double ema_power = 0.75;
   double ema_max_decay = 0.9999;
   int seed = 0;
-  std::string device = "cpu";
+  Device device;
   int threads = 2;
 };
 
@@ -51,6 +84,8 @@ PolicyConfig parse_config(const std::string& yaml, const std::string& where);
 void apply_override(PolicyConfig& config, const std::string& assignment);
 /// \brief Throws std::invalid_argument naming the first bad value.
 void validate(const PolicyConfig& config);
+/// \brief Gradient steps in an epoch: steps_per_epoch, or one pass over `windows` training windows.
+long steps_per_epoch(const PolicyConfig& config, long windows);
 /// \brief The resolved configuration as YAML (what a run directory stores).
 std::string to_yaml(const PolicyConfig& config);
 

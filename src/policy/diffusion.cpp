@@ -9,9 +9,10 @@
 namespace lookat::policy {
 
 torch::Device device_of(const PolicyConfig& config) {
-  const torch::Device device(config.device);
+  const torch::Device device = config.device.cuda ? torch::Device(torch::kCUDA, static_cast<c10::DeviceIndex>(config.device.index))
+                                                  : torch::Device(torch::kCPU);
   if (device.is_cuda() && !torch::cuda::is_available()) {
-    throw std::invalid_argument("device=" + config.device +
+    throw std::invalid_argument("device=" + to_string(config.device) +
                                 ", but this libtorch has no CUDA (Debian's is CPU-only); build lookat against a CUDA "
                                 "libtorch (cmake -DTorch_DIR=...) or use device=cpu");
   }
@@ -21,7 +22,7 @@ torch::Device device_of(const PolicyConfig& config) {
 DiffusionPolicyImpl::DiffusionPolicyImpl(const PolicyConfig& c, const Shapes& s)
     : config(c), shapes(s), schedule(c.num_train_timesteps), device(device_of(c)) {
   int per_step = s.state_dim;
-  if (c.obs == "image") {
+  if (c.obs == ObsMode::image) {
     encoder = register_module("encoder", ImageEncoder(c));
     per_step += encoder->feature_dim;
   }
@@ -29,24 +30,51 @@ DiffusionPolicyImpl::DiffusionPolicyImpl(const PolicyConfig& c, const Shapes& s)
   to(device);
 }
 
-torch::Tensor DiffusionPolicyImpl::condition(const torch::Tensor& images, const torch::Tensor& states, bool training) {
+TrainingDraws draw_training(const PolicyConfig& config, const Shapes& shapes, const std::vector<std::uint64_t>& keys) {
+  const int64_t B = static_cast<int64_t>(keys.size());
+  const bool images = shapes.image_height > 0;
+  const int64_t h = crop_extent(shapes.image_height, config.crop_ratio), w = crop_extent(shapes.image_width, config.crop_ratio);
+  const auto integers = torch::TensorOptions().dtype(torch::kLong);
+  std::vector<int64_t> steps, offsets;
+  std::vector<torch::Tensor> noise;
+  for (int64_t b = 0; b < B; ++b) {
+    at::Generator g = at::detail::createCPUGenerator(keys[b]);
+    const auto uniform = [&](int64_t end) { return torch::randint(0, end, {1}, g, integers).item<int64_t>(); };
+    // In this order: the crop of each observed frame, the step, the noise.
+    for (int k = 0; images && k < config.n_obs_steps; ++k) {
+      offsets.push_back(uniform(shapes.image_height - h + 1));
+      offsets.push_back(uniform(shapes.image_width - w + 1));
+    }
+    steps.push_back(uniform(config.num_train_timesteps));
+    noise.push_back(torch::randn({config.horizon, shapes.action_dim}, g, torch::TensorOptions()));
+  }
+  TrainingDraws d;
+  d.timesteps = torch::tensor(steps, integers);
+  d.noise = torch::stack(noise);
+  if (images) d.crop_offsets = torch::tensor(offsets, integers).view({B * config.n_obs_steps, 2});
+  return d;
+}
+
+torch::Tensor DiffusionPolicyImpl::condition(const torch::Tensor& images, const torch::Tensor& states,
+                                             const torch::Tensor& crop_offsets) {
   const int64_t B = states.size(0), n = states.size(1);
   torch::Tensor per_step = states.to(device);
   if (encoder) {
-    const torch::Tensor flat = images.to(device).reshape({B * n, images.size(2), images.size(3), 3});
-    const torch::Tensor features = encoder(crop_images(flat, config.crop_ratio, training)).view({B, n, -1});
-    per_step = torch::cat({features, states}, 2);
+    const torch::Tensor flat = images.reshape({B * n, images.size(2), images.size(3), 3});
+    const torch::Tensor crops = crop_images(flat, config.crop_ratio, crop_offsets).to(device);
+    const torch::Tensor features = encoder(crops).view({B, n, -1});
+    per_step = torch::cat({features, per_step}, 2);
   }
   return per_step.reshape({B, -1});
 }
 
 torch::Tensor DiffusionPolicyImpl::loss(const torch::Tensor& images, const torch::Tensor& states,
-                                        const torch::Tensor& actions) {
+                                        const torch::Tensor& actions, const TrainingDraws& draws) {
   const int64_t B = actions.size(0);
-  const torch::Tensor cond = condition(images, states, true);
+  const torch::Tensor cond = condition(images, states, draws.crop_offsets);
   const torch::Tensor clean = actions.to(device);
-  const torch::Tensor noise = torch::randn_like(clean);
-  const torch::Tensor steps = torch::randint(0, schedule.train_timesteps(), {B}, torch::kLong).to(device);
+  const torch::Tensor noise = draws.noise.to(device);
+  const torch::Tensor steps = draws.timesteps.to(device);
   const torch::Tensor abar = torch::tensor(schedule.alphas_cumprod(), torch::kDouble)
                                  .to(device, torch::kFloat)
                                  .index_select(0, steps)
@@ -87,7 +115,7 @@ torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const tor
     for (at::Generator& g : generators) rows.push_back(torch::randn({1, config.horizon, shapes.action_dim}, g, torch::TensorOptions()));
     return torch::cat(rows, 0);
   };
-  const torch::Tensor cond = condition(images, states, false);
+  const torch::Tensor cond = condition(images, states, torch::Tensor());
   torch::Tensor x = gaussian().to(device);
   const auto eps_at = [&](int t) { return unet(x, torch::full({B}, t, torch::kLong).to(device), cond); };
   if (ddim) {

@@ -11,19 +11,31 @@
 namespace lookat::policy {
 
 struct Shapes {
-  int state_dim = 0;   ///< robot state in the space (+ object state in obs=state mode)
+  int state_dim = 0;   ///< robot state in the space (+ object state when privileged)
   int action_dim = 0;  ///< the space's dimension
-  int image_height = 0, image_width = 0;  ///< 0 in obs=state mode
+  int image_height = 0, image_width = 0;  ///< 0 without images
 };
+
+/// The random draws of one training batch. Each sample's come from its own
+/// generator, seeded by its key (the trainer's: seed, pass and window), so a
+/// sample gets the same draws whatever batch or rank it lands in.
+struct TrainingDraws {
+  torch::Tensor timesteps;     ///< (B) long, in [0, num_train_timesteps)
+  torch::Tensor noise;         ///< (B, horizon, action_dim)
+  torch::Tensor crop_offsets;  ///< (B * n_obs_steps, 2) long: top, left; undefined without images
+};
+TrainingDraws draw_training(const PolicyConfig& config, const Shapes& shapes, const std::vector<std::uint64_t>& keys);
 
 struct DiffusionPolicyImpl : torch::nn::Module {
   DiffusionPolicyImpl(const PolicyConfig& config, const Shapes& shapes);
 
-  /// \param images (B, n_obs, H, W, 3) uint8, or undefined in state mode
+  /// \param images (B, n_obs, H, W, 3) uint8, or undefined without images
   /// \param states (B, n_obs, state_dim), normalised
-  torch::Tensor condition(const torch::Tensor& images, const torch::Tensor& states, bool training);
+  /// \param crop_offsets (B * n_obs, 2) random crops in training; undefined: centre crops
+  torch::Tensor condition(const torch::Tensor& images, const torch::Tensor& states, const torch::Tensor& crop_offsets);
   /// Mean squared error of the predicted noise; actions (B, horizon, action_dim), normalised.
-  torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& states, const torch::Tensor& actions);
+  torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& states, const torch::Tensor& actions,
+                     const TrainingDraws& draws);
   /// Denoises a chunk (B, horizon, action_dim) from Gaussian noise. With one
   /// generator per batch row, all its noise (the start, and DDPM's at each
   /// step) comes from that row's generator; else from the global one.

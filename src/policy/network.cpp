@@ -134,50 +134,61 @@ nn::Sequential resnet18_group_norm() {
 nn::Sequential small_convnet() {
   nn::Sequential s;
   int in = 3;
-  for (auto [width, kernel] : {std::pair{16, 5}, std::pair{32, 3}, std::pair{64, 3}, std::pair{128, 3}}) {
-    s->push_back(nn::Conv2d(nn::Conv2dOptions(in, width, kernel).stride(2).padding(kernel / 2)));
-    s->push_back(nn::GroupNorm(8, width));
-    s->push_back(nn::Mish());
+  for (auto [width, kernel, stride] : {std::tuple{32, 8, 4}, std::tuple{64, 4, 2}, std::tuple{64, 3, 1}}) {
+    s->push_back(nn::Conv2d(nn::Conv2dOptions(in, width, kernel).stride(stride).padding(kernel / 2 - (stride > 2))));
+    s->push_back(nn::ReLU());
     in = width;
   }
-  s->push_back(nn::AdaptiveAvgPool2d(nn::AdaptiveAvgPool2dOptions(1)));
-  s->push_back(nn::Flatten());
   return s;
 }
+
+constexpr int kSmallKeypoints = 64;
 
 }  // namespace
 
 ImageEncoderImpl::ImageEncoderImpl(const PolicyConfig& c) {
-  if (c.encoder == "resnet18") {
+  if (c.encoder == Encoder::resnet18) {
     body = register_module("body", resnet18_group_norm());
     feature_dim = 512;
   } else {
     body = register_module("body", small_convnet());
-    head = register_module("head", nn::Linear(128, c.image_feature_dim));
+    head = register_module("head", nn::Linear(2 * kSmallKeypoints, c.image_feature_dim));
+    keypoints = true;
     feature_dim = c.image_feature_dim;
   }
 }
 
 torch::Tensor ImageEncoderImpl::forward(const torch::Tensor& images) {
-  const torch::Tensor features = body->forward(images);
+  torch::Tensor features = body->forward(images);
+  if (keypoints) features = spatial_softmax(features);
   return head ? head(features) : features;
 }
 
-torch::Tensor crop_images(const torch::Tensor& images_uint8, double crop_ratio, bool random) {
+torch::Tensor spatial_softmax(const torch::Tensor& features) {
+  const int64_t B = features.size(0), C = features.size(1), H = features.size(2), W = features.size(3);
+  const torch::Tensor weights = torch::softmax(features.reshape({B, C, H * W}), 2).view({B, C, H, W});
+  const auto options = features.options();
+  const torch::Tensor ys = torch::linspace(-1, 1, H, options), xs = torch::linspace(-1, 1, W, options);
+  const torch::Tensor x = (weights.sum(2) * xs).sum(2), y = (weights.sum(3) * ys).sum(2);  // (B, C)
+  return torch::cat({x, y}, 1);
+}
+
+int64_t crop_extent(int64_t extent, double crop_ratio) { return std::max<int64_t>(1, std::lround(extent * crop_ratio)); }
+
+torch::Tensor crop_images(const torch::Tensor& images_uint8, double crop_ratio, const torch::Tensor& offsets) {
   const int64_t B = images_uint8.size(0), H = images_uint8.size(1), W = images_uint8.size(2);
-  const int64_t h = std::max<int64_t>(1, std::lround(H * crop_ratio)), w = std::max<int64_t>(1, std::lround(W * crop_ratio));
+  const int64_t h = crop_extent(H, crop_ratio), w = crop_extent(W, crop_ratio);
   const torch::Tensor chw = images_uint8.permute({0, 3, 1, 2});
-  if (!random) {
+  if (!offsets.defined()) {
     const int64_t top = (H - h) / 2, left = (W - w) / 2;
     return chw.slice(2, top, top + h).slice(3, left, left + w).to(torch::kFloat).div(255.0);
   }
+  if (offsets.size(0) != B) throw std::invalid_argument("crop_images needs one offset per image");
   std::vector<torch::Tensor> crops;
   crops.reserve(B);
-  const torch::Tensor tops = torch::randint(0, H - h + 1, {B}, torch::kLong);
-  const torch::Tensor lefts = torch::randint(0, W - w + 1, {B}, torch::kLong);
+  const auto at = offsets.accessor<int64_t, 2>();
   for (int64_t b = 0; b < B; ++b) {
-    const int64_t top = tops[b].item<int64_t>(), left = lefts[b].item<int64_t>();
-    crops.push_back(chw[b].slice(1, top, top + h).slice(2, left, left + w));
+    crops.push_back(chw[b].slice(1, at[b][0], at[b][0] + h).slice(2, at[b][1], at[b][1] + w));
   }
   return torch::stack(crops).to(torch::kFloat).div(255.0);
 }

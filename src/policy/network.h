@@ -53,7 +53,10 @@ struct ConditionalUnet1dImpl : torch::nn::Module {
 TORCH_MODULE(ConditionalUnet1d);
 
 /// Image encoder: (B, 3, H, W) float in [0, 1] -> (B, feature_dim).
-/// "small": four strided conv blocks with GroupNorm and a linear head (CPU);
+/// "small" (CPU): three ReLU convolutions (8x8 stride 4, 4x4 stride 2, 3x3:
+/// 32, 64, 64 channels), a spatial softmax that gives each channel's expected
+/// image position (64 keypoints), and a linear head. No normalisation layers:
+/// GroupNorm and Mish on large feature maps cost most of a CPU training step.
 /// "resnet18": ResNet-18 with GroupNorm in place of BatchNorm, average pooled (512).
 struct ImageEncoderImpl : torch::nn::Module {
   explicit ImageEncoderImpl(const PolicyConfig& config);
@@ -61,12 +64,21 @@ struct ImageEncoderImpl : torch::nn::Module {
   int feature_dim;
   torch::nn::Sequential body{nullptr};
   torch::nn::Linear head{nullptr};
+  bool keypoints = false;  ///< spatial softmax after the body
 };
 TORCH_MODULE(ImageEncoder);
 
+/// Expected (x, y) in [-1, 1] of each channel's softmax over the image:
+/// (B, C, H, W) -> (B, 2 C).
+torch::Tensor spatial_softmax(const torch::Tensor& features);
+
+/// The side of a crop: crop_ratio of `extent`, rounded, at least 1.
+int64_t crop_extent(int64_t extent, double crop_ratio);
+
 /// Crops a batch of uint8 (B, H, W, 3) images to crop_ratio of their size,
-/// at random offsets (training) or in the centre, as float (B, 3, h, w) in [0, 1].
-torch::Tensor crop_images(const torch::Tensor& images_uint8, double crop_ratio, bool random);
+/// at the given (B, 2) offsets (top, left) or, when undefined, in the centre,
+/// as float (B, 3, h, w) in [0, 1].
+torch::Tensor crop_images(const torch::Tensor& images_uint8, double crop_ratio, const torch::Tensor& offsets);
 
 /// Parameters that training updates.
 long count_parameters(torch::nn::Module& module);

@@ -1,10 +1,13 @@
-// The diffusion policy's public face, free of libtorch headers: benchmarking
-// now; training and acting build on the same model (policy/diffusion.h).
+// The diffusion policy's public face, free of libtorch headers: training
+// (trainer.cpp), acting (policy.cpp) and the benchmark (bench.cpp), all on the
+// one model of policy/diffusion.h.
 #pragma once
 
 #include <string>
 
+#include "observation/observation.h"
 #include "policy/config.h"
+#include "robot/robot_model.h"
 
 namespace lookat::policy {
 
@@ -18,11 +21,12 @@ struct BenchResult {
   double infer_ms_ddpm = 0;      ///< one chunk, batch 1, all training steps
   int batch = 0;
   int threads = 0;
+  int image_size = 0;            ///< 0 without images
 };
 
 /// \brief Trains and samples on synthetic data of the right shapes: robot state
-/// and actions of `dim` (10: L_E), 96x96 images in image mode.
-BenchResult bench(const PolicyConfig& config, const std::string& preset_name, int batch, int dim);
+/// and actions of `dim` (10: L_E), image_size x image_size images in image mode.
+BenchResult bench(const PolicyConfig& config, const std::string& preset_name, int batch, int dim, int image_size);
 
 /// \brief Parameters of the model a configuration builds (for the given dims).
 long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, int image_size);
@@ -50,6 +54,7 @@ struct TrainOptions {
   std::filesystem::path out;      ///< run directory
   bool resume = false;            ///< continue the run in `out` from its latest checkpoint
   bool force = false;             ///< replace an existing run directory
+  const robot::RobotModel& model = robot::default_model();  ///< the robot the dataset was recorded on
 };
 
 struct EpochReport {
@@ -58,8 +63,10 @@ struct EpochReport {
   double loss = 0;        ///< mean training loss of the epoch
   double lr = 0;
   double samples_per_s = 0;
-  long samples = 0;       ///< windows in the dataset
+  long samples = 0;       ///< samples the epoch trained on (its steps x batch_size)
 };
+
+
 
 struct TrainResult {
   bool interrupted = false;
@@ -72,11 +79,7 @@ struct TrainResult {
 TrainResult train(const TrainOptions& options, const std::function<void(const EpochReport&)>& on_epoch,
                   const std::function<bool()>& stop);
 
-/// One environment's observation at one step, in the run's space.
-struct Observation {
-  Eigen::VectorXd state;                ///< robot state in the space (+ object state in obs=state mode)
-  std::vector<std::uint8_t> ego_rgb;    ///< H x W x 3, image mode only
-};
+using observation::Observation;
 
 /// \brief A trained policy loaded from a run directory (EMA weights).
 class Policy {
@@ -99,7 +102,7 @@ class Policy {
   int epoch() const;
   const std::vector<std::uint64_t>& train_seeds() const;  ///< seeds of the training demonstrations
   int state_dim() const;
-  int image_width() const;   ///< 0 in obs=state mode
+  int image_width() const;   ///< 0 without images
   int image_height() const;
 
  private:

@@ -98,6 +98,12 @@ void validate(const StudyConfig& c, const std::string& where) {
 
 }  // namespace
 
+policy::PolicyConfig StudyConfig::policy_config() const {
+  policy::PolicyConfig p = policy::load_config(preset);
+  for (const auto& o : overrides) policy::apply_override(p, o);
+  return p;
+}
+
 std::vector<int> StudyConfig::eval_epochs(const std::string& task) const {
   std::vector<int> out;
   const int last = epochs_for(task);

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "policy/config.h"
+
 namespace lookat::study {
 
 struct StudyConfig {
@@ -26,6 +28,8 @@ struct StudyConfig {
   int workers = 1;                           ///< cells trained and evaluated at once
 
   int epochs_for(const std::string& task) const { return epochs.at(task); }
+  /// The cells' policy settings: the preset with the overrides.
+  policy::PolicyConfig policy_config() const;
   /// The epochs at which each cell is evaluated: every eval_every and the last.
   std::vector<int> eval_epochs(const std::string& task) const;
 };

@@ -1,11 +1,5 @@
 #include "study/study.h"
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -24,7 +18,9 @@
 #include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "expert/collect.h"
+#include "policy/config.h"
 #include "spaces/spaces.h"
+#include "study/child_process.h"
 
 namespace lookat::study {
 namespace fs = std::filesystem;
@@ -67,72 +63,16 @@ std::string last_line(const fs::path& path) {
   return last;
 }
 
-constexpr int kInterrupted = 130;
-
-// Runs program with args, its output going to log; polls `poll` about once a
-// second and forwards a stop as SIGINT (the child keeps what it finished).
-// Returns the exit status (128 + signal when killed by one).
-// With `passive`, idle OpenMP threads sleep instead of spinning (unless the
-// user chose): children side by side on few cores otherwise slow each other
-// down several times over.
-int run_child(const fs::path& program, const std::vector<std::string>& args, const fs::path& log, bool passive,
-              const std::function<bool()>& stop, const std::function<void()>& poll) {
-  std::vector<std::string> argv_text{program.string()};
-  argv_text.insert(argv_text.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_text) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::vector<std::string> env_text;
-  for (char** e = environ; *e; ++e) env_text.emplace_back(*e);
-  if (passive && !std::getenv("OMP_WAIT_POLICY")) env_text.emplace_back("OMP_WAIT_POLICY=PASSIVE");
-  std::vector<char*> envp;
-  for (auto& e : env_text) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (log_fd < 0) throw std::runtime_error("cannot write the log " + log.string());
-  {
-    std::string header = "$";
-    for (const auto& a : argv_text) header += " " + a;
-    header += "\n";
-    if (::write(log_fd, header.data(), header.size()) < 0) { /* the log is a courtesy */ }
-  }
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(log_fd);
-    throw std::runtime_error("cannot start " + program.string() + ": fork failed");
-  }
-  if (pid == 0) {  // child: only async-signal-safe calls until exec
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive a killed study
-    if (::getppid() != parent) ::_exit(kInterrupted);
-    ::dup2(log_fd, STDOUT_FILENO);
-    ::dup2(log_fd, STDERR_FILENO);
-    ::execve(argv[0], argv.data(), envp.data());
-    ::_exit(127);
-  }
-  ::close(log_fd);
-  bool signalled = false;
-  auto last_poll = Clock::now();
-  int status = 0;
-  for (;;) {
-    const pid_t done = ::waitpid(pid, &status, WNOHANG);
-    if (done == pid) break;
-    if (done < 0 && errno != EINTR) throw std::runtime_error("lost the child process " + program.string());
-    if (!signalled && stop()) {
-      ::kill(pid, SIGINT);
-      signalled = true;
-    }
-    if (Clock::now() - last_poll > std::chrono::seconds(1)) {
-      poll();
-      last_poll = Clock::now();
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + WTERMSIG(status);
-}
-
 struct Interrupted {};
+
+// The cost model of the progress bar and its ETA, in seconds on the 2-core
+// development machine with two cells side by side; fitted to the cpu study's
+// logs. Only the ETA depends on them.
+constexpr double kCollectSecondsPerDemo = 0.5;    // an expert demonstration with its images
+constexpr double kTrainSecondsPerSample = 1.3e-3;  // one training sample (a window) in privileged state
+constexpr double kImageSampleFactor = 1.6;         // an image sample (encoder and crops) against that
+constexpr double kEvalSecondsPerRollout = 0.6;     // one closed-loop rollout in privileged state
+constexpr long kEstimatedStepsPerDemo = 300;       // before the dataset exists
 
 class Study {
  public:
@@ -155,23 +95,24 @@ class Study {
     for (const auto& t : c_.tasks) n += static_cast<int>(c_.spaces.size() * (1 + c_.eval_epochs(t).size()));
     return n;
   }
-  // What a stage costs, roughly in seconds on 2 cores, so that progress and
-  // its ETA weigh a training epoch and a rollout as they are, not as one stage
-  // each. Fitted to the cpu study: a pick_place epoch (34,110 steps) about 45,
-  // 50 rollouts about 30. An epoch's cost follows its dataset's steps.
-  double collect_cost() const { return 0.5 * c_.demos; }
+  // What a stage costs, in rough seconds (see the constants above), so that
+  // progress and its ETA weigh a training and a rollout as they are, not as
+  // one stage each.
+  double collect_cost() const { return kCollectSecondsPerDemo * c_.demos; }
   double train_cost(const std::string& task) const {
-    return 1.3e-3 * dataset_steps(task) * c_.epochs_for(task) * (image_mode() ? 3.0 : 1.0);
+    const double per_sample = kTrainSecondsPerSample * (image_mode() ? kImageSampleFactor : 1.0);
+    return per_sample * training_samples(task);
   }
-  double eval_cost() const { return 0.6 * c_.rollouts; }
-  /// Known once the task's dataset exists; an estimate of 300 steps a demo before.
-  double dataset_steps(const std::string& task) const {
+  double eval_cost() const { return kEvalSecondsPerRollout * (image_mode() ? kImageSampleFactor : 1.0) * c_.rollouts; }
+  /// The samples a cell's training draws: its steps times the batch. The steps
+  /// of an epoch over the dataset are known once it exists; before, an estimate
+  /// of kEstimatedStepsPerDemo a demo.
+  double training_samples(const std::string& task) const {
     const auto known = dataset_steps_.find(task);
-    return known != dataset_steps_.end() ? known->second : 300.0 * c_.demos;
+    const long windows = known != dataset_steps_.end() ? known->second : kEstimatedStepsPerDemo * c_.demos;
+    return static_cast<double>(policy::steps_per_epoch(policy_, windows)) * policy_.batch_size * c_.epochs_for(task);
   }
-  bool image_mode() const {
-    return std::find(c_.overrides.begin(), c_.overrides.end(), "obs=state") == c_.overrides.end();
-  }
+  bool image_mode() const { return policy_.obs == policy::ObsMode::image; }
   double work_total() const {
     double w = 0;
     for (const auto& t : c_.tasks) {
@@ -244,7 +185,9 @@ class Study {
   std::map<std::string, double> running_;     // stage -> work its child has done so far
   // task -> its dataset's steps; written only while the datasets are collected,
   // before cells run in parallel
-  std::map<std::string, double> dataset_steps_;
+  std::map<std::string, long> dataset_steps_;
+  const policy::PolicyConfig policy_ = c_.policy_config();  // the preset with the overrides
+  fs::path program_;  // the frozen copy of the binary the children run
   nlohmann::ordered_json timings_ = nlohmann::ordered_json::object();  // in the order the stages ran
   StudyResult result_;
 };
@@ -254,7 +197,16 @@ void Study::prepare() {
   fixed.workers = 1;  // how many cells run at once does not change the results
   const std::string yaml = to_yaml(fixed);
   const fs::path config = o_.out / "study.yaml";
-  if (fs::exists(config) && read_text(config) != yaml) {
+  // Compared as settings, not as text: a key added to lookat since the study
+  // began reads as its default and does not stop the study from resuming.
+  const auto stored_yaml = [&] {
+    try {
+      return to_yaml(parse_study_config(read_text(config), config.string()));
+    } catch (const std::invalid_argument&) {
+      return std::string();  // damaged or from an unknown version: another configuration
+    }
+  };
+  if (fs::exists(config) && stored_yaml() != yaml) {
     if (!o_.force) {
       throw std::runtime_error(o_.out.string() + " holds a study with another configuration (see its study.yaml); "
                                "use the same config to resume it, another --out, or --force to start it again");
@@ -265,13 +217,14 @@ void Study::prepare() {
   for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
   data::write_file_atomically(config, yaml, true);
   if (fs::exists(o_.out / "timings.json")) timings_ = nlohmann::ordered_json::parse(read_text(o_.out / "timings.json"));
+  program_ = freeze_program(o_.program, o_.out / "bin" / "lookat");
 }
 
 void Study::collect(const std::string& task) {
   const std::string stage = task + " collect";
   const auto note_dataset_steps = [&] {
     const std::lock_guard lock(mutex_);
-    dataset_steps_[task] = static_cast<double>(data::DatasetReader(dataset(task)).info().total_steps);
+    dataset_steps_[task] = data::DatasetReader(dataset(task)).info().total_steps;
   };
   if (fs::exists(dataset(task))) {
     note_dataset_steps();
@@ -321,7 +274,7 @@ void Study::child(const std::string& stage, double cost, const std::vector<std::
   }
   event(stage, stage, resumed);
   const auto t0 = Clock::now();
-  const int code = run_child(o_.program, args, log, /*passive=*/c_.workers > 1, stop_, [&] {
+  const int code = run_child(program_, args, log, /*passive=*/c_.workers > 1, stop_, [&] {
     const auto [text, fraction] = status();
     event(stage + " " + text, stage, cost * std::clamp(fraction, 0.0, 1.0));
   });
@@ -387,10 +340,16 @@ analysis::StudyReport Study::gather() const {
   std::string overrides;
   for (const auto& s : c_.overrides) overrides += (overrides.empty() ? "" : " ") + s;
   r.title = "lookat study: " + std::to_string(c_.tasks.size()) + " task(s) x " + std::to_string(c_.spaces.size()) +
-            " space(s)";
+            " space(s), observation: " + policy::describe(policy_.obs);
+  std::string epoch_size = "an epoch is one pass over the training windows";
+  if (policy_.steps_per_epoch > 0) {
+    epoch_size = "an epoch is " + std::to_string(policy_.steps_per_epoch) + " gradient steps of batch " +
+                 std::to_string(policy_.batch_size);
+  }
   r.setup = std::to_string(c_.demos) + " expert demonstrations per task (seeds from " +
             std::to_string(c_.collect_seed) + "); policy preset `" + c_.preset + "`" +
-            (overrides.empty() ? "" : " with `" + overrides + "`") + "; " + std::to_string(c_.rollouts) +
+            (overrides.empty() ? "" : " with `" + overrides + "`") + "; observation: " +
+            policy::describe(policy_.obs) + "; " + epoch_size + "; " + std::to_string(c_.rollouts) +
             " rollouts per evaluation on held-out seeds from " + std::to_string(c_.eval_seed) + ", every " +
             std::to_string(c_.eval_every) + " epochs.";
   int evals_done = 0, evals_total = 0;

@@ -3,12 +3,14 @@
 #include "support/temp_dir.h"
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 
 #include "data/dataset.h"
+#include "policy/batches.h"
 #include "policy/config.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
@@ -27,13 +29,14 @@ TEST(PolicyConfig, PresetsLoadAndOverridesApply) {
   apply_override(c, "obs=state");
   apply_override(c, "lr=3e-4");
   EXPECT_EQ(c.down_dims, (std::vector<int>{32, 64}));
-  EXPECT_EQ(c.obs, "state");
+  EXPECT_EQ(c.obs, ObsMode::privileged);  // "state" is privileged's old name
+  EXPECT_NE(to_yaml(c).find("obs: privileged"), std::string::npos);
   EXPECT_DOUBLE_EQ(c.lr, 3e-4);
   // The YAML a run stores reads back to the same settings.
   EXPECT_EQ(to_yaml(parse_config(to_yaml(c), "round trip")), to_yaml(c));
   const PolicyConfig paper = load_config("paper");
   EXPECT_EQ(paper.down_dims, (std::vector<int>{256, 512, 1024}));
-  EXPECT_EQ(paper.encoder, "resnet18");
+  EXPECT_EQ(paper.encoder, Encoder::resnet18);
 }
 
 void expect_error(const std::function<void()>& f, const std::string& message) {
@@ -51,11 +54,14 @@ TEST(PolicyConfig, BadSettingsNameTheProblem) {
   expect_error([&] { apply_override(c, "horizon=sixteen"); }, "'horizon' must be an integer");
   expect_error([&] { apply_override(c, "horizon=10"); }, "horizon must be a multiple of 4");
   expect_error([&] { apply_override(c, "down_dims=64"); }, "must be a list of integers");
-  expect_error([&] { apply_override(c, "obs=video"); }, "obs must be image or state");
+  expect_error([&] { apply_override(c, "obs=video"); }, "obs must be image or privileged or state");
   expect_error([&] { apply_override(c, "lr=-1"); }, "lr must be positive");
   expect_error([&] { apply_override(c, "horizon"); }, "must look like key=value");
   expect_error([&] { parse_config("horizon: [16\nobs: image", "bad.yaml"); }, "bad.yaml: YAML syntax error");
   expect_error([&] { load_config("gpu"); }, "unknown preset 'gpu'");
+  expect_error([&] { apply_override(c, "device=gpu"); }, "device must be cpu, cuda or cuda:N");
+  expect_error([&] { apply_override(c, "device=cuda:x"); }, "device must be cpu, cuda or cuda:N");
+  expect_error([&] { apply_override(c, "steps_per_epoch=-1"); }, "steps_per_epoch must not be negative");
   EXPECT_EQ(to_yaml(c), to_yaml(load_config("cpu")));  // failed overrides changed nothing
 }
 
@@ -96,20 +102,55 @@ TEST(Diffusion, DdimStepIsTheClosedForm) {
 
 TEST(Diffusion, OutputShapesForEveryPreset) {
   for (const std::string& name : preset_names()) {
-    for (const char* obs : {"state", "image"}) {
+    for (const ObsMode obs : {ObsMode::privileged, ObsMode::image}) {
       PolicyConfig c = load_config(name);
       c.obs = obs;
-      const Shapes shapes{12, 10, c.obs == std::string("image") ? 64 : 0, c.obs == std::string("image") ? 64 : 0};
+      const int side = obs == ObsMode::image ? 64 : 0;
+      const Shapes shapes{12, 10, side, side};
       DiffusionPolicy model(c, shapes);
       const torch::Tensor states = torch::zeros({2, c.n_obs_steps, 12});
-      const torch::Tensor images =
-          c.obs == "image" ? torch::zeros({2, c.n_obs_steps, 64, 64, 3}, torch::kUInt8) : torch::Tensor();
+      const torch::Tensor images = side ? torch::zeros({2, c.n_obs_steps, 64, 64, 3}, torch::kUInt8) : torch::Tensor();
       const torch::Tensor actions = torch::zeros({2, c.horizon, 10});
-      EXPECT_EQ(model->loss(images, states, actions).dim(), 0) << name << " " << obs;
+      EXPECT_EQ(model->loss(images, states, actions, draw_training(c, shapes, {0, 1})).dim(), 0)
+          << name << " " << to_string(obs);
       const torch::Tensor chunk = model->sample(images, states, true, 2);
-      EXPECT_EQ(chunk.sizes(), (std::vector<int64_t>{2, c.horizon, 10})) << name << " " << obs;
+      EXPECT_EQ(chunk.sizes(), (std::vector<int64_t>{2, c.horizon, 10})) << name << " " << to_string(obs);
     }
   }
+}
+
+TEST(Diffusion, ASamplesDrawsDependOnItsKeyAloneNotOnItsBatch) {
+  PolicyConfig c = load_config("cpu");
+  const Shapes shapes{12, 10, 32, 32};
+  const TrainingDraws pair = draw_training(c, shapes, {7, 99});
+  const TrainingDraws alone = draw_training(c, shapes, {99});
+  EXPECT_TRUE(torch::equal(pair.noise[1], alone.noise[0]));
+  EXPECT_TRUE(torch::equal(pair.timesteps[1], alone.timesteps[0]));
+  EXPECT_TRUE(torch::equal(pair.crop_offsets.slice(0, c.n_obs_steps), alone.crop_offsets));
+  EXPECT_FALSE(torch::equal(pair.noise[0], pair.noise[1]));
+  // Crops stay inside the image: 32 px cropped to crop_ratio.
+  const int64_t room = 32 - crop_extent(32, c.crop_ratio);
+  EXPECT_GE(pair.crop_offsets.min().item<int64_t>(), 0);
+  EXPECT_LE(pair.crop_offsets.max().item<int64_t>(), room);
+  EXPECT_EQ(pair.noise.sizes(), (std::vector<int64_t>{2, c.horizon, 10}));
+}
+
+TEST(Batches, TheStreamIsAPermutationPerPassWhateverTheBatch) {
+  SampleStream a(10, 3), b(10, 3), other_seed(10, 4);
+  std::vector<long> first_pass, second_pass;
+  for (long i = 0; i < 10; ++i) first_pass.push_back(a.at(i).window);
+  for (long i = 10; i < 20; ++i) second_pass.push_back(a.at(i).window);
+  std::vector<long> sorted = first_pass;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, (std::vector<long>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+  EXPECT_NE(first_pass, second_pass);
+  // Read out of order (as a rank reads its share), the same samples and keys.
+  for (long i = 19; i >= 10; --i) EXPECT_EQ(b.at(i).window, second_pass[i - 10]);
+  EXPECT_EQ(b.at(15).key, a.at(15).key);
+  EXPECT_NE(a.at(3).key, a.at(13).key);  // a window's draws differ between passes
+  bool differs = false;
+  for (long i = 0; i < 10; ++i) differs |= other_seed.at(i).window != first_pass[i];
+  EXPECT_TRUE(differs);
 }
 
 TEST(Diffusion, PaperPresetHasTheReferenceParameterCounts) {
@@ -128,16 +169,19 @@ TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) {
   torch::manual_seed(0);
   PolicyConfig c = load_config("tiny");
   c.lr = 3e-3;
-  DiffusionPolicy model(c, Shapes{1, 1, 0, 0});
+  const Shapes shapes{1, 1, 0, 0};
+  DiffusionPolicy model(c, shapes);
   torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(c.lr));
   const int B = 64;
+  std::vector<std::uint64_t> keys(B);
   const torch::Tensor states = torch::zeros({B, c.n_obs_steps, 1});
   for (int step = 0; step < 400; ++step) {
     // Half the demonstrations go to -0.8, half to +0.8, from the same observation.
     const torch::Tensor sign = torch::randint(0, 2, {B, 1, 1}).to(torch::kFloat) * 2 - 1;
     const torch::Tensor actions = (0.8 * sign).expand({B, c.horizon, 1});
     optimizer.zero_grad();
-    model->loss(torch::Tensor(), states, actions).backward();
+    for (int b = 0; b < B; ++b) keys[b] = static_cast<std::uint64_t>(step * B + b);
+    model->loss(torch::Tensor(), states, actions, draw_training(c, shapes, keys)).backward();
     optimizer.step();
   }
   model->eval();

@@ -5,7 +5,7 @@ demos: 2
 collect_seed: 0
 image_size: 32
 preset: tiny
-overrides: [obs=state]
+overrides: [obs=privileged]
 epochs: 2
 eval_every: 2
 rollouts: 2

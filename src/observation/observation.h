@@ -1,0 +1,44 @@
+// The observation contract: one piece of code turns what a control step offers
+// (the measured configuration, the task's object state, the ego image) into
+// what the policy sees in its mode, for a dataset frame in training and for a
+// live world in evaluation alike. No libtorch, no MuJoCo.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "policy/config.h"
+#include "robot/robot_model.h"
+#include "spaces/spaces.h"
+
+namespace lookat::observation {
+
+/// One environment's observation at one step, in a run's space and mode.
+struct Observation {
+  Eigen::VectorXd state;              ///< robot state in the space (+ object state when privileged)
+  std::vector<std::uint8_t> ego_rgb;  ///< H x W x 3 in image mode, else empty
+};
+
+/// What one control step offers, wherever it comes from.
+struct Frame {
+  const robot::Config& qpos;             ///< measured configuration c
+  std::span<const double> object;        ///< the task's object state (sim::World::object_state's layout)
+  std::span<const std::uint8_t> ego_rgb; ///< H x W x 3, or empty when the mode needs none
+};
+
+/// \brief Whether a mode shows the policy the ego image.
+bool uses_image(policy::ObsMode mode);
+
+/// \brief The low-dimensional part: the robot state in the space, followed by
+/// the object state in privileged mode only.
+Eigen::VectorXd state_vector(policy::ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
+                             const Frame& frame);
+
+/// \brief The whole observation; throws when image mode gets no image.
+Observation observe(policy::ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
+                    const Frame& frame);
+
+}  // namespace lookat::observation

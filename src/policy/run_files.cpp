@@ -1,0 +1,75 @@
+#include "policy/run_files.h"
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "data/atomic_file.h"
+
+namespace lookat::policy {
+namespace fs = std::filesystem;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  try {
+    return nlohmann::json::parse(read_text(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path.string() + " is damaged (" + e.what() + "); restore it or train the run again");
+  }
+}
+
+void save_checkpoint(const fs::path& path, DiffusionPolicy& model, DiffusionPolicy& ema,
+                     torch::optim::AdamW& optimizer, const Checkpoint& at) {
+  torch::serialize::OutputArchive root, m, e, o;
+  model->save(m);
+  ema->save(e);
+  optimizer.save(o);
+  root.write("model", m);
+  root.write("ema", e);
+  root.write("optimizer", o);
+  root.write("epoch", torch::tensor(static_cast<int64_t>(at.epoch)));
+  root.write("step", torch::tensor(static_cast<int64_t>(at.step)));
+  // Serialised in memory, then written atomically: libtorch's file writer
+  // terminates the program when a write fails (it throws from a destructor).
+  std::ostringstream bytes;
+  root.save_to(bytes);
+  try {
+    data::write_file_atomically(path, bytes.str(), /*force=*/true);
+  } catch (const std::runtime_error& err) {
+    throw std::runtime_error(std::string(err.what()) + "; the checkpoints before it are kept");
+  }
+}
+
+Checkpoint load_checkpoint(const fs::path& path, DiffusionPolicy& model, DiffusionPolicy* ema,
+                           torch::optim::AdamW* optimizer) {
+  torch::serialize::InputArchive root, m, e, o;
+  try {
+    root.load_from(path.string(), model->device);
+    root.read("model", m);
+    model->load(m);
+    if (ema) {
+      root.read("ema", e);
+      (*ema)->load(e);
+    }
+    if (optimizer) {
+      root.read("optimizer", o);
+      optimizer->load(o);
+    }
+    torch::Tensor epoch, step;
+    root.read("epoch", epoch);
+    root.read("step", step);
+    return {static_cast<int>(epoch.item<int64_t>()), step.item<int64_t>()};
+  } catch (const c10::Error& err) {
+    throw std::runtime_error(path.string() + " is not a checkpoint of this run's model (" +
+                             std::string(err.what_without_backtrace()).substr(0, 200) + ")");
+  }
+}
+
+}  // namespace lookat::policy

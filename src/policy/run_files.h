@@ -1,0 +1,34 @@
+// The files of a run directory: config.yaml, run.json and the checkpoints.
+// Internal to policy.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "policy/diffusion.h"
+
+namespace lookat::policy {
+
+/// \brief A file's text; throws naming it when it cannot be read.
+std::string read_text(const std::filesystem::path& path);
+/// \brief A JSON file; a damaged one is an error that names it.
+nlohmann::json read_json(const std::filesystem::path& path);
+
+/// Where training stands: epochs finished and gradient steps taken.
+struct Checkpoint {
+  int epoch = 0;
+  long step = 0;
+};
+
+/// \brief Writes model, EMA and optimiser atomically (the previous file stays on failure).
+void save_checkpoint(const std::filesystem::path& path, DiffusionPolicy& model, DiffusionPolicy& ema,
+                     torch::optim::AdamW& optimizer, const Checkpoint& at);
+/// \brief Reads what is asked for (ema and optimizer may be null); throws
+/// naming the file when it does not fit the model.
+Checkpoint load_checkpoint(const std::filesystem::path& path, DiffusionPolicy& model, DiffusionPolicy* ema,
+                           torch::optim::AdamW* optimizer);
+
+}  // namespace lookat::policy

@@ -1,0 +1,68 @@
+// The observation contract against a live world: what each mode lets the
+// policy know about the cube when the camera does not look at it.
+#include "observation/observation.h"
+
+#include <gtest/gtest.h>
+
+#include "robot/kinematics.h"
+#include "sim/world.h"
+
+namespace lookat::observation {
+namespace {
+
+using policy::ObsMode;
+
+struct Seen {
+  Observation image, privileged;
+  std::vector<double> objects;
+};
+
+// Resets pick_place with `seed`, drives the viewpoint arm to `view` and lets it settle.
+Seen observe_after(std::uint64_t seed, const robot::Config& view) {
+  sim::World world("pick_place", {48, 48, false});
+  world.reset(seed);
+  for (int i = 0; i < 150; ++i) world.step(view);
+  const sim::Image ego = world.render(sim::View::ego);
+  const robot::Config q = world.configuration();
+  const std::vector<double> objects = world.object_state();
+  const spaces::Space& space = spaces::by_name("L_E");
+  const Frame frame{q, objects, ego.rgb};
+  return {observe(ObsMode::image, space, robot::default_model(), frame),
+          observe(ObsMode::privileged, space, robot::default_model(), frame), objects};
+}
+
+robot::Config looking(double j2, double j4, double j6) {
+  robot::Config c = robot::default_model().home;
+  c[10] = j2;  // viewpoint J2, J4, J6
+  c[12] = j4;
+  c[14] = j6;
+  return c;
+}
+
+TEST(Observation, ACameraTurnedAwayCarriesNoTraceOfTheCubeWhilePrivilegedStateDoes) {
+  const robot::Config up = looking(-1.0, 1.0, -1.0);
+  ASSERT_GT(robot::forward_kinematics(robot::default_model(), up).camera.R_world.col(2).z(), 0.95);  // at the ceiling
+  const Seen a = observe_after(1, up), b = observe_after(2, up);
+  ASSERT_NE(a.objects, b.objects);  // the cube starts elsewhere
+  EXPECT_EQ(a.image.ego_rgb, b.image.ego_rgb);
+  // The robot's own state: the same to rounding (the solver's contact order
+  // differs with the cube's position by a few ulps, not by its millimetres).
+  EXPECT_LT((a.image.state - b.image.state).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NE(a.privileged.state, b.privileged.state);
+  EXPECT_TRUE(a.privileged.ego_rgb.empty());
+  EXPECT_EQ(a.privileged.state.size(), a.image.state.size() + static_cast<long>(a.objects.size()));
+  // Looking at the table (its home pose), the same two seeds do look different.
+  const Seen c = observe_after(1, robot::default_model().home), d = observe_after(2, robot::default_model().home);
+  EXPECT_NE(c.image.ego_rgb, d.image.ego_rgb);
+}
+
+TEST(Observation, ImageModeWithoutAnImageIsAnError) {
+  const robot::Config q = robot::default_model().home;
+  const std::vector<double> objects(10, 0.0);
+  EXPECT_THROW(observe(ObsMode::image, spaces::by_name("C"), robot::default_model(), {q, objects, {}}),
+               std::invalid_argument);
+  EXPECT_EQ(state_vector(ObsMode::image, spaces::by_name("C"), robot::default_model(), {q, objects, {}}).size(), 17);
+}
+
+}  // namespace
+}  // namespace lookat::observation
