@@ -11,7 +11,7 @@ collect_seed: 0
 image_size: 96
 preset: cpu
 overrides: [obs=image, lr=1.0e-3, warmup_steps=500, steps_per_epoch=1000]
-epochs: {pick_place: 16, microwave: 8}
+epochs: {pick_place: 12, microwave: 6}
 eval_every: 4
 rollouts: 50
 eval_seed: 1000000

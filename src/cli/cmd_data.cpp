@@ -43,19 +43,16 @@ void add_collect(CLI::App& app, Action& action) {
                                  "time (Ctrl-C) and continue with --resume: finished episodes are kept.");
   auto o = std::make_shared<expert::CollectOptions>();
   auto image = std::make_shared<std::string>("96x96");
-  auto seed = std::make_shared<long long>(0);
   cmd->add_option("--task", o->task, "task: " + tasks_joined())->required();
   cmd->add_option("--episodes", o->episodes, "successful demonstrations to keep")->capture_default_str();
-  cmd->add_option("--seed", *seed, "seed of the first episode (episode i uses seed + i)")->capture_default_str();
+  add_seed_option(cmd, "--seed", o->seed, "seed of the first episode (episode i uses seed + i)");
   cmd->add_option("--out", o->out, "dataset file to write (.h5)")->required();
   cmd->add_option("--image", *image, "ego image size WxH (the paper used 256x192)")->capture_default_str();
   cmd->add_option("--workers", o->workers, "episodes simulated in parallel")->capture_default_str();
   cmd->add_flag("--force", o->force, "overwrite an existing dataset, discard an interrupted collection");
   cmd->add_flag("--resume", o->resume, "continue an interrupted collection of the same options");
-  cmd->callback([&action, o, image, seed] {
-    action = [o, image, seed] {
-      if (*seed < 0) throw std::invalid_argument("--seed must not be negative, got " + std::to_string(*seed));
-      o->seed = static_cast<std::uint64_t>(*seed);
+  cmd->callback([&action, o, image] {
+    action = [o, image] {
       std::tie(o->image_width, o->image_height) = parse_image_size(*image);
       install_interrupt_handler();
       std::unique_ptr<Progress> bar;

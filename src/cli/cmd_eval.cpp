@@ -7,6 +7,7 @@
 #include "cli/interrupt.h"
 #include "cli/progress.h"
 #include "eval/evaluate.h"
+#include "sim/world.h"
 
 namespace lookat::cli {
 
@@ -18,20 +19,22 @@ void add_eval_command(CLI::App& app, Action& action) {
       "and --video K MP4s (ego and overview) in the run directory.");
   auto o = std::make_shared<eval::EvalOptions>();
   auto run = std::make_shared<std::string>();
-  auto seed = std::make_shared<long long>(1000000);
   cmd->add_option("run", *run, "run directory from lookat train")->required();
   cmd->add_option("--episodes", o->episodes, "rollouts")->capture_default_str();
-  cmd->add_option("--seed", *seed, "seed of the first rollout (never one used for training)")->capture_default_str();
+  add_seed_option(cmd, "--seed", o->first_seed, "seed of the first rollout (never one used for training)");
   cmd->add_option("--checkpoint", o->checkpoint, "latest or an epoch number")->capture_default_str();
   cmd->add_option("--video", o->videos, "MP4s of the first K rollouts")->capture_default_str();
-  cmd->add_option("--workers", o->workers, "rollouts run in parallel (threads; the results do not depend on it)")->capture_default_str();
+  cmd->add_option("--workers", o->workers, "rollouts run in parallel (threads; the results do not depend on it)")
+      ->capture_default_str();
   cmd->add_flag("--force", o->force, "evaluate again over an existing result");
   cmd->add_flag("--resume", o->resume, "continue an interrupted evaluation");
-  cmd->callback([&action, o, run, seed] {
+  cmd->callback([&action, o, run] {
     action = [=] {
-      if (*seed < 0) throw std::invalid_argument("--seed must not be negative, got " + std::to_string(*seed));
       if (o->videos < 0) throw std::invalid_argument("--video must not be negative");
-      o->first_seed = static_cast<std::uint64_t>(*seed);
+      if (o->episodes < 1) throw std::invalid_argument("--episodes must be at least 1");
+      if (o->first_seed + static_cast<std::uint64_t>(o->episodes) - 1 > sim::kMaxSeed) {
+        throw std::invalid_argument("--seed + --episodes - 1 must be at most " + std::to_string(sim::kMaxSeed));
+      }
       o->run_dir = *run;
       install_interrupt_handler();
       Progress bar("eval", o->episodes);

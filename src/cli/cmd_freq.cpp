@@ -4,10 +4,29 @@
 #include <sstream>
 
 #include "analysis/frequency.h"
+#include <charconv>
+
 #include "cli/commands.h"
+#include "sim/world.h"
 #include "spaces/spaces.h"
 
 namespace lookat::cli {
+
+CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& seed, const std::string& help) {
+  const std::string range = "[0, " + std::to_string(sim::kMaxSeed) + "]";
+  return cmd
+      ->add_option_function<std::string>(
+          name,
+          [&seed, name, range](const std::string& text) {
+            std::uint64_t value = 0;
+            const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+            if (error != std::errc() || end != text.data() + text.size() || value > sim::kMaxSeed) {
+              throw CLI::ValidationError(name, "a seed must be an integer in " + range + ", got '" + text + "'");
+            }
+            seed = value;
+          },
+          help + " (an integer in " + range + ", default " + std::to_string(seed) + ")");
+}
 
 std::vector<std::string> parse_space_list(const std::string& text) {
   std::vector<std::string> names;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,5 +27,9 @@ void add_study_commands(CLI::App& app, Action& action);  ///< study, demo
 
 /// "all" or a comma-separated list of space names, checked.
 std::vector<std::string> parse_space_list(const std::string& text);
+
+/// \brief An option that takes a seed: an integer in [0, sim::kMaxSeed],
+/// anything else refused with the range. `seed` keeps its value as the default.
+CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& seed, const std::string& help);
 
 }  // namespace lookat::cli

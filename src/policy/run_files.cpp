@@ -5,24 +5,15 @@
 #include <stdexcept>
 
 #include "data/atomic_file.h"
+#include "data/json_file.h"
 
 namespace lookat::policy {
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_text(const fs::path& path) { return data::read_text_file(path); }
 
 nlohmann::json read_json(const fs::path& path) {
-  try {
-    return nlohmann::json::parse(read_text(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path.string() + " is damaged (" + e.what() + "); restore it or train the run again");
-  }
+  return data::read_json_file(path, "restore it or train the run again");
 }
 
 void save_checkpoint(const fs::path& path, DiffusionPolicy& model, DiffusionPolicy& ema,

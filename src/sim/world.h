@@ -26,6 +26,11 @@ struct WorldSettings {
   bool shadows = false;   ///< ~8x slower to render on a CPU
 };
 
+/// The largest seed: every seed is written into JSON (summaries, run.json),
+/// whose readers in JavaScript and many other languages hold integers exactly
+/// only up to 2^53 - 1.
+inline constexpr std::uint64_t kMaxSeed = (1ULL << 53) - 1;
+
 inline constexpr int kSubsteps = 10;            ///< physics steps per control step
 inline constexpr double kControlHz = 50.0;      ///< control steps per second
 

@@ -77,11 +77,13 @@ void validate(const StudyConfig& c, const std::string& where) {
     }
   }
   require(c.demos >= 1, at + "demos must be at least 1");
-  require(c.collect_seed >= 0, at + "collect_seed must not be negative");
+  require(c.collect_seed >= 0 && static_cast<std::uint64_t>(c.collect_seed) + c.demos <= sim::kMaxSeed,
+          at + "collect_seed must be in [0, " + std::to_string(sim::kMaxSeed) + "] (with demos)");
   require(c.image_size >= 16 && c.image_size <= 1024, at + "image_size must be in [16, 1024]");
   require(c.eval_every >= 1, at + "eval_every must be at least 1");
   require(c.rollouts >= 1, at + "rollouts must be at least 1");
-  require(c.eval_seed >= 0, at + "eval_seed must not be negative");
+  require(c.eval_seed >= 0 && static_cast<std::uint64_t>(c.eval_seed) + c.rollouts <= sim::kMaxSeed,
+          at + "eval_seed must be in [0, " + std::to_string(sim::kMaxSeed) + "] (with rollouts)");
   require(c.videos >= 0 && c.videos <= c.rollouts, at + "videos must be in [0, rollouts]");
   require(c.workers >= 1, at + "workers must be at least 1");
   policy::PolicyConfig p = policy::load_config(c.preset);  // names the presets there are

@@ -17,6 +17,7 @@
 #include "analysis/report.h"
 #include "data/atomic_file.h"
 #include "data/dataset.h"
+#include "data/json_file.h"
 #include "expert/collect.h"
 #include "policy/config.h"
 #include "spaces/spaces.h"
@@ -216,7 +217,7 @@ void Study::prepare() {
   }
   for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
   data::write_file_atomically(config, yaml, true);
-  if (fs::exists(o_.out / "timings.json")) timings_ = nlohmann::ordered_json::parse(read_text(o_.out / "timings.json"));
+  if (fs::exists(o_.out / "timings.json")) timings_ = data::read_json_file<nlohmann::ordered_json>(o_.out / "timings.json", "delete it to rerun the study's timings from here on");
   program_ = freeze_program(o_.program, o_.out / "bin" / "lookat");
 }
 
@@ -361,7 +362,7 @@ analysis::StudyReport Study::gather() const {
     std::map<std::string, double> hfc;
     const fs::path hfc_file = analysis::frequency_files(freq_dir(task)).json;
     if (fs::exists(hfc_file)) {
-      const nlohmann::json parsed = nlohmann::json::parse(read_text(hfc_file));  // outlives the loop
+      const nlohmann::json parsed = data::read_json_file(hfc_file, "delete its folder and rerun the study");  // outlives the loop
       for (const auto& s : parsed.at("spaces")) {
         hfc[s.at("space").get<std::string>()] = s.at("hfc").get<double>();
       }
@@ -377,7 +378,7 @@ analysis::StudyReport Study::gather() const {
         ++evals_total;
         if (!fs::exists(file)) continue;
         ++evals_done;
-        const nlohmann::json s = nlohmann::json::parse(read_text(file));
+        const nlohmann::json s = data::read_json_file(file, "delete its eval folder and rerun the study");
         const auto number = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };  // null: no success
         cell.evals.push_back({epoch, s.at("episodes"), s.at("success_rate"), s.at("success_ci95")[0],
                               s.at("success_ci95")[1], number(s.at("duration_mean_steps")),

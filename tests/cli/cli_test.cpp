@@ -297,7 +297,8 @@ TEST(CliData, BadInputsAreNamed) {
   std::ofstream(dir / "notes.h5") << "not a dataset";
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"collect --task pick_place --episodes 0 --out " + (dir / "a.h5"), "--episodes must be at least 1"},
-      {"collect --task pick_place --seed -4 --out " + (dir / "a.h5"), "--seed must not be negative"},
+      {"collect --task pick_place --seed -4 --out " + (dir / "a.h5"), "a seed must be an integer in [0, 9007199254740991], got '-4'"},
+      {"collect --task pick_place --seed 99999999999999999999 --out " + (dir / "a.h5"), "a seed must be an integer in [0, 9007199254740991]"},
       {"collect --task pick_place --image 0x96 --out " + (dir / "a.h5"), "--image sizes must be between"},
       {"collect --task pick_place --image big --out " + (dir / "a.h5"), "--image must look like 96x96"},
       {"collect --task fold_laundry --out " + (dir / "a.h5"), "unknown task 'fold_laundry'"},
@@ -338,6 +339,9 @@ TEST(CliData, CtrlCKeepsFinishedEpisodesAndResumeFinishesTheSameDataset) {
 TEST(CliTrain, BadInputsAreNamed) {
   TempDir dir;
   std::ofstream(dir / "notes.h5") << "not a dataset";
+  fs::create_directories(dir / "broken");
+  std::ofstream(dir / "broken/run.json") << "{\"space\": \"L_E\",";
+  std::ofstream(dir / "broken/config.yaml") << "obs: image\n";
   const std::string data = " --data " + (dir / "notes.h5") + " --out " + (dir / "run");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"train --space L_X" + data, "unknown space 'L_X'"},
@@ -352,7 +356,10 @@ TEST(CliTrain, BadInputsAreNamed) {
       {"train --preset " + (dir / "missing.yaml") + data, "cannot read config"},
       {"bench policy --preset tiny colour=red", "unknown key 'colour'"},
       {"eval " + (dir / "nowhere"), "is not a run directory"},
-      {"eval " + (dir / "nowhere") + " --seed -1", "--seed must not be negative"},
+      {"eval " + (dir / "nowhere") + " --seed -1", "a seed must be an integer in [0, 9007199254740991], got '-1'"},
+      {"eval " + (dir / "nowhere") + " --seed 99999999999999999999", "a seed must be an integer in [0, 9007199254740991]"},
+      {"eval " + (dir / "nowhere") + " --seed 12abc", "got '12abc'"},
+      {"eval " + (dir / "broken"), "run.json is damaged"},
       {"eval " + (dir / "nowhere") + " --video -2", "--video must not be negative"},
   };
   for (const auto& [args, message] : cases) {
