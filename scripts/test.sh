@@ -10,7 +10,7 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/build.sh"
 cd "${LOOKAT_BUILD_DIR:-$root/build}"
 # Tests run two at a time and each uses one thread (see DESIGN.md).
-ctest --output-on-failure -j "${LOOKAT_JOBS:-$(nproc)}"
+ctest --output-on-failure --timeout 900 -j "${LOOKAT_JOBS:-$(nproc)}"
 
 if [ "${LOOKAT_SANITIZE_TESTS:-1}" = 1 ]; then
   asan="${LOOKAT_ASAN_BUILD_DIR:-$root/build-asan}"

@@ -26,10 +26,17 @@ void add_eval_command(CLI::App& app, Action& action) {
   cmd->add_option("--video", o->videos, "MP4s of the first K rollouts")->capture_default_str();
   cmd->add_option("--workers", o->workers, "rollouts run in parallel (threads; the results do not depend on it)")
       ->capture_default_str();
+  auto viewpoint = std::make_shared<std::string>("follow");
+  cmd->add_option("--viewpoint", *viewpoint,
+                  "follow (the policy moves the camera), or hold-after:T: the viewpoint arm follows the policy\n"
+                  "for T seconds, then holds its pose (hold-after:0: it never leaves the parked start);\n"
+                  "results go to eval/<checkpoint>-hold-after-Ts/")
+      ->capture_default_str();
   cmd->add_flag("--force", o->force, "evaluate again over an existing result");
   cmd->add_flag("--resume", o->resume, "continue an interrupted evaluation");
-  cmd->callback([&action, o, run] {
+  cmd->callback([&action, o, run, viewpoint] {
     action = [=] {
+      o->viewpoint = eval::parse_viewpoint(*viewpoint);
       if (o->videos < 0) throw std::invalid_argument("--video must not be negative");
       if (o->episodes < 1) throw std::invalid_argument("--episodes must be at least 1");
       if (o->first_seed + static_cast<std::uint64_t>(o->episodes) - 1 > sim::kMaxSeed) {

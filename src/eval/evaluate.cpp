@@ -7,6 +7,7 @@
 #include <deque>
 #include <exception>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -16,6 +17,7 @@
 #include <thread>
 
 #include "data/atomic_file.h"
+#include "data/kill_point.h"
 #include "data/provenance.h"
 #include "observation/observation.h"
 #include "policy/policy.h"
@@ -34,14 +36,45 @@ std::pair<double, double> wilson_interval(int k, int n, double z) {
 }
 
 Move plan_move(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action,
-               const robot::Config& c_now, int stride) {
+               const robot::Config& c_now, int stride, bool hold_viewpoint) {
   if (stride < 1) throw std::invalid_argument("a move needs at least one control step");
-  const spaces::Decoded d = spaces::decode(space, solver, action, c_now);
+  const spaces::Decoded d = hold_viewpoint ? spaces::decode_gripper_arm(space, solver, action, c_now)
+                                           : spaces::decode(space, solver, action, c_now);
   Move m;
   m.converged = d.ik.status == ik::Status::converged;
   for (int k = 1; k <= stride; ++k) m.commands.push_back(c_now + (static_cast<double>(k) / stride) * (d.q - c_now));
   m.commands.back() = d.q;  // exactly, without rounding
   return m;
+}
+
+Viewpoint parse_viewpoint(const std::string& text) {
+  if (text == "follow") return {};
+  const std::string prefix = "hold-after:";
+  if (text.rfind(prefix, 0) == 0) {
+    const std::string number = text.substr(prefix.size());
+    char* end = nullptr;
+    const double seconds = std::strtod(number.c_str(), &end);
+    if (!number.empty() && end == number.c_str() + number.size() && std::isfinite(seconds) && seconds >= 0 &&
+        seconds <= 3600) {
+      return {true, seconds};
+    }
+  }
+  throw std::invalid_argument("--viewpoint must be follow or hold-after:T with T in seconds (0 to 3600, e.g. "
+                              "hold-after:2.5), got '" + text + "'");
+}
+
+std::string to_string(const Viewpoint& v) {
+  if (!v.hold) return "follow";
+  std::ostringstream text;
+  text << "hold-after:" << v.hold_after_s;
+  return text.str();
+}
+
+std::string eval_folder_name(const std::string& checkpoint_name, const Viewpoint& v) {
+  if (!v.hold) return checkpoint_name;
+  std::ostringstream text;
+  text << checkpoint_name << "-hold-after-" << v.hold_after_s << "s";
+  return text.str();
 }
 
 bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action, sim::World& world,
@@ -89,8 +122,11 @@ std::vector<Rollout> read_rollouts(const fs::path& csv) {
 // each action over `stride` steps. Returns nothing when stopped.
 std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& space, const robot::RobotModel& model,
                                    sim::World& world,
-                                   ik::Solver& solver, std::uint64_t seed, sim::Mp4Writer* video,
-                                   const std::function<bool()>& stop) {
+                                   ik::Solver& solver, std::uint64_t seed, const Viewpoint& viewpoint,
+                                   sim::Mp4Writer* video, const std::function<bool()>& stop) {
+  // The control step from which the viewpoint arm holds its pose.
+  const long hold_from = viewpoint.hold ? std::lround(viewpoint.hold_after_s * sim::kControlHz)
+                                        : std::numeric_limits<long>::max();
   const policy::ObsMode mode = net.config().obs;
   const bool image_mode = observation::uses_image(mode);
   const int n_obs = net.config().n_obs_steps;
@@ -123,7 +159,7 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
       queued.assign(chunks[0].begin(), chunks[0].end());
     }
     if (commands.empty()) {
-      const Move m = plan_move(space, solver, queued.front(), world.command(), stride);
+      const Move m = plan_move(space, solver, queued.front(), world.command(), stride, rollout.steps >= hold_from);
       queued.pop_front();
       rollout.ik_failures += !m.converged;
       commands.assign(m.commands.begin(), m.commands.end());
@@ -154,7 +190,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                   "--seed so that the evaluation seeds are held out");
     }
   }
-  const fs::path out = o.run_dir / "eval" / checkpoint_name;
+  const fs::path out = o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.viewpoint);
   const fs::path csv = out / "rollouts.csv";
   if (fs::exists(out / "summary.json") && !o.force) {
     throw std::runtime_error((out / "summary.json").string() + " already exists; pass --force to evaluate again");
@@ -218,7 +254,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                                    sim::kControlHz);
         }
         const auto stop_now = [&] { return stopped || failed || stop(); };
-        const std::optional<Rollout> r = run_rollout(net, space, robot::default_model(), world, solver, seed, video.get(), stop_now);
+        const std::optional<Rollout> r = run_rollout(net, space, robot::default_model(), world, solver, seed, o.viewpoint, video.get(), stop_now);
         if (!r) {
           stopped = true;
           return;
@@ -228,6 +264,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
         finished[seed] = *r;
         csv_out << rollout_row(*r) << std::flush;
         if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
+        data::kill_point("eval-rollout");
         progress.last = *r;
         ++progress.done;
         progress.successes += r->success;
@@ -291,6 +328,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                   {"duration_std_steps", successes ? nlohmann::json(s.duration_std_steps) : nlohmann::json()},
                                   {"wall_s", s.wall_s},
                                   {"obs", policy::to_string(net.config().obs)},
+                                  {"viewpoint", to_string(o.viewpoint)},
                                   {"commit", data::lookat_commit()}};
   data::write_file_atomically(out / "summary.json", summary.dump(2) + "\n", true);
   return s;

@@ -1,5 +1,6 @@
 #include "expert/collect.h"
 
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -14,6 +15,7 @@
 
 #include "data/atomic_file.h"
 #include "data/dataset.h"
+#include "data/kill_point.h"
 #include "expert/expert.h"
 #include "sim/world.h"
 
@@ -157,6 +159,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
         steps += episode.length();
         if (episode.success) {
           data::write_episode_file(parts / attempt_name(attempt, ".h5"), episode);
+          data::kill_point("collect-episode");
         } else {
           data::write_file_atomically(parts / attempt_name(attempt, ".failed"), "expert failed\n", true);
         }

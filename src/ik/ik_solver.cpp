@@ -349,8 +349,15 @@ Solver::~Solver() = default;
 Result Solver::solve(const EeTarget& target, const Config& q_start) { return run(target, q_start); }
 Result Solver::solve(const LookAtTarget& target, const Config& q_start) { return run(target, q_start); }
 
+Result Solver::solve_gripper_arm(const Vec3& p_m, const Mat3& R_m, const Config& q_start) {
+  // As EE IK with the camera's target where the camera is: its terms are
+  // zero, and the viewpoint stage is not run, so its joints stay as they are.
+  const robot::Kinematics k = robot::forward_kinematics(model_, robot::finite_within_limits(model_, q_start));
+  return run(EeTarget{p_m, R_m, k.camera.p_world, k.camera.R_world}, q_start, /*gripper_arm_only=*/true);
+}
+
 template <typename Target>
-Result Solver::run(const Target& target, const Config& q_start) {
+Result Solver::run(const Target& target, const Config& q_start, bool gripper_arm_only) {
   const auto t0 = std::chrono::steady_clock::now();
   Result result;
   // A start with NaN or infinite entries falls back to the home pose there.
@@ -388,6 +395,16 @@ Result Solver::run(const Target& target, const Config& q_start) {
   const Settings view = view_stage(settings_);
   predict(model_, manip, target, robot::Arm::manipulation, x);
   optimise(nlopt_->manip, manip);
+  if (gripper_arm_only) {
+    result.q = robot::clamp_to_limits(model_, config_from(x, start[robot::kGripper]));
+    result.q.segment<robot::kArmDofs>(robot::arm_offset(robot::Arm::viewpoint)) =
+        start.segment<robot::kArmDofs>(robot::arm_offset(robot::Arm::viewpoint));
+    result.cost = cost_of(model_, settings_, target, result.q.head<kSolveDim>(), nullptr);
+    result.errors = errors_of(model_, settings_, target, result.q);
+    result.status = within_tolerance(settings_, target, result.errors) ? Status::converged : Status::not_converged;
+    result.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+  }
   predict(model_, view, target, robot::Arm::viewpoint, x);
   optimise(nlopt_->view, view);
   if (std::is_same_v<Target, LookAtTarget> && !within_tolerance(settings_, target, errors_now())) {

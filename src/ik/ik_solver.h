@@ -115,6 +115,11 @@ class Solver {
   Result solve(const EeTarget& target, const Config& q_start);
   /// \brief Solves Look-At IK warm-started from q_start (clamped into the limits).
   Result solve(const LookAtTarget& target, const Config& q_start);
+  /// \brief Moves the gripper arm alone (rail and J1..J7) to the TCP pose
+  /// (p_m, R_m); the viewpoint arm keeps q_start's joints exactly. For a
+  /// camera that holds its pose (eval --viewpoint hold-after) or is parked
+  /// (fixed-camera baselines). Converged on the TCP's tolerances.
+  Result solve_gripper_arm(const Vec3& p_m, const Mat3& R_m, const Config& q_start);
 
   const Settings& settings() const { return settings_; }
   const robot::RobotModel& model() const { return model_; }
@@ -122,7 +127,7 @@ class Solver {
  private:
   struct Nlopt;
   template <typename Target>
-  Result run(const Target& target, const Config& q_start);
+  Result run(const Target& target, const Config& q_start, bool gripper_arm_only = false);
 
   const robot::RobotModel& model_;
   Settings settings_;

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "data/atomic_file.h"
+#include "data/kill_point.h"
 #include "data/normalizer.h"
 #include "data/provenance.h"
 #include "policy/batches.h"
@@ -160,6 +161,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
       ++at.step;
       averager.update(static_cast<int>(at.step));
       loss_sum += loss.item<double>();
+      data::kill_point("train-step");
     }
     at.epoch = epoch;
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();

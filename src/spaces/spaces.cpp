@@ -210,6 +210,29 @@ Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x,
   return out;
 }
 
+Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now) {
+  const robot::RobotModel& model = solver.model();
+  const int view = robot::arm_offset(robot::Arm::viewpoint);
+  if (space.inverse == Inverse::identity) {
+    Decoded d = decode(space, solver, x, c_now);
+    d.q.segment<robot::kArmDofs>(view) = robot::finite_within_limits(model, c_now).segment<robot::kArmDofs>(view);
+    d.ik.q = d.q;
+    return d;
+  }
+  if (x.size() != space.dim) {
+    throw std::invalid_argument("space " + std::string(space.name) + " has " + std::to_string(space.dim) +
+                                " dimensions, got a vector of " + std::to_string(x.size()));
+  }
+  const double g = x[space.dim - 1];
+  Config start = c_now;
+  if (std::isfinite(g)) start[robot::kGripper] = std::clamp(g, 0.0, model.gripper_max_width);
+  Decoded out;
+  out.ik = solver.solve_gripper_arm(x.segment<3>(0), get_rotation(space.rotation, x, 3), start);
+  if (!std::isfinite(g) && out.ik.status == ik::Status::converged) out.ik.status = ik::Status::invalid_input;
+  out.q = out.ik.q;
+  return out;
+}
+
 Bounds bounds(const Space& space, const robot::RobotModel& model) {
   Bounds b{Eigen::VectorXd(space.dim), Eigen::VectorXd(space.dim)};
   if (space.rotation == Rotation::none) {

@@ -67,6 +67,11 @@ struct Decoded {
 /// and axes are normalised first (a network's output is not unit length).
 Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now);
 
+/// \brief As decode, but the viewpoint arm keeps c_now's joints: x's camera
+/// part is ignored, its gripper part reached by the gripper arm alone (C: its
+/// joints as given; the others: ik::Solver::solve_gripper_arm).
+Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now);
+
 /// \brief Bounds every reachable value lies within, per dimension: joint limits
 /// for C; the arms' reach for positions; the ranges of the representations.
 struct Bounds {

@@ -18,6 +18,7 @@
 #include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "data/json_file.h"
+#include "data/kill_point.h"
 #include "expert/collect.h"
 #include "policy/config.h"
 #include "spaces/spaces.h"
@@ -172,6 +173,7 @@ class Study {
       }
     }
     event(stage + (reused ? " (done before)" : " done"));
+    if (!reused) data::kill_point("study-stage");
   }
   bool stopping() const { return stop_(); }
 

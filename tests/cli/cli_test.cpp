@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
-#include <random>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -485,16 +485,14 @@ TEST(CliStudy, BadConfigsAreNamed) {
 // Starts `lookat args` in the background, waits until `ready` (a shell test)
 // holds, lets it run a random while longer, kills it with SIGKILL and waits.
 // Returns the exit status the shell saw (137 for a kill).
-int kill_at_random_moment(const std::string& args, const std::string& ready, double max_delay_s) {
-  static std::mt19937 rng(std::random_device{}());
-  const double delay = std::uniform_real_distribution<double>(0.0, max_delay_s)(rng);
-  std::ostringstream script;
-  script << std::string(LOOKAT_BIN) << " " << args << " >/dev/null 2>&1 & pid=$!; "
-         << "for i in $(seq 600); do " << ready << " && break; sleep 0.05; done; sleep " << delay
-         << "; kill -KILL $pid; wait $pid";
-  std::cerr << "killing after " << delay << " s: " << args << "\n";
-  return run_shell("sh -c '" + script.str() + "'").exit_code;
+// Runs `lookat args` until it kills itself (SIGKILL, as a crash would) the
+// count-th time it passes `phase` (data/kill_point.h); returns its exit status.
+int kill_at(const std::string& phase, int count, const std::string& args) {
+  return run_shell("LOOKAT_TEST_KILL_AT=" + phase + ":" + std::to_string(count) + " " + std::string(LOOKAT_BIN) + " " +
+                   args)
+      .exit_code;
 }
+constexpr int kKilled = 128 + SIGKILL;
 
 // What a run's metrics say, without the timings.
 std::string losses(const std::string& metrics) {
@@ -529,29 +527,32 @@ TEST(CliKill, CollectTrainAndEvalKilledAndResumedEqualUninterruptedRuns) {
   const std::string collect = "collect --task pick_place --episodes 6 --seed 5 --image 16x16 --out ";
   ASSERT_EQ(lookat(collect + (dir / "straight.h5")).exit_code, 0);
   const std::string killed = dir / "killed.h5";
-  kill_at_random_moment(collect + killed, "ls " + killed + ".parts/*.h5 >/dev/null 2>&1", 1.5);
-  Invocation r = lookat(collect + killed + (fs::exists(killed) ? " --force" : " --resume"));
+  ASSERT_EQ(kill_at("collect-episode", 3, collect + killed + " --workers 1"), kKilled);
+  ASSERT_FALSE(fs::exists(killed));
+  Invocation r = lookat(collect + killed + " --resume");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(slurp(dir / "straight.h5"), slurp(killed));
 
   // train: the resumed run has every epoch's loss of the uninterrupted one, bit for bit.
   const std::string train = "train --data " + killed + " --space L_E --preset tiny --epochs 12 obs=state --out ";
-  ASSERT_EQ(lookat(train + (dir / "run_straight")).exit_code, 0);
   const std::string run = dir / "run_killed";
-  kill_at_random_moment(train + run, "test -s " + run + "/metrics.jsonl", 1.0);
-  r = lookat(train + run + (fs::exists(run + "/checkpoints/latest.pt") ? " --resume" : " --force"));
+  // Killed in the middle of an epoch (an epoch here is 40 steps): that epoch is trained again.
+  ASSERT_EQ(kill_at("train-step", 150, train + run + " steps_per_epoch=40"), kKilled);
+  ASSERT_EQ(losses(run + "/metrics.jsonl").substr(0, 2), "1:");
+  r = lookat(train + run + " steps_per_epoch=40 --resume");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(lookat(train + (dir / "run_straight") + " steps_per_epoch=40").exit_code, 0);
+  // (The weights themselves are compared in test_policy: libtorch's archives
+  // name modules by a per-process counter, so equal weights are not equal bytes.)
   EXPECT_EQ(losses(run + "/metrics.jsonl"), losses(dir / "run_straight/metrics.jsonl"));
-  EXPECT_EQ(slurp(run + "/checkpoints/epoch_12.pt").size(), slurp(dir / "run_straight/checkpoints/epoch_12.pt").size());
 
   // eval (one environment at a time, so batching is the same): same rollouts, same summary.
   const std::string eval = " --episodes 6 --workers 1";
   ASSERT_EQ(lookat("eval " + (dir / "run_straight") + eval).exit_code, 0);
-  kill_at_random_moment("eval " + run + eval, "test -s " + run + "/eval/latest/rollouts.csv", 3.0);
-  if (!fs::exists(run + "/eval/latest/summary.json")) {  // else it finished before the kill
-    r = lookat("eval " + run + eval + " --resume");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-  }
+  ASSERT_EQ(kill_at("eval-rollout", 3, "eval " + run + eval), kKilled);
+  ASSERT_FALSE(fs::exists(run + "/eval/latest/summary.json"));
+  r = lookat("eval " + run + eval + " --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(sorted_rows(run + "/eval/latest/rollouts.csv"), sorted_rows(dir / "run_straight/eval/latest/rollouts.csv"));
   EXPECT_EQ(without_wall_time(run + "/eval/latest/summary.json"),
             without_wall_time(dir / "run_straight/eval/latest/summary.json"));
@@ -561,7 +562,10 @@ TEST(CliKill, StudyKilledAndRerunEqualsAnUninterruptedStudy) {
   TempDir dir;
   ASSERT_EQ(lookat("study --config smoke --out " + (dir / "straight")).exit_code, 0);
   const std::string out = dir / "killed";
-  kill_at_random_moment("study --config smoke --out " + out, "test -d " + out + "/runs/pick_place_L_E", 8.0);
+  // Killed once the first cell has trained (stages: collect, freq, L_E train, ...).
+  ASSERT_EQ(kill_at("study-stage", 3, "study --config smoke --out " + out), kKilled);
+  ASSERT_TRUE(fs::exists(out + "/runs/pick_place_L_E/checkpoints/epoch_2.pt"));
+  ASSERT_FALSE(fs::exists(out + "/runs/pick_place_L_E/eval/epoch_2/summary.json"));
   const Invocation r = lookat("study --config smoke --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* summary : {"/runs/pick_place_L_E/eval/epoch_2/summary.json", "/runs/pick_place_C/eval/epoch_2/summary.json"}) {

@@ -93,6 +93,42 @@ TEST(PlanMove, InterpolatesLinearlyToTheDecodedAction) {
                std::invalid_argument);
 }
 
+TEST(PlanMove, AHeldViewpointKeepsItsJointsInEverySpace) {
+  ik::Solver solver;
+  const robot::RobotModel& model = robot::default_model();
+  const robot::Config from = model.home;
+  robot::Config to = from;
+  to[robot::kManipRail] += 0.05;
+  to[3] += 0.2;
+  to[robot::kViewRail] -= 0.1;  // the action would move the camera arm too
+  to[12] += 0.3;
+  const int view = robot::arm_offset(robot::Arm::viewpoint);
+  for (const char* name : {"C", "E_E", "L_E", "L_Q"}) {
+    const spaces::Space& space = spaces::by_name(name);
+    const Move m = plan_move(space, solver, spaces::encode(space, model, to), from, 5, /*hold_viewpoint=*/true);
+    EXPECT_TRUE(m.converged) << name;
+    for (const robot::Config& q : m.commands) {
+      EXPECT_EQ(q.segment<robot::kArmDofs>(view), from.segment<robot::kArmDofs>(view)) << name;
+    }
+    // The gripper arm still goes where the action sends the TCP.
+    const robot::Kinematics reached = robot::forward_kinematics(model, m.commands.back());
+    EXPECT_LT((reached.tcp.p_world - robot::forward_kinematics(model, to).tcp.p_world).norm(), 1e-4) << name;
+  }
+}
+
+TEST(Viewpoint, ParsesFollowAndHoldAfterAndNamesBadForms) {
+  EXPECT_FALSE(parse_viewpoint("follow").hold);
+  const Viewpoint v = parse_viewpoint("hold-after:2.5");
+  EXPECT_TRUE(v.hold);
+  EXPECT_DOUBLE_EQ(v.hold_after_s, 2.5);
+  EXPECT_EQ(to_string(v), "hold-after:2.5");
+  EXPECT_EQ(eval_folder_name("epoch_12", v), "epoch_12-hold-after-2.5s");
+  EXPECT_EQ(eval_folder_name("latest", parse_viewpoint("follow")), "latest");
+  for (const char* bad : {"hold", "hold-after:", "hold-after:-1", "hold-after:2s", "hold-after:nan", "freeze"}) {
+    EXPECT_THROW(parse_viewpoint(bad), std::invalid_argument) << bad;
+  }
+}
+
 using testing::TempDir;
 
 std::string slurp(const fs::path& p) {

@@ -150,6 +150,30 @@ TEST(IkSolver, ConvergesFromNearbySeeds) {
   }
 }
 
+TEST(IkSolver, TheGripperArmAloneReachesItsTargetAndTheCameraStays) {
+  std::mt19937 rng(31);
+  Solver solver;
+  int converged = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    // The TCP target of one configuration near home (reachable by
+    // construction), solved from another with the camera arm elsewhere.
+    const Config goal = perturbed_home(rng, 0.4);
+    const Config start = perturbed_home(rng, 0.4);
+    const robot::Kinematics k = robot::forward_kinematics(default_model(), goal);
+    const Result r = solver.solve_gripper_arm(k.tcp.p_world, k.tcp.R_world, start);
+    const int view = robot::arm_offset(robot::Arm::viewpoint);
+    EXPECT_EQ(r.q.segment<robot::kArmDofs>(view), start.segment<robot::kArmDofs>(view));
+    EXPECT_EQ(r.q[robot::kGripper], start[robot::kGripper]);
+    converged += r.status == Status::converged;
+    if (r.status == Status::converged) {
+      const robot::Kinematics reached = robot::forward_kinematics(default_model(), r.q);
+      EXPECT_LT((reached.tcp.p_world - k.tcp.p_world).norm(), 1e-4);
+      EXPECT_LT(geometry::rotation_angle(reached.tcp.R_world, k.tcp.R_world), 1e-3);
+    }
+  }
+  EXPECT_GE(converged, 19);
+}
+
 TEST(IkSolver, GripperPassesThrough) {
   Solver solver;
   Config start = default_model().home;

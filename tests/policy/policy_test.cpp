@@ -14,6 +14,7 @@
 #include "policy/config.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
+#include "policy/run_files.h"
 #include "policy/schedule.h"
 
 namespace lookat::policy {
@@ -265,6 +266,20 @@ TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
   s.resume = true;
   train(s, [](const EpochReport&) {}, [] { return false; });
   EXPECT_EQ(act_once(s.out), a);
+  {
+    // Every weight, of the model and of its average, is the straight run's.
+    const Shapes shapes{13, 10, 0, 0};  // L_E (10) + object state (3)
+    DiffusionPolicy model_a(o.config, shapes), ema_a(o.config, shapes), model_b(o.config, shapes), ema_b(o.config, shapes);
+    const Checkpoint at_a = load_checkpoint(o.out / "checkpoints/latest.pt", model_a, &ema_a, nullptr);
+    const Checkpoint at_b = load_checkpoint(s.out / "checkpoints/latest.pt", model_b, &ema_b, nullptr);
+    EXPECT_EQ(at_a.step, at_b.step);
+    const auto pa = model_a->parameters(), pb = model_b->parameters(), ea = ema_a->parameters(), eb = ema_b->parameters();
+    ASSERT_EQ(pa.size(), pb.size());
+    for (size_t i = 0; i < pa.size(); ++i) {
+      EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+      EXPECT_TRUE(torch::equal(ea[i], eb[i])) << "averaged parameter " << i;
+    }
+  }
 
   // A run is never replaced or resumed in another space.
   EXPECT_THROW(train(o, [](const EpochReport&) {}, [] { return false; }), std::runtime_error);
