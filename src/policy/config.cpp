@@ -35,11 +35,6 @@ struct Choices<Inference> {
   static constexpr const char* key = "inference";
   static constexpr std::pair<const char*, Inference> list[] = {{"ddim", Inference::ddim}, {"ddpm", Inference::ddpm}};
 };
-template <>
-struct Choices<Precision> {
-  static constexpr const char* key = "precision";
-  static constexpr std::pair<const char*, Precision> list[] = {{"fp32", Precision::fp32}, {"bf16", Precision::bf16}};
-};
 
 template <typename E>
 std::string name_of(E value) {
@@ -83,7 +78,7 @@ T parse_text(const std::string& text) {
 
 using Member = std::variant<int PolicyConfig::*, double PolicyConfig::*, bool PolicyConfig::*,
                             std::vector<int> PolicyConfig::*, ObsMode PolicyConfig::*, Encoder PolicyConfig::*,
-                            Inference PolicyConfig::*, Precision PolicyConfig::*, Device PolicyConfig::*>;
+                            Inference PolicyConfig::*, Device PolicyConfig::*>;
 
 struct Key {
   const char* name;
@@ -115,7 +110,6 @@ const std::vector<Key>& keys() {
       {"warmup_steps", &PolicyConfig::warmup_steps},
       {"epochs", &PolicyConfig::epochs},
       {"steps_per_epoch", &PolicyConfig::steps_per_epoch},
-      {"precision", &PolicyConfig::precision},
       {"checkpoint_every", &PolicyConfig::checkpoint_every},
       {"ema_power", &PolicyConfig::ema_power},
       {"ema_max_decay", &PolicyConfig::ema_max_decay},
@@ -185,7 +179,6 @@ void require(bool ok, const std::string& message) {
 std::string to_string(ObsMode mode) { return name_of(mode); }
 std::string to_string(Encoder encoder) { return name_of(encoder); }
 std::string to_string(Inference inference) { return name_of(inference); }
-std::string to_string(Precision precision) { return name_of(precision); }
 std::string to_string(const Device& d) {
   if (!d.cuda) return "cpu";
   return d.index < 0 ? "cuda" : "cuda:" + std::to_string(d.index);

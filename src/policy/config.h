@@ -16,9 +16,6 @@ enum class ObsMode {
 };
 enum class Encoder { small, resnet18 };
 enum class Inference { ddim, ddpm };
-/// bf16 runs the convolutions and linear layers under CPU autocast (AVX-512
-/// BF16); GroupNorm, Mish and the loss stay in float32.
-enum class Precision { fp32, bf16 };
 /// "cpu", "cuda" (the current CUDA device) or "cuda:N".
 struct Device {
   bool cuda = false;
@@ -29,7 +26,6 @@ struct Device {
 std::string to_string(ObsMode mode);
 std::string to_string(Encoder encoder);
 std::string to_string(Inference inference);
-std::string to_string(Precision precision);
 std::string to_string(const Device& device);
 /// \brief Parses a mode by name ("state" is read as privileged); throws
 /// std::invalid_argument naming the choices.
@@ -65,7 +61,6 @@ struct PolicyConfig {
   /// batches come from a stream of passes, each a fresh permutation, so that
   /// training is counted in gradient steps whatever the dataset's size.
   int steps_per_epoch = 0;
-  Precision precision = Precision::fp32;
   int checkpoint_every = 10;
   double ema_power = 0.75;
   double ema_max_decay = 0.9999;
