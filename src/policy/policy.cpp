@@ -2,6 +2,7 @@
 // directory, observations in, unnormalised action chunks out.
 #include <stdexcept>
 
+#include "data/json_file.h"
 #include "data/normalizer.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
@@ -26,7 +27,7 @@ Policy::Policy(const fs::path& run_dir, const std::string& checkpoint) : impl_(s
   if (!fs::exists(run_dir / "run.json")) {
     throw std::runtime_error(run_dir.string() + " is not a run directory (no run.json); make one with lookat train");
   }
-  s.config = parse_config(read_text(run_dir / "config.yaml"), (run_dir / "config.yaml").string());
+  s.config = parse_config(data::read_text_file(run_dir / "config.yaml"), (run_dir / "config.yaml").string());
   const nlohmann::json run = read_json(run_dir / "run.json");
   s.space = run.at("space");
   s.task = run.at("task");

@@ -10,8 +10,6 @@
 namespace lookat::policy {
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& path) { return data::read_text_file(path); }
-
 nlohmann::json read_json(const fs::path& path) {
   return data::read_json_file(path, "restore it or train the run again");
 }

@@ -12,8 +12,6 @@
 
 namespace lookat::policy {
 
-/// \brief A file's text; throws naming it when it cannot be read.
-std::string read_text(const std::filesystem::path& path);
 /// \brief A JSON file; a damaged one is an error that names it.
 nlohmann::json read_json(const std::filesystem::path& path);
 

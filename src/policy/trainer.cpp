@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "data/atomic_file.h"
+#include "data/json_file.h"
 #include "data/kill_point.h"
 #include "data/normalizer.h"
 #include "data/provenance.h"
@@ -52,7 +53,7 @@ void check_resumable(const TrainOptions& o) {
     throw std::runtime_error(o.out.string() + " was trained in space " + run.value("space", "?") + ", not " + o.space);
   }
   // The thread count does not define a run: a run may resume on more or fewer cores.
-  PolicyConfig stored = parse_config(read_text(o.out / "config.yaml"), (o.out / "config.yaml").string());
+  PolicyConfig stored = parse_config(data::read_text_file(o.out / "config.yaml"), (o.out / "config.yaml").string());
   stored.threads = o.config.threads;
   if (to_yaml(stored) != to_yaml(o.config)) {
     throw std::runtime_error(o.out.string() + " was trained with other settings (see its config.yaml); resume with "
@@ -63,7 +64,7 @@ void check_resumable(const TrainOptions& o) {
 // A run killed after logging an epoch but before its checkpoint redoes that
 // epoch: keep only the complete lines of the epochs the checkpoint holds.
 void keep_metrics_up_to(const fs::path& metrics, int epoch) {
-  std::istringstream lines(fs::exists(metrics) ? read_text(metrics) : "");
+  std::istringstream lines(fs::exists(metrics) ? data::read_text_file(metrics) : "");
   std::string kept;
   for (std::string line; std::getline(lines, line);) {
     const nlohmann::json m = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);

@@ -171,12 +171,20 @@ Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const
   return x;
 }
 
-Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now) {
-  const robot::RobotModel& model = solver.model();
+namespace {
+
+void require_dimension(const Space& space, const Eigen::VectorXd& x) {
   if (x.size() != space.dim) {
     throw std::invalid_argument("space " + std::string(space.name) + " has " + std::to_string(space.dim) +
                                 " dimensions, got a vector of " + std::to_string(x.size()));
   }
+}
+
+}  // namespace
+
+Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now) {
+  const robot::RobotModel& model = solver.model();
+  require_dimension(space, x);
   Decoded out;
   if (space.inverse == Inverse::identity) {
     out.ik.iterations = 0;
@@ -219,10 +227,7 @@ Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::
     d.ik.q = d.q;
     return d;
   }
-  if (x.size() != space.dim) {
-    throw std::invalid_argument("space " + std::string(space.name) + " has " + std::to_string(space.dim) +
-                                " dimensions, got a vector of " + std::to_string(x.size()));
-  }
+  require_dimension(space, x);
   const double g = x[space.dim - 1];
   Config start = c_now;
   if (std::isfinite(g)) start[robot::kGripper] = std::clamp(g, 0.0, model.gripper_max_width);

@@ -68,8 +68,10 @@ std::string last_line(const fs::path& path) {
 struct Interrupted {};
 
 // The cost model of the progress bar and its ETA, in seconds on the 2-core
-// development machine with two cells side by side; fitted to the cpu study's
-// logs. Only the ETA depends on them.
+// development machine with two cells side by side: the privileged constants
+// fitted to the privileged study's logs, the image factor from bench policy
+// (with two image cells side by side a step took 0.28 s, about 3x a privileged
+// one, so the image ETA reads low). Only the ETA depends on them.
 constexpr double kCollectSecondsPerDemo = 0.5;    // an expert demonstration with its images
 constexpr double kTrainSecondsPerSample = 1.3e-3;  // one training sample (a window) in privileged state
 constexpr double kImageSampleFactor = 1.6;         // an image sample (encoder and crops) against that
