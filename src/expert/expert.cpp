@@ -14,6 +14,11 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kOpen = 0.085;
+// pick_place's glance: the camera over the table's far end, looking through
+// the waiting gripper at the table, which it then sees whole. kSurveyS is at
+// least one executed action chunk of the cpu preset (8 policy steps of 0.1 s).
+const Vec3 kSurvey(0.30, 0.0, 0.74);
+constexpr double kSurveyS = 0.9;
 
 double min_jerk(double tau) {
   tau = std::clamp(tau, 0.0, 1.0);
@@ -41,8 +46,16 @@ Mat3 small_tilt(std::mt19937_64& rng, double amount) {
 }
 
 // Pick the cube from above (yaw matched to one of its faces), carry it over
-// the goal, lower it and let go. The camera moves from its parked pose to a
-// vantage point beside the cube, then drifts towards the goal.
+// the goal, lower it and let go. The camera first looks: it leaves its parked
+// pose for a survey point above the table's far end while the gripper waits,
+// as an operator glances at the scene before reaching. Then it moves to a
+// vantage point beside the cube and drifts towards the goal.
+//
+// The glance is what lets a camera-fed policy learn the task: without it the
+// gripper sets off towards the cube while the camera still sees the floor, so
+// the first action chunk cannot be inferred from the image, and later ones
+// can be read off the arm's own motion (a copycat shortcut) instead of the
+// image. The survey's place and length do not depend on the cube.
 void plan_pick_place(Plan& plan, const std::vector<double>& o, std::mt19937_64& rng) {
   const Vec3 cube(o[0], o[1], o[2]), goal(o[7], o[8], o[9]);
   const double speed = uniform(rng, 0.85, 1.2);  // > 1 is slower
@@ -62,6 +75,10 @@ void plan_pick_place(Plan& plan, const std::vector<double>& o, std::mt19937_64& 
   const Vec3 place(goal.x() + uniform(rng, -0.004, 0.004), goal.y() + uniform(rng, -0.004, 0.004),
                    cube.z() + uniform(rng, 0.002, 0.008));
 
+  const Waypoint start = plan.last();
+  const Vec3 survey(kSurvey.x() + uniform(rng, -0.02, 0.02), kSurvey.y() + uniform(rng, -0.03, 0.03),
+                    kSurvey.z() + uniform(rng, -0.02, 0.02));
+  plan.move_to({start.p_m, start.R_m, start.gripper, survey}, uniform(rng, kSurveyS, kSurveyS + 0.2));
   plan.move_to({grasp + Vec3(0, 0, pre_height), R_grasp, kOpen, view_pick}, 1.4 * speed);
   maybe_pause(plan, rng);
   plan.move_to({grasp, R_grasp, kOpen, view_pick}, 0.9 * speed);
