@@ -108,7 +108,8 @@ target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
-add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src/analysis/report.cpp)
+add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src/analysis/report.cpp
+  src/analysis/viewpoint.cpp)
 target_link_libraries(lookat_analysis PUBLIC lookat_spaces PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
   nlohmann_json::nlohmann_json)
 
@@ -117,13 +118,13 @@ set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
 lookat_embed_yaml(study ${LOOKAT_STUDY_HEADER} lookat::study kStudyConfigs)
 add_library(lookat_study src/study/config.cpp src/study/child_process.cpp src/study/study.cpp ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_expert lookat_data
+target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_eval lookat_expert lookat_data
   lookat_sim lookat_spaces yaml-cpp nlohmann_json::nlohmann_json)
 
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_freq.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
 target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study

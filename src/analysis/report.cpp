@@ -6,6 +6,8 @@
 #include <numeric>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "analysis/plot.h"
 #include "data/atomic_file.h"
 
@@ -88,7 +90,64 @@ std::string best_names(const std::vector<std::string>& names, const std::vector<
 
 std::string bold_if(bool best, const std::string& text) { return best ? "**" + text + "**" : text; }
 
+bool any_held(const StudyReport& report) {
+  for (const TaskResult& t : report.tasks) {
+    for (const CellResult& c : t.cells) {
+      if (!c.held.empty()) return true;
+    }
+  }
+  return false;
+}
+
+// "0.12 / 0.40": success with the viewpoint held from the start, then after T.
+std::string held_text(const CellResult& c) {
+  if (c.held.empty()) return "-";
+  std::string out;
+  for (const HeldViewpoint& h : c.held) out += (out.empty() ? "" : " / ") + fixed(h.eval.success, 2);
+  return out;
+}
+
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
+
+void write_summary_json(const fs::path& dir, const StudyReport& report) {
+  nlohmann::ordered_json cells = nlohmann::ordered_json::array();
+  for (const TaskResult& t : report.tasks) {
+    for (const auto& [c, e] : table_one_rows(t)) {
+      nlohmann::ordered_json held = nlohmann::ordered_json::array();
+      for (const HeldViewpoint& h : c.held) held.push_back({{"hold_after_s", h.hold_after_s}, {"success_rate", h.eval.success}});
+      cells.push_back({{"task", t.task},
+                       {"space", c.space},
+                       {"obs", report.obs},
+                       {"epochs", t.epochs},
+                       {"episodes", e.episodes},
+                       {"success_rate", e.success},
+                       {"success_ci95", {e.ci_low, e.ci_high}},
+                       {"success_rate_within_paper_limit", number_or_null(e.success_paper_limit)},
+                       {"duration_mean_steps", has_duration(e) ? nlohmann::json(e.duration_mean) : nlohmann::json()},
+                       {"viewpoint_ablation", held},
+                       {"policy", c.policy.empty() ? nlohmann::json() : nlohmann::json(c.policy)}});
+    }
+  }
+  const nlohmann::ordered_json summary = {
+      {"config", report.config_json.empty() ? nlohmann::ordered_json::object() : nlohmann::ordered_json::parse(report.config_json)},
+      {"cells", cells}};
+  data::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n", /*force=*/true);
+}
+
 }  // namespace
+
+const CellResult* best_cell(const TaskResult& t) {
+  const CellResult* best = nullptr;
+  const EvalPoint* best_eval = nullptr;
+  const auto mean = [](const EvalPoint& e) { return has_duration(e) ? e.duration_mean : INFINITY; };
+  for (const auto& [c, e] : table_one_rows(t)) {
+    if (!best || e.success > best_eval->success || (e.success == best_eval->success && mean(e) < mean(*best_eval))) {
+      best = &c;
+      best_eval = &e;
+    }
+  }
+  return best;
+}
 
 double paper_success(const std::string& task, const std::string& space) {
   struct Row {
@@ -125,15 +184,18 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
 
 std::string table_one_text(const StudyReport& report) {
   std::ostringstream s;
+  const bool held = any_held(report);
   s << std::left << std::setw(22) << "Task (epochs)" << std::setw(7) << "Space" << std::right << std::setw(10)
     << "Duration" << std::setw(8) << "Std" << "  " << std::left << std::setw(20) << "Success (95% CI)"
-    << "Paper\n";
+    << std::setw(8) << "<=500" << (held ? "Held 0/T    " : "") << "Paper\n";
   for (const TaskResult& t : report.tasks) {
     for (const auto& [c, e] : table_one_rows(t)) {
       s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space
         << std::right << std::setw(10) << (has_duration(e) ? fixed(e.duration_mean, 1) : "-") << std::setw(8)
         << (has_duration(e) ? fixed(e.duration_std, 1) : "-") << "  " << std::left << std::setw(20) << success_text(e)
-        << fixed(paper_success(t.task, c.space), 2) << "\n";
+        << std::setw(8) << fixed(e.success_paper_limit, 2);
+      if (held) s << std::setw(12) << held_text(c);
+      s << fixed(paper_success(t.task, c.space), 2) << "\n";
     }
   }
   return s.str();
@@ -148,19 +210,46 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
      << "Duration is in control steps (50 Hz) over the successful rollouts; the interval is Wilson's 95 % "
         "interval. Best per column in bold. The last column is the paper's success rate for the same task and "
         "space (its Table I: 200 epochs for pick-and-place, 10 for the microwave, image observations).\n\n"
-     << "| Task (epochs) | Space | Mean duration | Std duration | Success rate (95 % CI) | Paper |\n"
-     << "|---|---|---|---|---|---|\n";
+     << "\"Within 500 steps\" counts the successes inside the paper's episode limit (ours run to the task's limit), "
+        "for a like-for-like comparison with its columns.";
+  const bool held = any_held(report);
+  if (held) {
+    md << " \"Viewpoint held\" is the success of the same checkpoint with the viewpoint arm held still: from the "
+          "start (it never leaves its parked pose), then after T seconds, when the demonstrator's camera has first "
+          "come to rest (the median over the demonstrations; T per task below). A policy that does not use its "
+          "camera keeps its success when the camera is held.";
+  }
+  md << "\n\n| Task (epochs) | Space | Mean duration | Std duration | Success rate (95 % CI) | Within 500 steps |"
+     << (held ? " Viewpoint held: from start / after T |" : "") << " Paper |\n"
+     << "|---|---|---|---|---|---|" << (held ? "---|" : "") << "---|\n";
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
     for (const auto& [c, e] : table_one_rows(t)) {
       md << "| " << t.task << " (" << t.epochs << ") | " << c.space << " | "
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
-         << bold_if(e.success == b.success, success_text(e)) << " | " << fixed(paper_success(t.task, c.space), 2)
-         << " |\n";
+         << bold_if(e.success == b.success, success_text(e)) << " | " << fixed(e.success_paper_limit, 2) << " | "
+         << (held ? held_text(c) + " | " : "") << fixed(paper_success(t.task, c.space), 2) << " |\n";
     }
   }
   md << "\n";
+  if (held) {
+    for (const TaskResult& t : report.tasks) {
+      if (std::isfinite(t.first_view_s)) md << "- " << t.task << ": T = " << fixed(t.first_view_s, 1) << " s.\n";
+    }
+    md << "\n";
+  }
+  bool any_policy = false;
+  for (const TaskResult& t : report.tasks) {
+    const CellResult* best = best_cell(t);
+    if (best && !best->policy.empty()) {
+      if (!any_policy) md << "Exported policies (the best space of each task; ties go to the shorter mean duration):\n\n";
+      any_policy = true;
+      md << "- " << t.task << " " << best->space << ": `" << best->policy << "` (`lookat eval " << best->policy
+         << " --out DIR`)\n";
+    }
+  }
+  if (any_policy) md << "\n";
   for (const TaskResult& t : report.tasks) {
     std::vector<std::string> spaces;
     std::vector<double> ours, paper;
@@ -261,6 +350,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   md << "## Configuration\n\nReproduce with `" << report.rerun << "`.\n\n```yaml\n" << report.config_yaml << "```\n";
   const fs::path path = dir / "REPORT.md";
   data::write_file_atomically(path, md.str(), /*force=*/true);
+  write_summary_json(dir, report);
   return path;
 }
 

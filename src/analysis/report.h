@@ -3,6 +3,7 @@
 // configuration, as REPORT.md with PNG plots beside it.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -15,6 +16,13 @@ struct EvalPoint {
   int episodes = 0;
   double success = 0, ci_low = 0, ci_high = 0;
   double duration_mean = 0, duration_std = 0;  ///< steps, successful rollouts only
+  double success_paper_limit = NAN;            ///< successes within the paper's 500 steps, over all rollouts
+};
+
+/// The last checkpoint evaluated with the viewpoint arm held after some seconds.
+struct HeldViewpoint {
+  double hold_after_s = 0;
+  EvalPoint eval;
 };
 
 struct CellResult {
@@ -23,6 +31,8 @@ struct CellResult {
   double hfc = 0;
   std::vector<EvalPoint> evals;  ///< ascending epochs; Table I's is the task's last epoch
   std::string video;             ///< a rollout video, relative to the report
+  std::vector<HeldViewpoint> held;  ///< the viewpoint ablation, ascending hold_after_s
+  std::string policy;            ///< the exported policy, relative to the repository (or the report); empty: none
 };
 
 struct TaskResult {
@@ -30,6 +40,7 @@ struct TaskResult {
   int epochs = 0, demos = 0;
   std::string heatmap;           ///< relative to the report
   std::vector<CellResult> cells;
+  double first_view_s = NAN;     ///< T of the viewpoint ablation: when the demonstrator's camera first rests
 };
 
 struct StudyReport {
@@ -38,7 +49,9 @@ struct StudyReport {
   std::string setup;             ///< one paragraph: observation mode, preset, sizes
   std::vector<TaskResult> tasks;
   std::vector<std::pair<std::string, double>> timings;  ///< stage, wall seconds
+  std::string obs;               ///< the observation mode's name
   std::string config_yaml;
+  std::string config_json;       ///< the same configuration as a JSON object
   std::string rerun;             ///< the command that reproduces the study
 };
 
@@ -54,7 +67,16 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b);
 /// \brief Table I as aligned plain text (for the terminal).
 std::string table_one_text(const StudyReport& report);
 
-/// \brief Writes REPORT.md and success_<task>.png into dir (replacing them).
+/// \brief The best cell of a task at its last epoch: the highest success,
+/// ties to the shorter mean duration; null while none has reached it.
+const CellResult* best_cell(const TaskResult& task);
+
+/// \brief Writes REPORT.md, summary.json and success_<task>.png into dir
+/// (replacing them). summary.json: {"config", "cells": [{"task", "space",
+/// "obs", "epochs", "episodes", "success_rate", "success_ci95",
+/// "success_rate_within_paper_limit", "duration_mean_steps",
+/// "viewpoint_ablation": [{"hold_after_s", "success_rate"}], "policy"}]},
+/// one per cell that reached its last epoch.
 std::filesystem::path write_report(const std::filesystem::path& dir, const StudyReport& report);
 
 }  // namespace lookat::analysis

@@ -16,10 +16,11 @@ void add_eval_command(CLI::App& app, Action& action) {
       "eval",
       "Evaluate a trained policy in closed loop on held-out seeds. Writes eval/<checkpoint>/summary.json\n"
       "(success rate with a 95 % Wilson interval, duration of the successful rollouts), rollouts.csv\n"
-      "and --video K MP4s (ego and overview) in the run directory.");
+      "and --video K MP4s (ego and overview) in the run directory, or in --out.");
   auto o = std::make_shared<eval::EvalOptions>();
   auto run = std::make_shared<std::string>();
-  cmd->add_option("run", *run, "run directory from lookat train")->required();
+  cmd->add_option("run", *run, "run directory from lookat train, or a policy from lookat export")->required();
+  cmd->add_option("--out", o->out, "write the results here instead of into the run's eval/ folder");
   cmd->add_option("--episodes", o->episodes, "rollouts")->capture_default_str();
   add_seed_option(cmd, "--seed", o->first_seed, "seed of the first rollout (never one used for training)");
   cmd->add_option("--checkpoint", o->checkpoint, "latest or an epoch number")->capture_default_str();
@@ -56,7 +57,8 @@ void add_eval_command(CLI::App& app, Action& action) {
           },
           interrupt_requested, &interrupted);
       if (interrupted) {
-        std::cerr << "\nstopped; finished rollouts are kept in " << *run << "/eval/; rerun with --resume to continue\n";
+        std::cerr << "\nstopped; finished rollouts are kept in " << (o->out.empty() ? *run + "/eval/" : o->out.string())
+                  << "; rerun with --resume to continue\n";
         return 130;
       }
       std::ostringstream note;

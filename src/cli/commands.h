@@ -22,6 +22,7 @@ void add_mjcf_command(CLI::App& app, Action& action);
 void add_data_commands(CLI::App& app, Action& action);  ///< collect, inspect, video
 void add_train_command(CLI::App& app, Action& action);
 void add_eval_command(CLI::App& app, Action& action);
+void add_export_command(CLI::App& app, Action& action);
 void add_freq_command(CLI::App& app, Action& action);
 void add_study_commands(CLI::App& app, Action& action);  ///< study, demo
 

@@ -190,7 +190,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                   "--seed so that the evaluation seeds are held out");
     }
   }
-  const fs::path out = o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.viewpoint);
+  const fs::path out = o.out.empty() ? o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.viewpoint) : o.out;
   const fs::path csv = out / "rollouts.csv";
   if (fs::exists(out / "summary.json") && !o.force) {
     throw std::runtime_error((out / "summary.json").string() + " already exists; pass --force to evaluate again");

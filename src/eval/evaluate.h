@@ -69,7 +69,8 @@ bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::Vector
              int stride = 1);
 
 struct EvalOptions {
-  std::filesystem::path run_dir;
+  std::filesystem::path run_dir;       ///< a run directory or an exported policy
+  std::filesystem::path out;           ///< where results go; empty: eval/<folder>/ in run_dir
   std::string checkpoint = "latest";
   int episodes = 100;
   std::uint64_t first_seed = 1000000;  ///< far from collection seeds; checked against the run's
@@ -105,8 +106,8 @@ struct EvalProgress {
   int done = 0, successes = 0, resumed = 0;
 };
 
-/// \brief Runs the evaluation, writing eval/<checkpoint>/{summary.json,
-/// rollouts.csv, videos/} in the run directory. on_rollout is called after
+/// \brief Runs the evaluation, writing summary.json, rollouts.csv and videos/
+/// into options.out, or else eval/<eval_folder_name>/ in the run directory. on_rollout is called after
 /// each finished rollout; stop is polled between control steps.
 Summary evaluate(const EvalOptions& options, const std::function<void(const EvalProgress&)>& on_rollout,
                  const std::function<bool()>& stop, bool* interrupted = nullptr);

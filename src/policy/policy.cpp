@@ -1,8 +1,15 @@
 // The trained policy's inference (lookat eval): EMA weights from a run
-// directory, observations in, unnormalised action chunks out.
+// directory or an exported policy, observations in, unnormalised action
+// chunks out; and the export that writes such a policy.
+#include <unistd.h>
+
 #include <stdexcept>
+#include <string_view>
 
 #include "data/json_file.h"
+#include "data/atomic_file.h"
+#include "data/provenance.h"
+#include "policy/corpus.h"
 #include "data/normalizer.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
@@ -20,32 +27,127 @@ struct Policy::Impl {
   DiffusionPolicy model{nullptr};
   int epoch = 0;
   std::vector<std::uint64_t> train_seeds;
+  nlohmann::json about;  ///< run.json or policy.json: what the policy is and where it came from
 };
 
-Policy::Policy(const fs::path& run_dir, const std::string& checkpoint) : impl_(std::make_unique<Impl>()) {
-  Impl& s = *impl_;
-  if (!fs::exists(run_dir / "run.json")) {
-    throw std::runtime_error(run_dir.string() + " is not a run directory (no run.json); make one with lookat train");
+namespace {
+
+constexpr const char* kExportFormat = "lookat-policy";
+
+std::string fnv1a64_text(std::string_view bytes) {
+  std::uint64_t hash = 1469598103934665603ULL;
+  for (unsigned char b : bytes) hash = (hash ^ b) * 1099511628211ULL;
+  return fingerprint_text(hash);
+}
+
+// An exported policy's policy.json, checked before anything is built from it.
+nlohmann::json read_policy_json(const fs::path& dir) {
+  const fs::path file = dir / "policy.json";
+  const std::string remedy = "export it again with lookat export";
+  const nlohmann::json about = data::read_json_file(file, remedy);
+  if (!about.is_object() || about.value("format", "") != kExportFormat) {
+    throw std::runtime_error(file.string() + " is not a lookat policy (no \"format\": \"" + kExportFormat + "\"); " + remedy);
   }
-  s.config = parse_config(data::read_text_file(run_dir / "config.yaml"), (run_dir / "config.yaml").string());
-  const nlohmann::json run = read_json(run_dir / "run.json");
-  s.space = run.at("space");
-  s.task = run.at("task");
-  s.state_norm = data::Normalizer::from_json(run.at("state_normalizer").dump());
-  s.action_norm = data::Normalizer::from_json(run.at("action_normalizer").dump());
-  s.shapes = {run.at("state_dim"), run.at("action_dim"), run.at("image_height"), run.at("image_width")};
-  if (run.contains("train_seeds")) s.train_seeds = run.at("train_seeds").get<std::vector<std::uint64_t>>();
+  const int version = about.value("format_version", 0);
+  if (version != kExportFormatVersion) {
+    throw std::runtime_error(file.string() + " has format version " + std::to_string(version) + "; this lookat reads " +
+                             std::to_string(kExportFormatVersion) + ": use the lookat that exported it, or " + remedy);
+  }
+  const nlohmann::json& weights = about.at("weights");
+  const fs::path weights_file = dir / weights.at("file").get<std::string>();
+  const std::string bytes = data::read_text_file(weights_file);
+  if (static_cast<long>(bytes.size()) != weights.at("bytes").get<long>() ||
+      fnv1a64_text(bytes) != weights.at("fnv1a64").get<std::string>()) {
+    throw std::runtime_error(weights_file.string() + " is damaged (its size or hash differs from policy.json's); " + remedy);
+  }
+  return about;
+}
+
+}  // namespace
+
+bool is_exported_policy(const fs::path& dir) { return fs::exists(dir / "policy.json"); }
+
+Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  const bool exported = is_exported_policy(dir);
+  if (!exported && !fs::exists(dir / "run.json")) {
+    throw std::runtime_error(dir.string() + " is neither a run directory (run.json) nor an exported policy "
+                             "(policy.json); make one with lookat train or lookat export");
+  }
+  s.config = parse_config(data::read_text_file(dir / "config.yaml"), (dir / "config.yaml").string());
+  try {
+    s.about = exported ? read_policy_json(dir) : read_json(dir / "run.json");
+    s.space = s.about.at("space");
+    s.task = s.about.at("task");
+    s.state_norm = data::Normalizer::from_json(s.about.at("state_normalizer").dump());
+    s.action_norm = data::Normalizer::from_json(s.about.at("action_normalizer").dump());
+    s.shapes = {s.about.at("state_dim"), s.about.at("action_dim"), s.about.at("image_height"), s.about.at("image_width")};
+    if (s.about.contains("train_seeds")) s.train_seeds = s.about.at("train_seeds").get<std::vector<std::uint64_t>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error((dir / (exported ? "policy.json" : "run.json")).string() + " lacks a field (" + e.what() +
+                             "); " + (exported ? "export it again" : "train the run again"));
+  }
   if (spaces::by_name(s.space).dim != s.shapes.action_dim) {
-    throw std::runtime_error(run_dir.string() + ": action_dim " + std::to_string(s.shapes.action_dim) +
+    throw std::runtime_error(dir.string() + ": action_dim " + std::to_string(s.shapes.action_dim) +
                              " does not match space " + s.space);
   }
   configure_runtime(s.config.threads);
   s.model = DiffusionPolicy(s.config, s.shapes);
-  const fs::path file = run_dir / "checkpoints" / (checkpoint == "latest" ? "latest.pt" : "epoch_" + checkpoint + ".pt");
-  if (!fs::exists(file)) throw std::runtime_error("no checkpoint " + file.string());
-  DiffusionPolicy trained(s.config, s.shapes);
-  s.epoch = load_checkpoint(file, trained, &s.model, nullptr).epoch;
+  if (exported) {
+    const int epoch = s.about.at("epoch");
+    if (checkpoint != "latest" && checkpoint != std::to_string(epoch)) {
+      throw std::invalid_argument(dir.string() + " is an exported policy of epoch " + std::to_string(epoch) +
+                                  "; it holds no other checkpoint (leave --checkpoint out)");
+    }
+    s.epoch = load_weights(dir / s.about.at("weights").at("file").get<std::string>(), s.model);
+  } else {
+    const fs::path file = dir / "checkpoints" / (checkpoint == "latest" ? "latest.pt" : "epoch_" + checkpoint + ".pt");
+    if (!fs::exists(file)) throw std::runtime_error("no checkpoint " + file.string());
+    DiffusionPolicy trained(s.config, s.shapes);
+    s.epoch = load_checkpoint(file, trained, &s.model, nullptr).epoch;
+  }
   s.model->eval();
+}
+
+ExportResult export_policy(const fs::path& run_dir, const std::string& checkpoint, const fs::path& out, bool force) {
+  if (is_exported_policy(run_dir)) {
+    throw std::invalid_argument(run_dir.string() + " is already an exported policy; copy the folder instead");
+  }
+  if (fs::exists(out) && !force) {
+    throw std::runtime_error(out.string() + " already exists; pass --force to replace it");
+  }
+  Policy policy(run_dir, checkpoint);
+  Policy::Impl& s = *policy.impl_;
+  // Built beside its destination and moved in whole: a failed export leaves
+  // whatever was at `out` before.
+  const fs::path parent = fs::absolute(out).parent_path();
+  fs::create_directories(parent);
+  const fs::path staging = parent / ("." + out.filename().string() + ".export-" + std::to_string(::getpid()));
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  try {
+    const std::string bytes = save_weights(staging / "weights.pt", s.model, s.epoch);
+    data::write_file_atomically(staging / "config.yaml", to_yaml(s.config), true);
+    nlohmann::ordered_json about = {{"format", kExportFormat}, {"format_version", kExportFormatVersion}};
+    for (const char* key : {"task", "space", "obs", "state_dim", "action_dim", "image_height", "image_width",
+                            "state_normalizer", "action_normalizer", "parameters", "train_seeds", "dataset_fingerprint"}) {
+      if (s.about.contains(key)) about[key] = s.about.at(key);
+    }
+    about["epoch"] = s.epoch;
+    about["trained_at_commit"] = s.about.value("commit", "unknown");
+    about["commit"] = data::lookat_commit();
+    about["lookat_version"] = LOOKAT_VERSION;
+    about["weights"] = {{"file", "weights.pt"}, {"bytes", static_cast<long>(bytes.size())}, {"fnv1a64", fnv1a64_text(bytes)}};
+    data::write_file_atomically(staging / "policy.json", about.dump(2) + "\n", true);
+    const fs::path old = parent / ("." + out.filename().string() + ".old-" + std::to_string(::getpid()));
+    if (fs::exists(out)) fs::rename(out, old);
+    fs::rename(staging, out);
+    fs::remove_all(old);
+    return {s.epoch, static_cast<long>(bytes.size())};
+  } catch (...) {
+    fs::remove_all(staging);
+    throw;
+  }
 }
 
 Policy::~Policy() = default;

@@ -81,11 +81,33 @@ TrainResult train(const TrainOptions& options, const std::function<void(const Ep
 
 using observation::Observation;
 
-/// \brief A trained policy loaded from a run directory (EMA weights).
+/// The format of an exported policy (README "Shipped policies"): a folder of
+/// policy.json, config.yaml and weights.pt.
+inline constexpr int kExportFormatVersion = 1;
+
+struct ExportResult {
+  int epoch = 0;
+  long weight_bytes = 0;
+};
+
+/// \brief Writes a run's checkpoint ("latest" or an epoch) as an
+/// inference-only policy in `out`: EMA weights, normalisers, settings, space,
+/// observation, training seeds, dataset fingerprint and commits; no optimiser
+/// state, no paths. An existing `out` is replaced only with force, and only
+/// once the new policy is complete.
+ExportResult export_policy(const std::filesystem::path& run_dir, const std::string& checkpoint,
+                           const std::filesystem::path& out, bool force);
+
+/// \brief Whether a folder holds an exported policy (policy.json) rather than a run.
+bool is_exported_policy(const std::filesystem::path& dir);
+
+/// \brief A trained policy loaded from a run directory (EMA weights) or an
+/// exported policy.
 class Policy {
  public:
-  /// checkpoint: "latest" or an epoch number.
-  Policy(const std::filesystem::path& run_dir, const std::string& checkpoint = "latest");
+  /// checkpoint: "latest" or an epoch number (an exported policy holds one:
+  /// "latest" or its epoch).
+  Policy(const std::filesystem::path& dir, const std::string& checkpoint = "latest");
   ~Policy();
   Policy(Policy&&) noexcept;
   /// \brief For each environment, its last n_obs_steps observations (oldest
@@ -106,6 +128,7 @@ class Policy {
   int image_height() const;
 
  private:
+  friend ExportResult export_policy(const std::filesystem::path&, const std::string&, const std::filesystem::path&, bool);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -14,6 +14,23 @@ nlohmann::json read_json(const fs::path& path) {
   return data::read_json_file(path, "restore it or train the run again");
 }
 
+namespace {
+
+// Serialised in memory, then written atomically: libtorch's file writer
+// terminates the program when a write fails (it throws from a destructor).
+std::string write_archive(const fs::path& path, torch::serialize::OutputArchive& root, const std::string& on_failure) {
+  std::ostringstream bytes;
+  root.save_to(bytes);
+  try {
+    data::write_file_atomically(path, bytes.str(), /*force=*/true);
+  } catch (const std::runtime_error& err) {
+    throw std::runtime_error(std::string(err.what()) + on_failure);
+  }
+  return bytes.str();
+}
+
+}  // namespace
+
 void save_checkpoint(const fs::path& path, DiffusionPolicy& model, DiffusionPolicy& ema,
                      torch::optim::AdamW& optimizer, const Checkpoint& at) {
   torch::serialize::OutputArchive root, m, e, o;
@@ -25,14 +42,29 @@ void save_checkpoint(const fs::path& path, DiffusionPolicy& model, DiffusionPoli
   root.write("optimizer", o);
   root.write("epoch", torch::tensor(static_cast<int64_t>(at.epoch)));
   root.write("step", torch::tensor(static_cast<int64_t>(at.step)));
-  // Serialised in memory, then written atomically: libtorch's file writer
-  // terminates the program when a write fails (it throws from a destructor).
-  std::ostringstream bytes;
-  root.save_to(bytes);
+  write_archive(path, root, "; the checkpoints before it are kept");
+}
+
+std::string save_weights(const fs::path& path, DiffusionPolicy& ema, int epoch) {
+  torch::serialize::OutputArchive root, e;
+  ema->save(e);
+  root.write("ema", e);
+  root.write("epoch", torch::tensor(static_cast<int64_t>(epoch)));
+  return write_archive(path, root, "");
+}
+
+int load_weights(const fs::path& path, DiffusionPolicy& model) {
+  torch::serialize::InputArchive root, e;
   try {
-    data::write_file_atomically(path, bytes.str(), /*force=*/true);
-  } catch (const std::runtime_error& err) {
-    throw std::runtime_error(std::string(err.what()) + "; the checkpoints before it are kept");
+    root.load_from(path.string(), model->device);
+    root.read("ema", e);
+    model->load(e);
+    torch::Tensor epoch;
+    root.read("epoch", epoch);
+    return static_cast<int>(epoch.item<int64_t>());
+  } catch (const c10::Error& err) {
+    throw std::runtime_error(path.string() + " does not hold this policy's weights (" +
+                             std::string(err.what_without_backtrace()).substr(0, 200) + ")");
   }
 }
 

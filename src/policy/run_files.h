@@ -29,4 +29,10 @@ void save_checkpoint(const std::filesystem::path& path, DiffusionPolicy& model, 
 Checkpoint load_checkpoint(const std::filesystem::path& path, DiffusionPolicy& model, DiffusionPolicy* ema,
                            torch::optim::AdamW* optimizer);
 
+/// \brief An exported policy's weights: the EMA model and its epoch, nothing
+/// to train on. Returns the bytes written, so that policy.json can hash them.
+std::string save_weights(const std::filesystem::path& path, DiffusionPolicy& ema, int epoch);
+/// \brief Reads weights written by save_weights; returns the epoch.
+int load_weights(const std::filesystem::path& path, DiffusionPolicy& model);
+
 }  // namespace lookat::policy

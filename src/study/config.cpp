@@ -1,5 +1,6 @@
 #include "study/config.h"
 
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -30,32 +31,36 @@ T as(const YAML::Node& node, const std::string& where, const std::string& expect
   }
 }
 
+// A number for every task, or a map task: number (demos, epochs).
+std::map<std::string, int> per_task(const StudyConfig& c, const YAML::Node& v, const std::string& at,
+                                    const std::string& what) {
+  const std::string expected = "an integer or a map task: " + what;
+  if (!v.IsScalar()) return as<std::map<std::string, int>>(v, at, expected);
+  std::map<std::string, int> out;
+  for (const auto& t : c.tasks) out[t] = as<int>(v, at, expected);
+  return out;
+}
+
 void set_value(StudyConfig& c, const std::string& key, const YAML::Node& v, const std::string& where) {
   const std::string at = where + ": " + key;
   if (key == "tasks") c.tasks = as<std::vector<std::string>>(v, at, "a list of task names");
   else if (key == "spaces") c.spaces = as<std::vector<std::string>>(v, at, "a list of space names");
-  else if (key == "demos") c.demos = as<int>(v, at, "an integer");
+  else if (key == "demos") c.demos = per_task(c, v, at, "demonstrations");
   else if (key == "collect_seed") c.collect_seed = as<std::int64_t>(v, at, "an integer");
   else if (key == "image_size") c.image_size = as<int>(v, at, "an integer");
   else if (key == "preset") c.preset = as<std::string>(v, at, "a preset name");
   else if (key == "overrides") c.overrides = as<std::vector<std::string>>(v, at, "a list of key=value strings");
-  else if (key == "epochs") {
-    if (v.IsScalar()) {
-      const int all = as<int>(v, at, "an integer or a map task: epochs");
-      c.epochs.clear();
-      for (const auto& t : c.tasks) c.epochs[t] = all;
-    } else {
-      c.epochs = as<std::map<std::string, int>>(v, at, "an integer or a map task: epochs");
-    }
-  } else if (key == "eval_every") c.eval_every = as<int>(v, at, "an integer");
+  else if (key == "epochs") c.epochs = per_task(c, v, at, "epochs");
+  else if (key == "eval_every") c.eval_every = as<int>(v, at, "an integer");
   else if (key == "rollouts") c.rollouts = as<int>(v, at, "an integer");
   else if (key == "eval_seed") c.eval_seed = as<std::int64_t>(v, at, "an integer");
   else if (key == "videos") c.videos = as<int>(v, at, "an integer");
   else if (key == "workers") c.workers = as<int>(v, at, "an integer");
+  else if (key == "viewpoint_ablation") c.viewpoint_ablation = as<bool>(v, at, "true or false");
   else {
     throw std::invalid_argument(where + ": unknown key '" + key +
                                 "'; keys are tasks, spaces, demos, collect_seed, image_size, preset, overrides, "
-                                "epochs, eval_every, rollouts, eval_seed, videos, workers");
+                                "epochs, eval_every, rollouts, eval_seed, videos, workers, viewpoint_ablation");
   }
 }
 
@@ -67,6 +72,10 @@ void validate(const StudyConfig& c, const std::string& where) {
     require(std::find(names.begin(), names.end(), t) != names.end(), at + "unknown task '" + t + "'");
     require(c.epochs.count(t) == 1, at + "epochs has no entry for task " + t);
     require(c.epochs.at(t) >= 1, at + "epochs for " + t + " must be at least 1");
+    require(c.demos.count(t) == 1, at + "demos has no entry for task " + t);
+    require(c.demos.at(t) >= 1, at + "demos for " + t + " must be at least 1");
+    require(c.collect_seed >= 0 && static_cast<std::uint64_t>(c.collect_seed) + c.demos.at(t) <= sim::kMaxSeed,
+            at + "collect_seed must be in [0, " + std::to_string(sim::kMaxSeed) + "] (with demos)");
   }
   require(!c.spaces.empty(), at + "spaces must not be empty");
   for (const auto& s : c.spaces) {
@@ -76,9 +85,6 @@ void validate(const StudyConfig& c, const std::string& where) {
       throw std::invalid_argument(at + e.what());
     }
   }
-  require(c.demos >= 1, at + "demos must be at least 1");
-  require(c.collect_seed >= 0 && static_cast<std::uint64_t>(c.collect_seed) + c.demos <= sim::kMaxSeed,
-          at + "collect_seed must be in [0, " + std::to_string(sim::kMaxSeed) + "] (with demos)");
   require(c.image_size >= 16 && c.image_size <= 1024, at + "image_size must be in [16, 1024]");
   require(c.eval_every >= 1, at + "eval_every must be at least 1");
   require(c.rollouts >= 1, at + "rollouts must be at least 1");
@@ -160,7 +166,16 @@ std::string to_yaml(const StudyConfig& c) {
   out << YAML::BeginMap;
   out << YAML::Key << "tasks" << YAML::Value << YAML::Flow << c.tasks;
   out << YAML::Key << "spaces" << YAML::Value << YAML::Flow << c.spaces;
-  out << YAML::Key << "demos" << YAML::Value << c.demos;
+  const auto per_task_value = [&](const std::map<std::string, int>& m) {  // one number when all agree
+    const bool same = std::all_of(m.begin(), m.end(), [&](const auto& kv) { return kv.second == m.begin()->second; });
+    if (same && !m.empty()) {
+      out << m.begin()->second;
+    } else {
+      out << YAML::Flow << m;
+    }
+  };
+  out << YAML::Key << "demos" << YAML::Value;
+  per_task_value(c.demos);
   out << YAML::Key << "collect_seed" << YAML::Value << c.collect_seed;
   out << YAML::Key << "image_size" << YAML::Value << c.image_size;
   out << YAML::Key << "preset" << YAML::Value << c.preset;
@@ -171,8 +186,20 @@ std::string to_yaml(const StudyConfig& c) {
   out << YAML::Key << "eval_seed" << YAML::Value << c.eval_seed;
   out << YAML::Key << "videos" << YAML::Value << c.videos;
   out << YAML::Key << "workers" << YAML::Value << c.workers;
+  out << YAML::Key << "viewpoint_ablation" << YAML::Value << c.viewpoint_ablation;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+std::string to_json(const StudyConfig& c) {
+  const nlohmann::ordered_json j = {{"tasks", c.tasks},           {"spaces", c.spaces},
+                                    {"demos", c.demos},           {"collect_seed", c.collect_seed},
+                                    {"image_size", c.image_size}, {"preset", c.preset},
+                                    {"overrides", c.overrides},   {"epochs", c.epochs},
+                                    {"eval_every", c.eval_every}, {"rollouts", c.rollouts},
+                                    {"eval_seed", c.eval_seed},   {"videos", c.videos},
+                                    {"workers", c.workers},       {"viewpoint_ablation", c.viewpoint_ablation}};
+  return j.dump();
 }
 
 }  // namespace lookat::study

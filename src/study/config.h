@@ -15,7 +15,7 @@ namespace lookat::study {
 struct StudyConfig {
   std::vector<std::string> tasks{"pick_place", "microwave"};
   std::vector<std::string> spaces{"C", "E_E", "E_Q", "E_AA", "L_E", "L_Q", "L_AA"};
-  int demos = 100;                           ///< demonstrations collected per task
+  std::map<std::string, int> demos{{"pick_place", 100}, {"microwave", 100}};  ///< demonstrations per task
   std::int64_t collect_seed = 0;
   int image_size = 96;                       ///< ego image width and height
   std::string preset = "cpu";                ///< policy preset (configs/policy)
@@ -26,8 +26,13 @@ struct StudyConfig {
   std::int64_t eval_seed = 1000000;          ///< first held-out seed
   int videos = 1;                            ///< MP4s of the final evaluation of each cell
   int workers = 1;                           ///< cells trained and evaluated at once
+  /// With an observation through the camera: each cell's last checkpoint is
+  /// also evaluated with the viewpoint held from the start and after the
+  /// demonstrator's camera has reached its first view.
+  bool viewpoint_ablation = true;
 
   int epochs_for(const std::string& task) const { return epochs.at(task); }
+  int demos_for(const std::string& task) const { return demos.at(task); }
   /// The cells' policy settings: the preset with the overrides.
   policy::PolicyConfig policy_config() const;
   /// The epochs at which each cell is evaluated: every eval_every and the last.
@@ -44,5 +49,7 @@ StudyConfig parse_study_config(const std::string& yaml, const std::string& where
 void apply_study_override(StudyConfig& config, const std::string& assignment);
 /// The resolved configuration as YAML.
 std::string to_yaml(const StudyConfig& config);
+/// The same as a JSON object (text), for summary.json.
+std::string to_json(const StudyConfig& config);
 
 }  // namespace lookat::study

@@ -15,10 +15,12 @@
 
 #include "analysis/frequency.h"
 #include "analysis/report.h"
+#include "analysis/viewpoint.h"
 #include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "data/json_file.h"
 #include "data/kill_point.h"
+#include "eval/evaluate.h"
 #include "expert/collect.h"
 #include "policy/config.h"
 #include "spaces/spaces.h"
@@ -67,6 +69,25 @@ std::string last_line(const fs::path& path) {
 
 struct Interrupted {};
 
+analysis::EvalPoint eval_point(const fs::path& file) {
+  const nlohmann::json s = data::read_json_file(file, "delete its eval folder and rerun the study");
+  const auto number = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };  // null: no success
+  analysis::EvalPoint e{s.at("epoch"), s.at("episodes"), s.at("success_rate"), s.at("success_ci95")[0],
+                        s.at("success_ci95")[1], number(s.at("duration_mean_steps")), number(s.at("duration_std_steps"))};
+  if (s.contains("success_rate_within_paper_limit")) e.success_paper_limit = s.at("success_rate_within_paper_limit");
+  return e;
+}
+
+// A path as the report shows it: from the repository's root when the study
+// lies in a git work tree (results/cpu/policies/...), else from the study.
+std::string shown_path(const fs::path& path, const fs::path& study) {
+  const fs::path absolute = fs::weakly_canonical(path);
+  for (fs::path dir = absolute.parent_path(); dir != dir.root_path(); dir = dir.parent_path()) {
+    if (fs::exists(dir / ".git")) return fs::relative(absolute, dir).string();
+  }
+  return fs::relative(absolute, fs::weakly_canonical(study)).string();
+}
+
 // The cost model of the progress bar and its ETA, in seconds on the 2-core
 // development machine with two cells side by side: the privileged constants
 // fitted to the privileged study's logs, the image factor from bench policy
@@ -91,18 +112,35 @@ class Study {
   fs::path run_dir(const std::string& task, const std::string& space) const {
     return o_.out / "runs" / (task + "_" + space);
   }
-  fs::path summary(const std::string& task, const std::string& space, int epoch) const {
-    return run_dir(task, space) / "eval" / ("epoch_" + std::to_string(epoch)) / "summary.json";
+  fs::path summary(const std::string& task, const std::string& space, int epoch,
+                   const eval::Viewpoint& viewpoint = {}) const {
+    return run_dir(task, space) / "eval" / eval::eval_folder_name("epoch_" + std::to_string(epoch), viewpoint) /
+           "summary.json";
+  }
+  fs::path policy_dir(const std::string& task, const std::string& space) const {
+    return o_.out / "policies" / (task + "_" + space);
   }
   int stages_total() const {
-    int n = 2 * static_cast<int>(c_.tasks.size());
-    for (const auto& t : c_.tasks) n += static_cast<int>(c_.spaces.size() * (1 + c_.eval_epochs(t).size()));
+    int n = 3 * static_cast<int>(c_.tasks.size());  // collect, freq, export
+    for (const auto& t : c_.tasks) {
+      n += static_cast<int>(c_.spaces.size() * (1 + c_.eval_epochs(t).size() + holds(t).size()));
+    }
     return n;
+  }
+  /// The viewpoint ablation runs when the policy sees through the camera:
+  /// held from the start, and after the demonstrator's first view (T, known
+  /// once the task's data exist; 2 s stands in before).
+  bool ablation() const { return c_.viewpoint_ablation && policy_.obs == policy::ObsMode::image; }
+  std::vector<double> holds(const std::string& task) const {
+    if (!ablation()) return {};
+    const auto known = first_view_s_.find(task);
+    const double t = known != first_view_s_.end() ? known->second : 2.0;
+    return t > 0 ? std::vector<double>{0.0, t} : std::vector<double>{0.0};
   }
   // What a stage costs, in rough seconds (see the constants above), so that
   // progress and its ETA weigh a training and a rollout as they are, not as
   // one stage each.
-  double collect_cost() const { return kCollectSecondsPerDemo * c_.demos; }
+  double collect_cost(const std::string& task) const { return kCollectSecondsPerDemo * c_.demos_for(task); }
   double train_cost(const std::string& task) const {
     const double per_sample = kTrainSecondsPerSample * (image_mode() ? kImageSampleFactor : 1.0);
     return per_sample * training_samples(task);
@@ -113,14 +151,14 @@ class Study {
   /// of kEstimatedStepsPerDemo a demo.
   double training_samples(const std::string& task) const {
     const auto known = dataset_steps_.find(task);
-    const long windows = known != dataset_steps_.end() ? known->second : kEstimatedStepsPerDemo * c_.demos;
+    const long windows = known != dataset_steps_.end() ? known->second : kEstimatedStepsPerDemo * c_.demos_for(task);
     return static_cast<double>(policy::steps_per_epoch(policy_, windows)) * policy_.batch_size * c_.epochs_for(task);
   }
   bool image_mode() const { return policy_.obs == policy::ObsMode::image; }
   double work_total() const {
     double w = 0;
     for (const auto& t : c_.tasks) {
-      w += collect_cost() + c_.spaces.size() * (train_cost(t) + eval_cost() * c_.eval_epochs(t).size());
+      w += collect_cost(t) + c_.spaces.size() * (train_cost(t) + eval_cost() * (c_.eval_epochs(t).size() + holds(t).size()));
     }
     return w;
   }
@@ -130,7 +168,9 @@ class Study {
   void frequency(const std::string& task);
   void cell(const std::string& task, const std::string& space, int threads);
   void train(const std::string& task, const std::string& space, int threads);
-  void evaluate(const std::string& task, const std::string& space, int epoch, int threads);
+  void evaluate(const std::string& task, const std::string& space, int epoch, int threads,
+                const eval::Viewpoint& viewpoint = {});
+  void export_best(const analysis::TaskResult& task);
   /// status: what the child has done, as text and as a fraction of the stage
   /// earlier_s: the time an interrupted run of this stage spent before, so
   /// that its wall time counts every invocation
@@ -191,6 +231,7 @@ class Study {
   // task -> its dataset's steps; written only while the datasets are collected,
   // before cells run in parallel
   std::map<std::string, long> dataset_steps_;
+  std::map<std::string, double> first_view_s_;  // task -> T of the viewpoint ablation; as dataset_steps_
   const policy::PolicyConfig policy_ = c_.policy_config();  // the preset with the overrides
   fs::path program_;  // the frozen copy of the binary the children run
   nlohmann::ordered_json timings_ = nlohmann::ordered_json::object();  // in the order the stages ran
@@ -228,18 +269,21 @@ void Study::prepare() {
 void Study::collect(const std::string& task) {
   const std::string stage = task + " collect";
   const auto note_dataset_steps = [&] {
+    const long steps = data::DatasetReader(dataset(task)).info().total_steps;
+    const double first_view = ablation() ? analysis::first_view_time_s(dataset(task), robot::default_model()) : 0.0;
     const std::lock_guard lock(mutex_);
-    dataset_steps_[task] = data::DatasetReader(dataset(task)).info().total_steps;
+    dataset_steps_[task] = steps;
+    first_view_s_[task] = first_view;
   };
   if (fs::exists(dataset(task))) {
     note_dataset_steps();
-    return finished(stage, 0, true, collect_cost());
+    return finished(stage, 0, true, collect_cost(task));
   }
   event(stage);
   const auto t0 = Clock::now();
   expert::CollectOptions co;
   co.task = task;
-  co.episodes = c_.demos;
+  co.episodes = c_.demos_for(task);
   co.seed = static_cast<std::uint64_t>(c_.collect_seed);
   co.out = dataset(task);
   co.image_width = co.image_height = c_.image_size;
@@ -249,12 +293,12 @@ void Study::collect(const std::string& task) {
       co,
       [&](const expert::CollectProgress& p) {
         event(stage + " " + std::to_string(p.successes) + "/" + std::to_string(p.target) + " demos", stage,
-              collect_cost() * p.successes / std::max(1, p.target));
+              collect_cost(task) * p.successes / std::max(1, p.target));
       },
       stop_);
   if (r.interrupted) throw Interrupted{};
   note_dataset_steps();
-  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, collect_cost());
+  finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, collect_cost(task));
 }
 
 void Study::frequency(const std::string& task) {
@@ -316,17 +360,21 @@ void Study::train(const std::string& task, const std::string& space, int threads
   }, earlier_s);
 }
 
-void Study::evaluate(const std::string& task, const std::string& space, int epoch, int threads) {
-  const std::string stage = task + " " + space + " eval epoch " + std::to_string(epoch);
-  if (fs::exists(summary(task, space, epoch))) return finished(stage, 0, true, eval_cost());
-  const fs::path out = summary(task, space, epoch).parent_path();
-  const bool last = epoch == c_.epochs_for(task);
+void Study::evaluate(const std::string& task, const std::string& space, int epoch, int threads,
+                     const eval::Viewpoint& viewpoint) {
+  const std::string stage = task + " " + space + " eval epoch " + std::to_string(epoch) +
+                            (viewpoint.hold ? " " + eval::to_string(viewpoint) : "");
+  const fs::path file = summary(task, space, epoch, viewpoint);
+  if (fs::exists(file)) return finished(stage, 0, true, eval_cost());
+  const fs::path out = file.parent_path();
+  const bool video = epoch == c_.epochs_for(task) && !viewpoint.hold;
   std::vector<std::string> args{"eval", run_dir(task, space).string(), "--checkpoint", std::to_string(epoch),
                                 "--episodes", std::to_string(c_.rollouts), "--seed", std::to_string(c_.eval_seed),
                                 "--workers", std::to_string(threads), "--video",
-                                std::to_string(last ? c_.videos : 0)};
+                                std::to_string(video ? c_.videos : 0), "--viewpoint", eval::to_string(viewpoint)};
   if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
-  child(stage, eval_cost(), args, o_.out / "logs" / (task + "_" + space + "_eval_" + std::to_string(epoch) + ".log"),
+  const std::string log = task + "_" + space + "_eval_" + out.filename().string() + ".log";
+  child(stage, eval_cost(), args, o_.out / "logs" / log,
         [&] {
           const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
           return std::pair{std::to_string(rows) + "/" + std::to_string(c_.rollouts) + " rollouts",
@@ -338,6 +386,21 @@ void Study::evaluate(const std::string& task, const std::string& space, int epoc
 void Study::cell(const std::string& task, const std::string& space, int threads) {
   train(task, space, threads);
   for (int epoch : c_.eval_epochs(task)) evaluate(task, space, epoch, threads);
+  for (double t : holds(task)) evaluate(task, space, c_.epochs_for(task), threads, {true, t});
+}
+
+// The best cell of a finished task, exported for evaluation without its run
+// (lookat eval policies/<task>_<space>).
+void Study::export_best(const analysis::TaskResult& t) {
+  const std::string stage = t.task + " export";
+  const analysis::CellResult* best = analysis::best_cell(t);
+  if (!best || best->evals.empty()) return;
+  const fs::path dir = policy_dir(t.task, best->space);
+  if (fs::exists(dir / "policy.json")) return finished(stage, 0, true, 0);
+  for (const auto& space : c_.spaces) fs::remove_all(policy_dir(t.task, space));  // another best before: not kept
+  const std::vector<std::string> args{"export", run_dir(t.task, best->space).string(), "--checkpoint",
+                                      std::to_string(t.epochs), "--out", dir.string(), "--force"};
+  child(stage, 0, args, o_.out / "logs" / (t.task + "_export.log"), [] { return std::pair{std::string(), 0.0}; });
 }
 
 analysis::StudyReport Study::gather() const {
@@ -351,8 +414,12 @@ analysis::StudyReport Study::gather() const {
     epoch_size = "an epoch is " + std::to_string(policy_.steps_per_epoch) + " gradient steps of batch " +
                  std::to_string(policy_.batch_size);
   }
-  r.setup = std::to_string(c_.demos) + " expert demonstrations per task (seeds from " +
-            std::to_string(c_.collect_seed) + "); policy preset `" + c_.preset + "`" +
+  std::string demos;
+  for (const auto& task : c_.tasks) {
+    demos += (demos.empty() ? "" : ", ") + std::to_string(c_.demos_for(task)) + " (" + task + ")";
+  }
+  r.setup = "Expert demonstrations: " + demos + ", seeds from " +
+            std::to_string(c_.collect_seed) + "; policy preset `" + c_.preset + "`" +
             (overrides.empty() ? "" : " with `" + overrides + "`") + "; observation: " +
             policy::describe(policy_.obs) + "; " + epoch_size + "; " + std::to_string(c_.rollouts) +
             " rollouts per evaluation on held-out seeds from " + std::to_string(c_.eval_seed) + ", every " +
@@ -362,7 +429,7 @@ analysis::StudyReport Study::gather() const {
     analysis::TaskResult t;
     t.task = task;
     t.epochs = c_.epochs_for(task);
-    t.demos = c_.demos;
+    t.demos = c_.demos_for(task);
     std::map<std::string, double> hfc;
     const fs::path hfc_file = analysis::frequency_files(freq_dir(task)).json;
     if (fs::exists(hfc_file)) {
@@ -382,11 +449,7 @@ analysis::StudyReport Study::gather() const {
         ++evals_total;
         if (!fs::exists(file)) continue;
         ++evals_done;
-        const nlohmann::json s = data::read_json_file(file, "delete its eval folder and rerun the study");
-        const auto number = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };  // null: no success
-        cell.evals.push_back({epoch, s.at("episodes"), s.at("success_rate"), s.at("success_ci95")[0],
-                              s.at("success_ci95")[1], number(s.at("duration_mean_steps")),
-                              number(s.at("duration_std_steps"))});
+        cell.evals.push_back(eval_point(file));
         const fs::path videos = file.parent_path() / "videos";
         if (fs::is_directory(videos)) {
           std::vector<fs::path> files;
@@ -395,8 +458,14 @@ analysis::StudyReport Study::gather() const {
           if (!files.empty()) cell.video = fs::relative(files.front(), o_.out).string();
         }
       }
+      for (double hold : holds(task)) {
+        const fs::path file = summary(task, space, t.epochs, {true, hold});
+        if (fs::exists(file)) cell.held.push_back({hold, eval_point(file)});
+      }
+      if (fs::exists(policy_dir(task, space) / "policy.json")) cell.policy = shown_path(policy_dir(task, space), o_.out);
       t.cells.push_back(cell);
     }
+    if (ablation() && first_view_s_.count(task)) t.first_view_s = first_view_s_.at(task);
     r.tasks.push_back(t);
   }
   {
@@ -404,6 +473,8 @@ analysis::StudyReport Study::gather() const {
     for (const auto& [stage, seconds] : timings_.items()) r.timings.emplace_back(stage, seconds.get<double>());
   }
   r.config_yaml = read_text(o_.out / "study.yaml");
+  r.config_json = to_json(c_);
+  r.obs = policy::to_string(policy_.obs);
   r.rerun = "lookat study --config " + (o_.out / "study.yaml").string() + " --out " + o_.out.string();
   if (evals_done < evals_total) {
     r.status = "Partial report: " + std::to_string(evals_done) + " of " + std::to_string(evals_total) +
@@ -448,6 +519,7 @@ StudyResult Study::run() {
     for (auto& t : pool) t.join();
     if (failed) throw std::runtime_error(error);
     if (interrupted) throw Interrupted{};
+    for (const analysis::TaskResult& t : gather().tasks) export_best(t);
   } catch (const Interrupted&) {
     result_.interrupted = true;
   }

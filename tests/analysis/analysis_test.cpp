@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -9,6 +11,7 @@
 #include "analysis/frequency.h"
 #include "analysis/plot.h"
 #include "analysis/report.h"
+#include "analysis/viewpoint.h"
 #include "data/dataset.h"
 #include "support/temp_dir.h"
 
@@ -87,6 +90,47 @@ fs::path make_dataset(const TempDir& dir) {
   return dir / "swing.h5";
 }
 
+// The camera arm's J1 turns by 1 rad with minimum jerk over `move_s`, rests,
+// then turns back: the camera's first rest is at move_s.
+fs::path make_camera_dataset(const TempDir& dir, const std::vector<double>& move_s) {
+  std::vector<fs::path> parts;
+  for (size_t e = 0; e < move_s.size(); ++e) {
+    data::Episode ep;
+    ep.seed = e;
+    ep.success = true;
+    for (int t = 0; t < 150; ++t) {
+      const double time = t / 50.0, tau = std::clamp(time / move_s[e], 0.0, 1.0);
+      const double back = std::clamp((time - 2.0) / 0.5, 0.0, 1.0);
+      robot::Config q = robot::default_model().home;
+      q[robot::kViewRail + 1] += tau * tau * tau * (10 - 15 * tau + 6 * tau * tau) - back;
+      ep.qpos.push_back(q);
+      ep.actions.push_back(q);
+      ep.object.push_back({0, 0, 0});
+    }
+    parts.push_back(dir / ("camera" + std::to_string(e) + ".h5"));
+    data::write_episode_file(parts.back(), ep);
+  }
+  data::DatasetInfo info;
+  info.task = "pick_place";
+  info.control_hz = 50;
+  info.object_labels = {"x", "y", "z"};
+  info.env_args = "{}";
+  info.version = "test";
+  data::merge_episode_files(dir / "camera.h5", parts, info);
+  return dir / "camera.h5";
+}
+
+TEST(FirstViewTime, IsTheMedianTimeTheCameraFirstRests) {
+  const TempDir dir;
+  // The rest is reached where the speed falls below a tenth of its peak:
+  // just before the end of the move (min-jerk slows down gradually).
+  const double t = first_view_time_s(make_camera_dataset(dir, {0.6, 1.0, 1.6}), robot::default_model());
+  EXPECT_GE(t, 0.8);
+  EXPECT_LE(t, 1.0);
+  const TempDir still;
+  EXPECT_THROW(first_view_time_s(make_dataset(still), robot::default_model()), std::runtime_error);  // J3 only: no camera motion
+}
+
 TEST(AnalyseDataset, FindsTheSwingInEverySpaceAndWritesItsFiles) {
   const TempDir dir;
   const FrequencyAnalysis a = analyse_dataset(make_dataset(dir), {"C", "L_E"});
@@ -141,7 +185,7 @@ TEST(Spearman, MatchesKnownValuesAndIsUndefinedForConstants) {
 }
 
 EvalPoint at_epoch(int epoch, double success, double duration = 300) {
-  return {epoch, 50, success, success - 0.1, success + 0.1, duration, 40};
+  return {epoch, 50, success, success - 0.1, success + 0.1, duration, 40, std::min(success, 0.8)};
 }
 
 TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
@@ -161,9 +205,9 @@ TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
   const fs::path path = write_report(dir.path(), r);
   std::ifstream in(path);
   const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (const char* row : {"| pick_place (40) | L_E | **300.0** | **40.0** | **0.86 [0.76, 0.96]** | 0.92 |",
-                          "| pick_place (40) | C | 350.0 | **40.0** | 0.64 [0.54, 0.74] | 0.00 |",
-                          "| stacking (10) | L_E | **300.0** | **40.0** | **1.00 [0.90, 1.10]** | n/a |",
+  for (const char* row : {"| pick_place (40) | L_E | **300.0** | **40.0** | **0.86 [0.76, 0.96]** | 0.80 | 0.92 |",
+                          "| pick_place (40) | C | 350.0 | **40.0** | 0.64 [0.54, 0.74] | 0.64 | 0.00 |",
+                          "| stacking (10) | L_E | **300.0** | **40.0** | **1.00 [0.90, 1.10]** | 0.80 | n/a |",
                           // ranks here 2.5, 2.5, 1 against the paper's 3, 2, 1
                           "- pick_place: best space here L_E / E_E, in the paper L_E; Spearman's ρ of this study's "
                           "success with the paper's over the spaces: 0.87 (n = 3).",
@@ -178,7 +222,47 @@ TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
   EXPECT_NEAR(paper_success("microwave", "L_Q"), 0.91, 1e-12);
   EXPECT_TRUE(std::isnan(paper_success("microwave", "X")));
   const std::string text = table_one_text(r);
-  EXPECT_NE(text.find("0.64 [0.54, 0.74]   0.00"), std::string::npos) << text;
+  EXPECT_NE(text.find("0.64 [0.54, 0.74]   0.64    0.00"), std::string::npos) << text;
+  EXPECT_EQ(md.find("Viewpoint held"), std::string::npos);  // no ablation in this study
+  // Ties go to the shorter duration; a cell still training is not a candidate.
+  EXPECT_EQ(best_cell(r.tasks[0])->space, "L_E");
+  EXPECT_EQ(best_cell(r.tasks[2]), nullptr);
+}
+
+TEST(Report, ViewpointAblationAndTheStudySummary) {
+  const TempDir dir;
+  StudyReport r;
+  r.title = "study";
+  r.obs = "image";
+  r.config_json = R"({"demos": {"pick_place": 100}})";
+  TaskResult pp{"pick_place", 40, 100, "", {}};
+  pp.cells = {{"L_E", 10, 1.0, {at_epoch(40, 0.7)}, "", {{0.0, at_epoch(40, 0.1)}, {1.1, at_epoch(40, 0.5)}},
+               "results/cpu/policies/pick_place_L_E"},
+              {"C", 17, 0.9, {at_epoch(40, 0.2)}, "", {{0.0, at_epoch(40, 0.0)}, {1.1, at_epoch(40, 0.2)}}, ""},
+              {"E_E", 13, 0.9, {at_epoch(20, 0.9)}, "", {}, ""}};  // not at its last epoch: no row
+  pp.first_view_s = 1.1;
+  r.tasks = {pp};
+  write_report(dir.path(), r);
+  std::ifstream in(dir / "REPORT.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* part : {"Viewpoint held: from start / after T |", "| **0.70 [0.60, 0.80]** | 0.70 | 0.10 / 0.50 | 0.92 |",
+                           "- pick_place: T = 1.1 s.", "`results/cpu/policies/pick_place_L_E`"}) {
+    EXPECT_NE(md.find(part), std::string::npos) << part << "\n" << md;
+  }
+  std::ifstream js(dir / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(js);
+  EXPECT_EQ(summary.at("config").at("demos").at("pick_place"), 100);
+  ASSERT_EQ(summary.at("cells").size(), 2u);
+  const nlohmann::json& le = summary.at("cells")[0];
+  EXPECT_EQ(le.at("space"), "L_E");
+  EXPECT_EQ(le.at("obs"), "image");
+  EXPECT_EQ(le.at("episodes"), 50);
+  EXPECT_DOUBLE_EQ(le.at("success_ci95")[0].get<double>(), 0.6);
+  EXPECT_EQ(le.at("viewpoint_ablation").size(), 2u);
+  EXPECT_DOUBLE_EQ(le.at("viewpoint_ablation")[1].at("hold_after_s").get<double>(), 1.1);
+  EXPECT_DOUBLE_EQ(le.at("viewpoint_ablation")[1].at("success_rate").get<double>(), 0.5);
+  EXPECT_EQ(le.at("policy"), "results/cpu/policies/pick_place_L_E");
+  EXPECT_TRUE(summary.at("cells")[1].at("policy").is_null());
 }
 
 }  // namespace

@@ -409,19 +409,69 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   EXPECT_EQ(slurp(out + "/success_pick_place.png").substr(1, 3), "PNG");
   const json summary = json::parse(slurp(out + "/runs/pick_place_L_E/eval/epoch_2/summary.json"));
   EXPECT_EQ(summary.at("episodes"), 2);
+  // The study's own summary: one row per cell, the best cell's policy exported
+  // (outside a git work tree its path is the study's), no viewpoint ablation
+  // in privileged state (the camera shows the policy nothing).
+  const json study = json::parse(slurp(out + "/summary.json"));
+  EXPECT_EQ(study.at("config").at("demos").at("pick_place"), 2);
+  ASSERT_EQ(study.at("cells").size(), 2u);
+  int exported = 0;
+  for (const json& cell : study.at("cells")) {
+    EXPECT_EQ(cell.at("obs"), "privileged");
+    EXPECT_EQ(cell.at("episodes"), 2);
+    EXPECT_TRUE(cell.at("viewpoint_ablation").empty());
+    if (cell.at("policy").is_null()) continue;
+    ++exported;
+    EXPECT_EQ(cell.at("policy"), "policies/pick_place_" + cell.at("space").get<std::string>());
+    EXPECT_TRUE(fs::exists(out + "/" + cell.at("policy").get<std::string>() + "/policy.json"));
+  }
+  EXPECT_EQ(exported, 1);
   const std::vector<std::string> kept = {out + "/data/pick_place.h5", out + "/runs/pick_place_C/checkpoints/epoch_2.pt",
                                          out + "/runs/pick_place_C/eval/epoch_2/summary.json", out + "/timings.json"};
   std::vector<fs::file_time_type> times;
   for (const auto& f : kept) times.push_back(fs::last_write_time(f));
   r = lookat("study --config smoke --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("(0 stages run, 6 reused)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(0 stages run, 7 reused)"), std::string::npos) << r.out;
   for (size_t i = 0; i < kept.size(); ++i) EXPECT_EQ(fs::last_write_time(kept[i]), times[i]) << kept[i];
   // Another configuration over the same folder is refused, and nothing changes.
   r = lookat("study --config smoke --out " + out + " rollouts=3");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("holds a study with another configuration"), std::string::npos) << r.err;
   EXPECT_EQ(fs::last_write_time(kept[0]), times[0]);
+}
+
+// In image mode each cell's last checkpoint is also evaluated with the
+// viewpoint held, and the exported best policy evaluates as its run did.
+TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
+  TempDir dir;
+  const std::string out = dir / "study";
+  Invocation r = lookat("study --config smoke --out " + out + " spaces=[L_E] overrides=[obs=image]");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json study = json::parse(slurp(out + "/summary.json"));
+  ASSERT_EQ(study.at("cells").size(), 1u);
+  const json& cell = study.at("cells")[0];
+  EXPECT_EQ(cell.at("obs"), "image");
+  ASSERT_EQ(cell.at("viewpoint_ablation").size(), 2u);
+  EXPECT_EQ(cell.at("viewpoint_ablation")[0].at("hold_after_s"), 0.0);
+  const double t = cell.at("viewpoint_ablation")[1].at("hold_after_s");
+  EXPECT_GT(t, 0.0);  // when the expert's camera first rests: it leaves its parked pose first
+  std::ostringstream held;
+  held << out << "/runs/pick_place_L_E/eval/epoch_2-hold-after-" << t << "s/summary.json";
+  EXPECT_EQ(json::parse(slurp(held.str())).at("viewpoint").get<std::string>().rfind("hold-after:", 0), 0u);
+  EXPECT_NE(slurp(out + "/REPORT.md").find("Viewpoint held"), std::string::npos);
+  ASSERT_EQ(cell.at("policy"), "policies/pick_place_L_E");
+  // The shipped policy, evaluated elsewhere, repeats the study's rollouts.
+  const std::string elsewhere = dir / "eval_of_export";
+  r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --out " + elsewhere);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(elsewhere + "/rollouts.csv"), slurp(out + "/runs/pick_place_L_E/eval/epoch_2/rollouts.csv"));
+  EXPECT_FALSE(fs::exists(out + "/policies/pick_place_L_E/eval"));
+  r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --out " + elsewhere);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("already exists; pass --force"), std::string::npos) << r.err;
+  r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --seed 0 --out " + (dir / "x"));
+  EXPECT_NE(r.err.find("was used to collect the training data"), std::string::npos) << r.err;
 }
 
 // A resumed study counts the epochs its interrupted training had finished as

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "data/dataset.h"
+#include "data/json_file.h"
 #include "policy/batches.h"
 #include "policy/config.h"
 #include "policy/diffusion.h"
@@ -299,6 +300,58 @@ TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("epoch_2.pt"), std::string::npos) << e.what();
   }
+}
+
+TEST(Export, AnExportedPolicyActsAsItsRunAndRefusesDamage) {
+  TempDir dir;
+  TrainOptions o;
+  o.data = make_dataset(dir);
+  o.config = load_config("tiny");
+  o.config.epochs = 2;
+  o.out = dir / "run";
+  train(o, [](const EpochReport&) {}, [] { return false; });
+  const fs::path exported = dir / "policies" / "tiny_L_E";
+  const ExportResult r = export_policy(o.out, "latest", exported, false);
+  EXPECT_EQ(r.epoch, 2);
+  EXPECT_TRUE(is_exported_policy(exported));
+  EXPECT_FALSE(is_exported_policy(o.out));
+  // The same actions, the same seeds held out; nothing to train on, no paths.
+  EXPECT_EQ(act_once(exported), act_once(o.out));
+  EXPECT_EQ(Policy(exported).train_seeds(), Policy(o.out).train_seeds());
+  const std::string about = data::read_text_file(exported / "policy.json");
+  EXPECT_EQ(about.find(dir.path().string()), std::string::npos) << "an absolute path in policy.json";
+  EXPECT_NE(about.find("\"dataset_fingerprint\""), std::string::npos);
+  EXPECT_NE(about.find("\"trained_at_commit\""), std::string::npos);
+  EXPECT_LT(fs::file_size(exported / "weights.pt"), fs::file_size(o.out / "checkpoints" / "latest.pt"));
+  EXPECT_THROW(Policy(exported, "1"), std::invalid_argument);  // it holds epoch 2 only
+
+  // Never over an existing policy without force; with it, replaced whole.
+  EXPECT_THROW(export_policy(o.out, "latest", exported, false), std::runtime_error);
+  EXPECT_EQ(export_policy(o.out, "latest", exported, true).epoch, 2);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "policies"), fs::directory_iterator{}), 1);
+
+  const auto expect_refused = [&](const std::string& needle) {
+    try {
+      Policy broken(exported);
+      FAIL() << "accepted: " << needle;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  const std::string good = about;
+  {  // one flipped byte in the weights
+    std::fstream w(exported / "weights.pt", std::ios::in | std::ios::out | std::ios::binary);
+    w.seekp(1000);
+    w.put('\x5a');
+  }
+  expect_refused("weights.pt is damaged");
+  export_policy(o.out, "latest", exported, true);
+  std::string future = good;
+  future.replace(future.find("\"format_version\": 1"), 19, "\"format_version\": 9");
+  std::ofstream(exported / "policy.json") << future;
+  expect_refused("format version 9");
+  std::ofstream(exported / "policy.json") << "{\"format\": \"lookat-policy\"";
+  expect_refused("policy.json is damaged");
 }
 
 }  // namespace

@@ -43,8 +43,22 @@ TEST(StudyConfig, EvalEpochsAreEveryKAndTheLast) {
   StudyConfig c = parse_study_config("epochs: 25\neval_every: 10\n", "t");
   EXPECT_EQ(c.eval_epochs("pick_place"), (std::vector<int>{10, 20, 25}));
   c = parse_study_config("epochs: {pick_place: 20, microwave: 5}\neval_every: 10\n", "t");
+  EXPECT_EQ(c.demos_for("microwave"), 100);  // one number for every task
   EXPECT_EQ(c.eval_epochs("pick_place"), (std::vector<int>{10, 20}));
   EXPECT_EQ(c.eval_epochs("microwave"), (std::vector<int>{5}));
+}
+
+TEST(StudyConfig, DemonstrationsPerTask) {
+  const StudyConfig paper = load_study_config("paper");  // the paper's counts
+  EXPECT_EQ(paper.demos_for("pick_place"), 282);
+  EXPECT_EQ(paper.demos_for("microwave"), 151);
+  const StudyConfig c = parse_study_config("demos: 30\n", "t");
+  EXPECT_EQ(c.demos_for("pick_place"), 30);
+  EXPECT_EQ(c.demos_for("microwave"), 30);
+  EXPECT_NE(to_yaml(c).find("demos: 30\n"), std::string::npos);  // written as one number when all agree
+  EXPECT_NE(error_of("demos: {pick_place: 3}\n").find("demos has no entry for task microwave"), std::string::npos);
+  EXPECT_NE(error_of("demos: {pick_place: 3, microwave: 0}\n").find("demos for microwave must be at least 1"),
+            std::string::npos);
 }
 
 TEST(StudyConfig, BadValuesNameTheProblem) {
