@@ -8,6 +8,8 @@
 
 #include "geometry/rotation.h"
 
+#include "support/lookat_goals.h"
+
 namespace lookat::ik {
 namespace {
 
@@ -21,21 +23,9 @@ Config perturbed_home(std::mt19937& rng, double amount) {
   return robot::clamp_to_limits(default_model(), c);
 }
 
-// A configuration where the camera looks at the TCP, upright: its Look-At
-// target is reachable by construction. Moves the targets of home at random
-// and solves for them from home until a solve converges.
-Config lookat_goal(std::mt19937& rng, double amount) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Solver solver;
-  const robot::Kinematics home = robot::forward_kinematics(default_model(), default_model().home);
-  for (;;) {
-    const LookAtTarget target{home.tcp.p_world + amount * 0.2 * Vec3(u(rng), u(rng), u(rng)),
-                              geometry::exp_so3(amount * 0.6 * Vec3(u(rng), u(rng), u(rng))) * home.tcp.R_world,
-                              home.camera.p_world + amount * 0.2 * Vec3(u(rng), u(rng), u(rng))};
-    const Result r = solver.solve(target, default_model().home);
-    if (r.status == Status::converged) return r.q;
-  }
-}
+// Look-at configurations made offline (support/lookat_goals.h), checked below
+// by forward kinematics: their targets are reachable by construction.
+using testing::lookat_goals;
 
 LookAtTarget lookat_target_of(const Config& c) {
   const robot::Kinematics k = robot::forward_kinematics(default_model(), c);
@@ -115,7 +105,7 @@ TEST(IkSolver, ConvergesFromFarSeedsInBothModes) {
   int converged_lookat = 0, converged_ee = 0;
   const int trials = 40;
   for (int trial = 0; trial < trials; ++trial) {
-    const Config goal = lookat_goal(rng, 1.0);
+    const Config& goal = lookat_goals()[trial];
     const Config seed = perturbed_home(rng, 0.5);
     const Result look = solver.solve(lookat_target_of(goal), seed);
     expect_consistent(look, solver.settings(), true);
@@ -133,7 +123,7 @@ TEST(IkSolver, ConvergesFromNearbySeeds) {
   std::mt19937 rng(15);
   Solver solver;
   for (int trial = 0; trial < 30; ++trial) {
-    const Config goal = lookat_goal(rng, 1.0);
+    const Config& goal = lookat_goals()[trial];
     Config seed = goal;
     for (int i = 0; i < robot::kSolveDim; ++i) seed[i] += std::uniform_real_distribution<double>(-0.1, 0.1)(rng);
     seed = robot::clamp_to_limits(default_model(), seed);
@@ -264,20 +254,44 @@ TEST(IkSolver, VisualTargetOffsetMovesWhereTheCameraLooks) {
   EXPECT_LT(off_axis.norm(), 1e-3);
 }
 
+// The goals' own check, by forward kinematics alone: within limits, the
+// optical axis (camera z) through the TCP in front of it, image rows level.
+TEST(IkGoals, AreLookAtConfigurations) {
+  ASSERT_EQ(lookat_goals().size(), 48u);
+  for (const Config& q : lookat_goals()) {
+    EXPECT_TRUE(robot::within_limits(default_model(), q));
+    const robot::Kinematics k = robot::forward_kinematics(default_model(), q);
+    const Vec3 to_tcp = k.tcp.p_world - k.camera.p_world;
+    const Vec3 axis = k.camera.R_world.col(2);
+    EXPECT_GT(to_tcp.dot(axis), 0.05);
+    EXPECT_LT((to_tcp - to_tcp.dot(axis) * axis).norm(), 1e-3);
+    EXPECT_LT(std::abs(k.camera.R_world(2, 1)), 1e-3);
+  }
+}
+
 TEST(IkSolver, FiniteDifferenceGradientsReachTheSameAnswer) {
   Settings settings;
   settings.gradients = Gradients::finite_difference;
   Solver fd(default_model(), settings);
-  std::mt19937 rng(13);
-  const Config goal = lookat_goal(rng, 0.5);
+  const Config& goal = lookat_goals()[0];
   const Result r = fd.solve(lookat_target_of(goal), default_model().home);
   EXPECT_EQ(r.status, Status::converged);
+  // The same answer as the analytic gradients', not just a converged status:
+  // the same poses to the tolerances, and (from the same start) nearly the same joints.
+  const Result analytic = Solver().solve(lookat_target_of(goal), default_model().home);
+  ASSERT_EQ(analytic.status, Status::converged);
+  const robot::Kinematics a = robot::forward_kinematics(default_model(), analytic.q);
+  const robot::Kinematics f = robot::forward_kinematics(default_model(), r.q);
+  EXPECT_LT((a.tcp.p_world - f.tcp.p_world).norm(), 2e-4);
+  EXPECT_LT((a.camera.p_world - f.camera.p_world).norm(), 2e-4);
+  EXPECT_LT(geometry::log_so3(a.tcp.R_world.transpose() * f.tcp.R_world).norm(), 2e-3);
+  EXPECT_LT(geometry::log_so3(a.camera.R_world.transpose() * f.camera.R_world).norm(), 2e-3);
+  for (int i = 0; i < robot::kSolveDim; ++i) EXPECT_NEAR(r.q[i], analytic.q[i], 0.02) << "joint " << i;
 }
 
 TEST(IkSolver, SameInputSameOutput) {
   Solver a, b;
-  std::mt19937 rng(14);
-  const Config goal = lookat_goal(rng, 0.5);
+  const Config& goal = lookat_goals()[1];
   EXPECT_EQ(a.solve(lookat_target_of(goal), default_model().home).q, b.solve(lookat_target_of(goal), default_model().home).q);
 }
 

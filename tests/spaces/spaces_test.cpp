@@ -7,6 +7,7 @@
 #include <random>
 
 #include "geometry/rotation.h"
+#include "support/lookat_goals.h"
 
 namespace lookat::spaces {
 namespace {
@@ -15,22 +16,15 @@ using robot::default_model;
 using robot::Mat3;
 using robot::Vec3;
 
-// Configurations where the camera looks at the TCP (solved from random
-// targets around home), so every space's target is reachable from them.
+// Configurations where the camera looks at the TCP (support/lookat_goals.h),
+// with a gripper opening, so every space's target is reachable from them.
 std::vector<Config> reachable_configs(int count) {
   std::mt19937 rng(21);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  ik::Solver solver;
-  const robot::Kinematics home = robot::forward_kinematics(default_model(), default_model().home);
   std::vector<Config> out;
-  while (static_cast<int>(out.size()) < count) {
-    const ik::LookAtTarget target{home.tcp.p_world + 0.12 * Vec3(u(rng), u(rng), u(rng)),
-                                  geometry::exp_so3(0.4 * Vec3(u(rng), u(rng), u(rng))) * home.tcp.R_world,
-                                  home.camera.p_world + 0.12 * Vec3(u(rng), u(rng), u(rng))};
-    ik::Result r = solver.solve(target, default_model().home);
-    if (r.status != ik::Status::converged) continue;
-    r.q[robot::kGripper] = 0.085 * (0.5 + 0.5 * u(rng));
-    out.push_back(r.q);
+  for (int i = 0; i < count; ++i) {
+    Config q = testing::lookat_goals().at(i);
+    q[robot::kGripper] = 0.085 * (0.5 + 0.5 * std::uniform_real_distribution<double>(0.0, 1.0)(rng));
+    out.push_back(q);
   }
   return out;
 }
