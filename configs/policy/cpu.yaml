@@ -9,9 +9,9 @@ down_dims: [64, 128, 256]
 kernel_size: 5
 n_groups: 8
 diffusion_step_embed_dim: 128
-encoder: small              # small | resnet18
-image_feature_dim: 64       # small encoder output (resnet18: 512)
-crop_ratio: 0.9             # random crop in training, centre crop in evaluation
+encoder: flat               # small (keypoints) | flat (flattened map) | resnet18
+image_feature_dim: 64       # small and flat encoders' output (resnet18: 512)
+crop_ratio: 1.0             # random crop in training, centre crop in evaluation; none: see README
 num_train_timesteps: 100
 clip_sample: true
 inference: ddim             # ddim | ddpm

@@ -28,7 +28,7 @@ struct Choices<ObsMode> {
 template <>
 struct Choices<Encoder> {
   static constexpr const char* key = "encoder";
-  static constexpr std::pair<const char*, Encoder> list[] = {{"small", Encoder::small}, {"resnet18", Encoder::resnet18}};
+  static constexpr std::pair<const char*, Encoder> list[] = {{"small", Encoder::small}, {"flat", Encoder::flat}, {"resnet18", Encoder::resnet18}};
 };
 template <>
 struct Choices<Inference> {

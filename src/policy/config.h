@@ -14,7 +14,7 @@ enum class ObsMode {
   image,       ///< ego RGB + robot state in the space: the paper's
   privileged,  ///< robot + object state, no image ("state" is its old name)
 };
-enum class Encoder { small, resnet18 };
+enum class Encoder { small, flat, resnet18 };
 enum class Inference { ddim, ddpm };
 /// "cpu", "cuda" (the current CUDA device) or "cuda:N".
 struct Device {

@@ -23,7 +23,8 @@ DiffusionPolicyImpl::DiffusionPolicyImpl(const PolicyConfig& c, const Shapes& s)
     : config(c), shapes(s), schedule(c.num_train_timesteps), device(device_of(c)) {
   int per_step = s.state_dim;
   if (c.obs == ObsMode::image) {
-    encoder = register_module("encoder", ImageEncoder(c));
+    encoder = register_module("encoder", ImageEncoder(c, static_cast<int>(crop_extent(s.image_height, c.crop_ratio)),
+                                                      static_cast<int>(crop_extent(s.image_width, c.crop_ratio))));
     per_step += encoder->feature_dim;
   }
   unet = register_module("unet", ConditionalUnet1d(s.action_dim, per_step * c.n_obs_steps, c));

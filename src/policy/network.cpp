@@ -146,21 +146,26 @@ constexpr int kSmallKeypoints = 64;
 
 }  // namespace
 
-ImageEncoderImpl::ImageEncoderImpl(const PolicyConfig& c) {
+ImageEncoderImpl::ImageEncoderImpl(const PolicyConfig& c, int height, int width) {
   if (c.encoder == Encoder::resnet18) {
     body = register_module("body", resnet18_group_norm());
     feature_dim = 512;
-  } else {
-    body = register_module("body", small_convnet());
-    head = register_module("head", nn::Linear(2 * kSmallKeypoints, c.image_feature_dim));
-    keypoints = true;
-    feature_dim = c.image_feature_dim;
+    return;
   }
+  body = register_module("body", small_convnet());
+  feature_dim = c.image_feature_dim;
+  keypoints = c.encoder == Encoder::small;
+  long inputs = 2 * kSmallKeypoints;
+  if (!keypoints) {
+    torch::NoGradGuard no_grad;
+    inputs = body->forward(torch::zeros({1, 3, height, width})).numel();
+  }
+  head = register_module("head", nn::Linear(inputs, c.image_feature_dim));
 }
 
 torch::Tensor ImageEncoderImpl::forward(const torch::Tensor& images) {
   torch::Tensor features = body->forward(images);
-  if (keypoints) features = spatial_softmax(features);
+  features = keypoints ? spatial_softmax(features) : features.flatten(1);
   return head ? head(features) : features;
 }
 

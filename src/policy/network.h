@@ -57,9 +57,12 @@ TORCH_MODULE(ConditionalUnet1d);
 /// 32, 64, 64 channels), a spatial softmax that gives each channel's expected
 /// image position (64 keypoints), and a linear head. No normalisation layers:
 /// GroupNorm and Mish on large feature maps cost most of a CPU training step.
+/// "flat": the same convolutions, their feature map flattened into the linear
+/// head (as DQN's encoder), so that the head reads where as well as what.
 /// "resnet18": ResNet-18 with GroupNorm in place of BatchNorm, average pooled (512).
 struct ImageEncoderImpl : torch::nn::Module {
-  explicit ImageEncoderImpl(const PolicyConfig& config);
+  /// height, width: the images it will see (the crops).
+  ImageEncoderImpl(const PolicyConfig& config, int height, int width);
   torch::Tensor forward(const torch::Tensor& images);
   int feature_dim;
   torch::nn::Sequential body{nullptr};

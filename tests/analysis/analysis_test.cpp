@@ -13,6 +13,7 @@
 #include "analysis/report.h"
 #include "analysis/viewpoint.h"
 #include "data/dataset.h"
+#include "support/dataset_file.h"
 #include "support/temp_dir.h"
 
 namespace lookat::analysis {
@@ -65,59 +66,39 @@ TEST(LogSpectrum, HighFrequencyContentGrowsWithNoise) {
 
 // Two demonstrations in which one joint swings at 8 cycles per 64 steps.
 fs::path make_dataset(const TempDir& dir) {
-  std::vector<fs::path> parts;
+  std::vector<data::Episode> episodes(2);
   for (int e = 0; e < 2; ++e) {
-    data::Episode ep;
-    ep.seed = e;
-    ep.success = true;
+    episodes[e].seed = e;
+    episodes[e].success = true;
     for (int t = 0; t < 64; ++t) {
       robot::Config q = robot::default_model().home;
       q[3] += 0.3 * std::sin(2 * std::numbers::pi * 8 * t / 64.0);
-      ep.qpos.push_back(q);
-      ep.actions.push_back(q);
-      ep.object.push_back({0, 0, 0});
+      episodes[e].qpos.push_back(q);
+      episodes[e].actions.push_back(q);
+      episodes[e].object.push_back({0, 0, 0});
     }
-    parts.push_back(dir / ("part" + std::to_string(e) + ".h5"));
-    data::write_episode_file(parts.back(), ep);
   }
-  data::DatasetInfo info;
-  info.task = "pick_place";
-  info.control_hz = 50;
-  info.object_labels = {"x", "y", "z"};
-  info.env_args = "{}";
-  info.version = "test";
-  data::merge_episode_files(dir / "swing.h5", parts, info);
-  return dir / "swing.h5";
+  return testing::write_dataset(dir.path(), "swing", episodes, {"x", "y", "z"});
 }
 
 // The camera arm's J1 turns by 1 rad with minimum jerk over `move_s`, rests,
 // then turns back: the camera's first rest is at move_s.
 fs::path make_camera_dataset(const TempDir& dir, const std::vector<double>& move_s) {
-  std::vector<fs::path> parts;
+  std::vector<data::Episode> episodes(move_s.size());
   for (size_t e = 0; e < move_s.size(); ++e) {
-    data::Episode ep;
-    ep.seed = e;
-    ep.success = true;
+    episodes[e].seed = e;
+    episodes[e].success = true;
     for (int t = 0; t < 150; ++t) {
       const double time = t / 50.0, tau = std::clamp(time / move_s[e], 0.0, 1.0);
       const double back = std::clamp((time - 2.0) / 0.5, 0.0, 1.0);
       robot::Config q = robot::default_model().home;
       q[robot::kViewRail + 1] += tau * tau * tau * (10 - 15 * tau + 6 * tau * tau) - back;
-      ep.qpos.push_back(q);
-      ep.actions.push_back(q);
-      ep.object.push_back({0, 0, 0});
+      episodes[e].qpos.push_back(q);
+      episodes[e].actions.push_back(q);
+      episodes[e].object.push_back({0, 0, 0});
     }
-    parts.push_back(dir / ("camera" + std::to_string(e) + ".h5"));
-    data::write_episode_file(parts.back(), ep);
   }
-  data::DatasetInfo info;
-  info.task = "pick_place";
-  info.control_hz = 50;
-  info.object_labels = {"x", "y", "z"};
-  info.env_args = "{}";
-  info.version = "test";
-  data::merge_episode_files(dir / "camera.h5", parts, info);
-  return dir / "camera.h5";
+  return testing::write_dataset(dir.path(), "camera", episodes, {"x", "y", "z"});
 }
 
 TEST(FirstViewTime, IsTheMedianTimeTheCameraFirstRests) {

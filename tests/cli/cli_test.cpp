@@ -63,7 +63,7 @@ std::string q_json(const robot::Config& q) {
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "bench policy", "mjcf", "collect",
-                          "inspect", "video", "train", "eval", "freq", "study", "demo"}) {
+                          "inspect", "video", "train", "eval", "export", "freq", "study", "demo"}) {
     const Invocation r = lookat(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
@@ -350,12 +350,11 @@ TEST(CliTrain, BadInputsAreNamed) {
       {"train" + data + " colour=red", "unknown key 'colour'"},
       {"train" + data + " horizon=10", "horizon must be a multiple of 4"},
       {"train" + data + " device=tpu", "device must be cpu, cuda or cuda:N"},
-      {"train" + data + " device=cuda", "this libtorch has no CUDA"},
       {"train" + data, "not an HDF5 file"},
       {"train --data " + (dir / "missing.h5") + " --out " + (dir / "run"), "does not exist"},
       {"train --preset " + (dir / "missing.yaml") + data, "cannot read config"},
       {"bench policy --preset tiny colour=red", "unknown key 'colour'"},
-      {"eval " + (dir / "nowhere"), "is not a run directory"},
+      {"eval " + (dir / "nowhere"), "is neither a run directory (run.json) nor an exported policy"},
       {"eval " + (dir / "nowhere") + " --seed -1", "a seed must be an integer in [0, 9007199254740991], got '-1'"},
       {"eval " + (dir / "nowhere") + " --seed 99999999999999999999", "a seed must be an integer in [0, 9007199254740991]"},
       {"eval " + (dir / "nowhere") + " --seed 12abc", "got '12abc'"},

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/dataset_file.h"
 #include "support/temp_dir.h"
 #include <unistd.h>
 
@@ -141,20 +142,10 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   // A tiny state-mode policy trained on three expert demonstrations.
   sim::World world("pick_place");
   expert::Expert expert;
-  std::vector<fs::path> parts;
-  for (std::uint64_t seed = 0; seed < 3; ++seed) {
-    parts.push_back(dir / ("part" + std::to_string(seed) + ".h5"));
-    data::write_episode_file(parts.back(), expert::record_episode(world, expert, seed, false));
-  }
-  data::DatasetInfo info;
-  info.task = "pick_place";
-  info.control_hz = 50;
-  info.object_labels = world.object_labels();
-  info.env_args = "{}";
-  info.version = "test";
-  data::merge_episode_files(dir / "demos.h5", parts, info);
+  std::vector<data::Episode> episodes;
+  for (std::uint64_t seed = 0; seed < 3; ++seed) episodes.push_back(expert::record_episode(world, expert, seed, false));
   policy::TrainOptions t;
-  t.data = dir / "demos.h5";
+  t.data = testing::write_dataset(dir.path(), "demos", episodes, world.object_labels());
   t.space = "L_E";
   t.config = policy::load_config("tiny");
   t.config.epochs = 1;

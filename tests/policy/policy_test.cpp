@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "support/dataset_file.h"
 #include "support/temp_dir.h"
 #include <unistd.h>
 
@@ -160,7 +161,7 @@ TEST(Diffusion, PaperPresetHasTheReferenceParameterCounts) {
   // U-Net 256/512/1024 with a 148-wide observation condition: about 65 M.
   ConditionalUnet1d unet(10, 148, c);
   EXPECT_NEAR(count_parameters(*unet) / 1e6, 65.0, 65.0 * 0.05);
-  ImageEncoder resnet(c);
+  ImageEncoder resnet(c, 86, 86);
   EXPECT_NEAR(count_parameters(*resnet) / 1e6, 11.2, 11.2 * 0.05);
   // With 512-wide image features per observation step, about 80 M.
   ConditionalUnet1d with_images(10, 2 * (512 + 10), c);
@@ -200,31 +201,21 @@ using testing::TempDir;
 
 // A small dataset without images: the home pose with smooth motion.
 fs::path make_dataset(const TempDir& dir) {
-  std::vector<fs::path> parts;
+  std::vector<data::Episode> episodes(3);
   for (int e = 0; e < 3; ++e) {
-    data::Episode ep;
-    ep.seed = e;
-    ep.success = true;
+    episodes[e].seed = e;
+    episodes[e].success = true;
     for (int t = 0; t < 30; ++t) {
       robot::Config q = robot::default_model().home;
       q[2] += 0.2 * std::sin(0.1 * t + e);
       q[11] += 0.1 * std::cos(0.1 * t);
-      ep.qpos.push_back(q);
+      episodes[e].qpos.push_back(q);
       q[2] += 0.01;
-      ep.actions.push_back(q);
-      ep.object.push_back({0.1 * e, 0.0, 0.025});
+      episodes[e].actions.push_back(q);
+      episodes[e].object.push_back({0.1 * e, 0.0, 0.025});
     }
-    parts.push_back(dir / ("part" + std::to_string(e) + ".h5"));
-    data::write_episode_file(parts.back(), ep);
   }
-  data::DatasetInfo info;
-  info.task = "pick_place";
-  info.control_hz = 50;
-  info.object_labels = {"a", "b", "c"};
-  info.env_args = "{}";
-  info.version = "test";
-  data::merge_episode_files(dir / "tiny.h5", parts, info);
-  return dir / "tiny.h5";
+  return testing::write_dataset(dir.path(), "tiny", episodes, {"a", "b", "c"});
 }
 
 std::vector<Eigen::VectorXd> act_once(const fs::path& run, const std::string& checkpoint = "latest") {
@@ -300,6 +291,35 @@ TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("epoch_2.pt"), std::string::npos) << e.what();
   }
+}
+
+// device=cuda: refused by name where libtorch has no CUDA (Debian's), and a
+// training step and a sample on the GPU where it has.
+TEST(Diffusion, CudaIsUsedWhenPresentAndRefusedByNameWhenNot) {
+  PolicyConfig c = load_config("tiny");
+  c.device = Device{true, -1};
+  const Shapes shapes{13, 10, 32, 32};
+  if (!torch::cuda::is_available()) {
+    try {
+      DiffusionPolicy model(c, shapes);
+      FAIL() << "device=cuda accepted without CUDA";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("this libtorch has no CUDA"), std::string::npos) << e.what();
+    }
+    return;
+  }
+  DiffusionPolicy model(c, shapes);
+  const auto options = torch::TensorOptions().device(model->device);
+  const torch::Tensor images = torch::randint(0, 255, {4, c.n_obs_steps, 32, 32, 3}, options.dtype(torch::kUInt8));
+  const torch::Tensor states = torch::randn({4, c.n_obs_steps, 13}, options);
+  const torch::Tensor actions = torch::randn({4, c.horizon, 10}, options);
+  const TrainingDraws draws = draw_training(c, shapes, {1, 2, 3, 4});
+  const torch::Tensor loss = model->loss(images, states, actions, draws);
+  loss.backward();
+  EXPECT_TRUE(std::isfinite(loss.item<double>()));
+  const torch::Tensor chunk = model->sample(images, states, true, c.ddim_steps, {});
+  EXPECT_TRUE(chunk.device().is_cuda());
+  EXPECT_EQ(chunk.size(1), c.horizon);
 }
 
 TEST(Export, AnExportedPolicyActsAsItsRunAndRefusesDamage) {
