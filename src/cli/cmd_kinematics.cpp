@@ -18,10 +18,12 @@ void add_ik_command(CLI::App& app, Action& action) {
       "ik",
       "End-Effector or Look-At IK as JSON lines. Reads per line\n"
       "  {\"mode\":\"lookat\"|\"ee\",\"q\":[17],\"p_m\":[3],\"quat_m\":[4],\"p_v\":[3],\"quat_v\":[4]}\n"
-      "(quat_v only for ee), warm-starts from q, writes {\"q\":[17],\"status\":..,\"iterations\":..,\"time_us\":..,\n"
+      "(quat_v only for ee), warm-starts from q (then restarts from other starts if that misses),\n"
+      "writes {\"q\":[17],\"status\":..,\"iterations\":..,\"restarts\":..,\"time_us\":..,\n"
       "\"pos_err_m\":..,\"rot_err_rad\":..,\"cam_pos_err_m\":.., then \"cam_rot_err_rad\" (ee) or\n"
       "\"lookat_err_m\" and \"upright_err\" (lookat)}. Status: converged, not_converged or invalid_input.");
   auto settings = std::make_shared<ik::Settings>();
+  settings->restarts = ik::kInteractiveRestarts;
   cmd->add_option("--lookat-weight", settings->weights.lookat, "weight of the look-at term J_vo")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -31,6 +33,10 @@ void add_ik_command(CLI::App& app, Action& action) {
   cmd->add_option("--max-evaluations", settings->max_evaluations, "objective evaluations per solve")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--restarts", settings->restarts,
+                  "solves from other starts when the warm start misses the tolerances (0: none)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   auto offset = std::make_shared<std::vector<double>>();
   cmd->add_option("--lookat-offset", *offset, "visual target minus TCP, world frame: X Y Z (m)")->expected(3);
   cmd->callback([&action, settings, offset] {

@@ -92,6 +92,7 @@ json ik_answer(const json& request, ik::Solver& solver) {
   json answer = {{"q", to_vector(r.q)},
                  {"status", std::string(ik::status_name(r.status))},
                  {"iterations", r.iterations},
+                 {"restarts", r.restarts},
                  {"time_us", std::round(r.time_us * 10) / 10},
                  {"pos_err_m", r.errors.pos_m},
                  {"rot_err_rad", r.errors.rot_m},

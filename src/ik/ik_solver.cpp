@@ -3,6 +3,7 @@
 #include <nlopt.h>
 
 #include <chrono>
+#include <random>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -358,6 +359,37 @@ Result Solver::solve_gripper_arm(const Vec3& p_m, const Mat3& R_m, const Config&
 
 template <typename Target>
 Result Solver::run(const Target& target, const Config& q_start, bool gripper_arm_only) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result best = solve_once(target, q_start, gripper_arm_only);
+  if (best.status == Status::not_converged && !gripper_arm_only) {
+    const Config warm = robot::finite_within_limits(model_, q_start);
+    int evaluations = best.iterations;
+    for (int k = 1; k <= settings_.restarts; ++k) {
+      std::mt19937_64 rng(0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k));
+      Config start = warm;
+      for (int i = 0; i < kSolveDim; ++i) {
+        const bool viewpoint = i >= robot::arm_offset(robot::Arm::viewpoint);
+        if (viewpoint || k % 2 == 0) {
+          start[i] = std::uniform_real_distribution<double>(model_.lower[i], model_.upper[i])(rng);
+        }
+      }
+      Result r = solve_once(target, start, false);
+      evaluations += r.iterations;
+      const bool better = r.status == Status::converged || r.cost < best.cost;
+      if (better) {
+        best = r;
+        best.restarts = k;
+      }
+      if (best.status == Status::converged) break;
+    }
+    best.iterations = evaluations;
+  }
+  best.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return best;
+}
+
+template <typename Target>
+Result Solver::solve_once(const Target& target, const Config& q_start, bool gripper_arm_only) {
   const auto t0 = std::chrono::steady_clock::now();
   Result result;
   // A start with NaN or infinite entries falls back to the home pose there.

@@ -58,7 +58,21 @@ struct Settings {
   double tol_rot_rad = 1e-3;
   double tol_lookat_m = 1e-3;
   double tol_upright = 1e-3;          ///< |w_y . z|
+  /// When the warm-started solve misses the tolerances: this many more solves
+  /// from other starts (TRAC-IK style), the best kept (the first that
+  /// converges, else the lowest cost). Restart k starts from the warm start
+  /// with the viewpoint arm's joints drawn uniformly within their limits, and
+  /// every second one the gripper arm's too, from a generator seeded by k
+  /// alone: the same inputs give the same answer on any machine. A budget
+  /// in solves, not time, so results do not depend on the machine's load.
+  /// 0 (the default) inside spaces::decode and the expert, where a far
+  /// solution would be a joint jump; lookat ik and bench ik use
+  /// kInteractiveRestarts.
+  int restarts = 0;
 };
+
+/// The restart budget of lookat ik and bench ik.
+inline constexpr int kInteractiveRestarts = 32;
 
 struct EeTarget {
   Vec3 p_m;
@@ -86,7 +100,8 @@ struct Errors {
 struct Result {
   Config q;             ///< always finite and within the joint limits
   Status status = Status::invalid_input;
-  int iterations = 0;   ///< objective evaluations
+  int iterations = 0;   ///< objective evaluations, of every restart
+  int restarts = 0;     ///< restarts used (0: the warm start sufficed)
   double time_us = 0;
   double cost = 0;      ///< the objective at q
   Errors errors;
@@ -128,6 +143,8 @@ class Solver {
   struct Nlopt;
   template <typename Target>
   Result run(const Target& target, const Config& q_start, bool gripper_arm_only = false);
+  template <typename Target>
+  Result solve_once(const Target& target, const Config& start, bool gripper_arm_only);
 
   const robot::RobotModel& model_;
   Settings settings_;

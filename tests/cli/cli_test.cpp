@@ -221,22 +221,34 @@ TEST(Cli, MjcfNeverOverwritesWithoutForce) {
 }
 
 TEST(Cli, BenchIkPrintsJsonPerRun) {
-  const Invocation r = lookat("bench ik --json --steps 50");
+  const Invocation r = lookat("bench ik --json --steps 50 --targets 10");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream lines(r.out);
   std::string line;
-  int count = 0;
+  int trajectory = 0, reachable = 0;
   while (std::getline(lines, line)) {
     const json j = json::parse(line);
+    EXPECT_EQ(j["threads"], 1);
+    if (j.value("bench", "") == "reachable") {
+      // Solve rates on reachable targets, from random and near starts, with and without restarts.
+      for (const char* key : {"mode", "start", "restarts", "targets", "solve_rate", "median_us", "p99_us"}) {
+        EXPECT_TRUE(j.contains(key)) << key;
+      }
+      EXPECT_EQ(j["targets"], 10);
+      if (j["mode"] == "ee" && j["restarts"] != 0) EXPECT_EQ(j["solve_rate"], 1.0) << line;
+      ++reachable;
+      continue;
+    }
     for (const char* key : {"mode", "solves", "converged_fraction", "median_us", "p99_us", "max_pos_err_m",
-                            "max_rot_err_rad", "max_lookat_err_m", "max_joint_step_rad", "threads"}) {
+                            "max_rot_err_rad", "max_lookat_err_m", "max_joint_step_rad"}) {
       EXPECT_TRUE(j.contains(key)) << key;
     }
     EXPECT_EQ(j["solves"], 50);
     EXPECT_EQ(j["converged_fraction"], 1.0);
-    ++count;
+    ++trajectory;
   }
-  EXPECT_EQ(count, 4);  // lookat and ee, analytic and finite-difference gradients
+  EXPECT_EQ(trajectory, 4);  // lookat and ee, analytic and finite-difference gradients
+  EXPECT_EQ(reachable, 8);   // lookat and ee, random and near starts, restarts off and on
 }
 
 class TempDir {

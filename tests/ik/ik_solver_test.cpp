@@ -269,6 +269,37 @@ TEST(IkGoals, AreLookAtConfigurations) {
   }
 }
 
+// From far starts (any joint anywhere within its limits) the warm-started
+// solve often misses; the restarts find the goal's target, the same way
+// every time, and leave a solve that needed none unchanged.
+TEST(IkSolver, RestartsReachWhatTheWarmStartMisses) {
+  Settings with;
+  with.restarts = kInteractiveRestarts;
+  Solver plain, restarting(default_model(), with);
+  std::mt19937_64 rng(41);
+  int plain_solved = 0, restarted_solved = 0;
+  const int trials = 24;
+  for (int trial = 0; trial < trials; ++trial) {
+    Config start = default_model().home;
+    for (int i = 0; i < robot::kSolveDim; ++i) {
+      start[i] = std::uniform_real_distribution<double>(default_model().lower[i], default_model().upper[i])(rng);
+    }
+    const LookAtTarget target = lookat_target_of(lookat_goals()[trial]);
+    const Result a = plain.solve(target, start);
+    const Result b = restarting.solve(target, start);
+    plain_solved += a.status == Status::converged;
+    restarted_solved += b.status == Status::converged;
+    if (a.status == Status::converged) {
+      EXPECT_EQ(b.q, a.q);  // no restart needed, none taken
+      EXPECT_EQ(b.restarts, 0);
+    }
+    EXPECT_EQ(restarting.solve(target, start).q, b.q);  // deterministic
+    EXPECT_LE(b.cost, a.cost + 1e-12);
+  }
+  EXPECT_LT(plain_solved, trials);  // the case the restarts are for exists
+  EXPECT_GE(restarted_solved, trials - 1) << plain_solved << " without restarts";
+}
+
 TEST(IkSolver, FiniteDifferenceGradientsReachTheSameAnswer) {
   Settings settings;
   settings.gradients = Gradients::finite_difference;
