@@ -102,8 +102,11 @@ target_link_libraries(lookat_policy PUBLIC lookat_policy_config lookat_observati
 target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
 target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
 
+# The viewpoint ablation's names: no libtorch, so the study can use them.
+add_library(lookat_viewpoint src/eval/viewpoint.cpp)
+target_include_directories(lookat_viewpoint PUBLIC src)
 add_library(lookat_eval src/eval/evaluate.cpp)
-target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces PRIVATE lookat_observation lookat_policy lookat_data nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_viewpoint PRIVATE lookat_observation lookat_policy lookat_data nlohmann_json::nlohmann_json)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
@@ -118,7 +121,7 @@ set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
 lookat_embed_yaml(study ${LOOKAT_STUDY_HEADER} lookat::study kStudyConfigs)
 add_library(lookat_study src/study/config.cpp src/study/child_process.cpp src/study/study.cpp ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_eval lookat_expert lookat_data
+target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_viewpoint lookat_expert lookat_data
   lookat_sim lookat_spaces yaml-cpp nlohmann_json::nlohmann_json)
 
 add_library(lookat_cli_lib

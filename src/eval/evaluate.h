@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include "eval/viewpoint.h"
 #include "ik/ik_solver.h"
 #include "sim/world.h"
 #include "spaces/spaces.h"
@@ -47,21 +48,6 @@ struct Move {
 /// action's camera part is ignored (spaces::decode_gripper_arm).
 Move plan_move(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action,
                const robot::Config& c_now, int stride, bool hold_viewpoint = false);
-
-/// Where the viewpoint arm goes in a rollout: where the policy sends it
-/// (follow), or there for the first hold_after_s seconds and then nowhere:
-/// it holds its pose for the rest of the rollout (0: it never leaves the
-/// parked start). The ablation that asks whether the policy uses its camera.
-struct Viewpoint {
-  bool hold = false;
-  double hold_after_s = 0;
-  bool operator==(const Viewpoint&) const = default;
-};
-/// \brief "follow" or "hold-after:T" (T seconds, e.g. hold-after:2.5); throws naming the forms.
-Viewpoint parse_viewpoint(const std::string& text);
-std::string to_string(const Viewpoint& viewpoint);
-/// \brief The evaluation folder's name: the checkpoint's, with "-hold-after-Ts" when held.
-std::string eval_folder_name(const std::string& checkpoint_name, const Viewpoint& viewpoint);
 
 /// \brief Executes one policy action (plan_move from the world's command) and
 /// steps the world through it. Returns whether the decode converged.

@@ -20,7 +20,7 @@
 #include "data/dataset.h"
 #include "data/json_file.h"
 #include "data/kill_point.h"
-#include "eval/evaluate.h"
+#include "eval/viewpoint.h"
 #include "expert/collect.h"
 #include "policy/config.h"
 #include "spaces/spaces.h"
