@@ -49,7 +49,7 @@ target_link_libraries(lookat_spaces PUBLIC lookat_ik)
 find_package(mujoco REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
-add_library(lookat_sim src/sim/world.cpp src/sim/gl_context.cpp src/sim/media.cpp
+add_library(lookat_sim src/sim/world.cpp src/sim/gl_context.cpp src/sim/media.cpp src/sim/visibility.cpp
   src/sim/tasks/common.cpp src/sim/tasks/pick_place.cpp src/sim/tasks/microwave.cpp)
 target_link_libraries(lookat_sim PUBLIC lookat_robot PRIVATE mujoco::mujoco OpenGL::EGL ${OSMESA_LIBRARY} stb)
 

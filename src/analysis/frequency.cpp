@@ -54,7 +54,8 @@ double high_frequency_content(const Eigen::VectorXd& spectrum) {
   return spectrum.tail(spectrum.size() - lower_half).mean();
 }
 
-FrequencyAnalysis analyse_dataset(const fs::path& dataset, const std::vector<std::string>& space_names) {
+FrequencyAnalysis analyse_dataset(const fs::path& dataset, const std::vector<std::string>& space_names,
+                                  const robot::RobotModel& model) {
   const data::DatasetReader reader(dataset);
   reader.check_finite();
   FrequencyAnalysis analysis;
@@ -66,7 +67,6 @@ FrequencyAnalysis analyse_dataset(const fs::path& dataset, const std::vector<std
     episodes.push_back(reader.episode(i, /*images=*/false));
     analysis.samples += episodes.back().length();
   }
-  const auto& model = robot::default_model();
   for (const std::string& name : space_names) {
     const spaces::Space& space = spaces::by_name(name);
     Eigen::MatrixXd states(analysis.samples, space.dim), actions(analysis.samples, space.dim);

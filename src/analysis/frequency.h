@@ -3,9 +3,12 @@
 #pragma once
 
 #include <Eigen/Core>
+
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "robot/robot_model.h"
 
 namespace lookat::analysis {
 
@@ -34,7 +37,8 @@ struct FrequencyAnalysis {
 /// space, normalises each column to [-1, 1] as the policy sees it, concatenates
 /// the demonstrations in time and takes log_spectrum of the state and action
 /// columns together.
-FrequencyAnalysis analyse_dataset(const std::filesystem::path& dataset, const std::vector<std::string>& spaces);
+FrequencyAnalysis analyse_dataset(const std::filesystem::path& dataset, const std::vector<std::string>& spaces,
+                                  const robot::RobotModel& model);
 
 /// The files write_frequency_outputs writes into its folder.
 struct FrequencyFiles {

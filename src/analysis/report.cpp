@@ -107,7 +107,11 @@ std::string held_text(const CellResult& c) {
   return out;
 }
 
-nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
+// JSON's null for a value a cell does not have.
+template <class T>
+nlohmann::json value_or_null(bool present, const T& value) {
+  return present ? nlohmann::json(value) : nlohmann::json();
+}
 
 void write_summary_json(const fs::path& dir, const StudyReport& report) {
   nlohmann::ordered_json cells = nlohmann::ordered_json::array();
@@ -122,10 +126,11 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                        {"episodes", e.episodes},
                        {"success_rate", e.success},
                        {"success_ci95", {e.ci_low, e.ci_high}},
-                       {"success_rate_within_paper_limit", number_or_null(e.success_paper_limit)},
-                       {"duration_mean_steps", has_duration(e) ? nlohmann::json(e.duration_mean) : nlohmann::json()},
+                       {"success_rate_within_paper_limit",
+                        value_or_null(std::isfinite(e.success_paper_limit), e.success_paper_limit)},
+                       {"duration_mean_steps", value_or_null(has_duration(e), e.duration_mean)},
                        {"viewpoint_ablation", held},
-                       {"policy", c.policy.empty() ? nlohmann::json() : nlohmann::json(c.policy)}});
+                       {"policy", value_or_null(!c.policy.empty(), c.policy)}});
     }
   }
   const nlohmann::ordered_json summary = {

@@ -20,7 +20,7 @@ void add_bench_policy_command(CLI::App& bench, Action& action) {
   auto image = std::make_shared<int>(96);
   auto overrides = std::make_shared<std::vector<std::string>>();
   cmd->add_option("--preset", *preset, "preset name or .yaml file")->capture_default_str();
-  cmd->add_option("--obs", *obs, "image|privileged (default: the preset's)");
+  cmd->add_option("--obs", *obs, "image|privileged|visible (default: the preset's; the state is 10 numbers in each)");
   cmd->add_option("--image", *image, "image width and height in px")->capture_default_str()->check(CLI::Range(16, 1024));
   cmd->add_option("--batch", *batch, "training batch")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_flag("--json", *json_out, "print JSON");

@@ -39,8 +39,12 @@ void add_bench_sim_command(CLI::App& bench, Action& action) {
       t0 = Clock::now();
       for (int i = 0; i < kFrames; ++i) world.render(sim::View::ego, 96, 96);
       const double render_ms = 1e3 * seconds_since(t0) / kFrames;
+      // The visible observation: a segmentation pass and the keypoints' features.
+      t0 = Clock::now();
+      for (int i = 0; i < kFrames; ++i) world.visible_state();
+      const double visible_ms = 1e3 * seconds_since(t0) / kFrames;
       // Full control steps: the expert's Look-At IK, 10 substeps, one ego render.
-      expert::Expert expert;
+      expert::Expert expert(world.model());
       long steps = 0;
       double elapsed = 0;
       for (std::uint64_t seed = 0; steps < 3000; ++seed) {
@@ -60,12 +64,14 @@ void add_bench_sim_command(CLI::App& bench, Action& action) {
                                      {"image", "96x96"},
                                      {"physics_steps_per_s", std::round(physics_per_s)},
                                      {"render_ms", std::round(render_ms * 1000) / 1000},
+                                     {"visible_ms", std::round(visible_ms * 1000) / 1000},
                                      {"control_steps_per_s", std::round(steps / elapsed)}};
       if (*json_out) {
         std::cout << result.dump() << std::endl;
       } else {
         std::cout << "physics steps/s      " << result["physics_steps_per_s"] << "\nrender ms (96x96)    "
-                  << result["render_ms"] << " (" << result["gl"].get<std::string>() << ")\ncontrol steps/s      "
+                  << result["render_ms"] << " (" << result["gl"].get<std::string>() << ")\nvisible ms           "
+                  << result["visible_ms"] << " (segmentation 96x96 + keypoints)\ncontrol steps/s      "
                   << result["control_steps_per_s"] << " (10 substeps + Look-At IK + ego render, 1 thread)\n";
       }
       return 0;

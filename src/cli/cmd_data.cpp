@@ -115,6 +115,12 @@ void add_inspect(CLI::App& app, Action& action) {
                 << ", max " << longest << "\n  image        " << info.image_width << "x" << info.image_height
                 << "\n  object state ";
       for (const auto& l : info.object_labels) std::cout << l << " ";
+      std::cout << "\n  visible      ";
+      if (info.visible_labels.empty()) std::cout << "not recorded (obs=visible cannot train on it)";
+      for (size_t k = 0; k < info.visible_labels.size(); k += 4) {  // one keypoint a 4 columns
+        const std::string& l = info.visible_labels[k];
+        std::cout << l.substr(0, l.rfind('.')) << " ";
+      }
       std::cout << "\n  written by   lookat " << info.version << "\n\n  ranges in " << s.name << " (states and actions):\n";
       const auto labels = spaces::labels(s);
       std::cout << std::setprecision(4);

@@ -64,7 +64,7 @@ void add_freq_command(CLI::App& app, Action& action) {
       const std::filesystem::path dataset(*data);
       const std::filesystem::path dir =
           out->empty() ? dataset.parent_path() / (dataset.stem().string() + "_freq") : std::filesystem::path(*out);
-      const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset, names);
+      const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset, names, robot::default_model());
       const analysis::FrequencyFiles files = analysis::write_frequency_outputs(a, dir, *force);
       std::cout << a.task << ": " << a.num_demos << " demos, " << a.samples << " samples, "
                 << a.spaces.front().spectrum.size() << " bins\n"

@@ -180,18 +180,38 @@ std::vector<robot::Config> read_configs(hid_t loc, const std::string& name, cons
   return out;
 }
 
+std::vector<std::vector<double>> read_rows(hid_t loc, const std::string& name, const std::string& where) {
+  std::vector<std::uint8_t> bytes;
+  const auto dims = read_dataset(loc, name, H5T_NATIVE_DOUBLE, bytes, sizeof(double), 2, where);
+  const auto* v = reinterpret_cast<const double*>(bytes.data());
+  std::vector<std::vector<double>> rows;
+  for (size_t t = 0; t < dims[0]; ++t) rows.emplace_back(v + t * dims[1], v + (t + 1) * dims[1]);
+  return rows;
+}
+
+void write_rows(hid_t loc, const std::string& name, const std::vector<std::vector<double>>& rows) {
+  const hsize_t k = rows.empty() ? 0 : rows[0].size();
+  std::vector<double> values;
+  for (const auto& row : rows) {
+    if (row.size() != k) throw std::invalid_argument("the rows of " + name + " differ in length");
+    values.insert(values.end(), row.begin(), row.end());
+  }
+  write_doubles(loc, name, rows.size(), k, values.data());
+}
+
 Episode read_demo(hid_t demo, const std::string& where, bool images) {
   Episode e;
   e.seed = static_cast<std::uint64_t>(read_number_attr(demo, "seed", where));
   e.success = read_number_attr(demo, "success", where) != 0;
   e.qpos = read_configs(demo, "obs/qpos", where);
   e.actions = read_configs(demo, "actions", where);
-  std::vector<std::uint8_t> bytes;
-  const auto dims = read_dataset(demo, "obs/object", H5T_NATIVE_DOUBLE, bytes, sizeof(double), 2, where);
-  const auto* v = reinterpret_cast<const double*>(bytes.data());
-  for (size_t t = 0; t < dims[0]; ++t) e.object.emplace_back(v + t * dims[1], v + (t + 1) * dims[1]);
+  e.object = read_rows(demo, "obs/object", where);
   if (e.actions.size() != e.qpos.size() || e.object.size() != e.qpos.size()) {
     throw std::runtime_error(where + ": qpos, actions and object have different lengths");
+  }
+  if (H5Lexists(demo, "obs/visible", H5P_DEFAULT) > 0) {
+    e.visible = read_rows(demo, "obs/visible", where);
+    if (e.visible.size() != e.qpos.size()) throw std::runtime_error(where + ": obs/visible has the wrong length");
   }
   if (H5Lexists(demo, "obs/ego_rgb", H5P_DEFAULT) > 0) {
     if (images) {
@@ -217,10 +237,11 @@ void write_demo(hid_t parent, const std::string& name, const Episode& e) {
   };
   write_doubles(obs.get(), "qpos", T, robot::kConfigDim, flat(e.qpos));
   write_doubles(demo.get(), "actions", T, robot::kConfigDim, flat(e.actions));
-  const hsize_t k = e.object.empty() ? 0 : e.object[0].size();
-  std::vector<double> objects;
-  for (const auto& row : e.object) objects.insert(objects.end(), row.begin(), row.end());
-  write_doubles(obs.get(), "object", T, k, objects.data());
+  write_rows(obs.get(), "object", e.object);
+  if (!e.visible.empty()) {
+    if (e.visible.size() != T) throw std::invalid_argument("episode visible rows do not match its length");
+    write_rows(obs.get(), "visible", e.visible);
+  }
   if (e.image_width > 0) {
     if (e.ego_rgb.size() != T * e.image_width * e.image_height * 3) {
       throw std::invalid_argument("episode images do not match its length and image size");
@@ -329,6 +350,7 @@ void merge_episode_files(const fs::path& out, const std::vector<fs::path>& parts
     write_attr(data.get(), "image_height", static_cast<long long>(info.image_height));
     write_attr(data.get(), "control_hz", info.control_hz);
     write_attr(data.get(), "object_labels", json_list(info.object_labels));
+    write_attr(data.get(), "visible_labels", json_list(info.visible_labels));
     write_attr(data.get(), "env_args", info.env_args);
     write_attr(data.get(), "lookat_version", info.version);
   }
@@ -349,8 +371,9 @@ DatasetReader::DatasetReader(const fs::path& path) : path_(path), file_(std::mak
   const hid_t data = file_->data.get();
   if (!has_attr(data, "format")) throw std::runtime_error(foreign);
   const std::string format = read_string_attr(data, "format", path.string());
-  if (format != kFormat) {
-    throw std::runtime_error(path.string() + " has format '" + format + "'; this lookat reads '" + kFormat + "'");
+  if (format != kFormat && format != kFormatWithoutVisible) {
+    throw std::runtime_error(path.string() + " has format '" + format + "'; this lookat reads '" + kFormat +
+                             "' and '" + kFormatWithoutVisible + "'");
   }
   const std::string where = path.string() + ":/data";
   info_.task = read_string_attr(data, "task", where);
@@ -360,6 +383,7 @@ DatasetReader::DatasetReader(const fs::path& path) : path_(path), file_(std::mak
   info_.image_height = static_cast<int>(read_number_attr(data, "image_height", where));
   info_.control_hz = read_number_attr(data, "control_hz", where);
   info_.object_labels = parse_json_list(read_string_attr(data, "object_labels", where));
+  if (format == kFormat) info_.visible_labels = parse_json_list(read_string_attr(data, "visible_labels", where));
   info_.env_args = read_string_attr(data, "env_args", where);
   info_.version = read_string_attr(data, "lookat_version", where);
   for (int i = 0; i < info_.num_demos; ++i) {
@@ -394,8 +418,10 @@ void DatasetReader::check_finite() const {
       return false;
     };
     bool bad_object = false;
-    for (const auto& row : e.object) {
-      for (double v : row) bad_object |= !std::isfinite(v);
+    for (const auto* rows : {&e.object, &e.visible}) {
+      for (const auto& row : *rows) {
+        for (double v : row) bad_object |= !std::isfinite(v);
+      }
     }
     if (bad(e.qpos) || bad(e.actions) || bad_object) {
       throw std::runtime_error(path_.string() + ": demo_" + std::to_string(i) +

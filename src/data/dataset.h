@@ -1,16 +1,19 @@
 // The dataset file: HDF5 in the layout robomimic users know, readable with h5py.
 //
-//   /data                  attrs: format ("lookat-dataset-1"), task, num_demos, total,
+//   /data                  attrs: format ("lookat-dataset-2"), task, num_demos, total,
 //                                 image_width, image_height, control_hz, object_labels (JSON),
-//                                 env_args (JSON settings), lookat_version
+//                                 visible_labels (JSON), env_args (JSON settings), lookat_version
 //   /data/demo_N/obs/qpos     (T, 17) float64   measured configuration c
 //   /data/demo_N/obs/object   (T, k)  float64   task object state
 //   /data/demo_N/obs/ego_rgb  (T, H, W, 3) uint8, one chunk per frame, deflate
+//   /data/demo_N/obs/visible  (T, 4k) float64  the ego camera's view of k task keypoints
+//                                              (sim/visibility.h), recorded with the images
 //   /data/demo_N/actions      (T, 17) float64   commanded configuration
 //   /data/demo_N              attrs: seed, num_samples, success
 //
 // Every state-action space is derived from qpos and actions (spaces::encode);
-// nothing is stored twice. Object timestamps are off so that the same content
+// nothing is stored twice. Format 1 is format 2 without obs/visible and
+// visible_labels; it is still read. Object timestamps are off so that the same content
 // gives the same bytes.
 #pragma once
 
@@ -23,7 +26,8 @@
 
 namespace lookat::data {
 
-inline constexpr const char* kFormat = "lookat-dataset-1";
+inline constexpr const char* kFormat = "lookat-dataset-2";
+inline constexpr const char* kFormatWithoutVisible = "lookat-dataset-1";
 
 /// What the /data group's attributes hold.
 struct DatasetInfo {
@@ -34,6 +38,7 @@ struct DatasetInfo {
   int image_height = 0;
   double control_hz = 0;
   std::vector<std::string> object_labels;
+  std::vector<std::string> visible_labels;  ///< empty when obs/visible was not recorded
   std::string env_args;  ///< JSON
   std::string version;
 };
@@ -58,8 +63,8 @@ class DatasetReader {
   const DatasetInfo& info() const { return info_; }
   /// \brief Demo i (0-based, the file's demo_i); images only if asked.
   Episode episode(int i, bool images = true) const;
-  /// \brief Checks that every number in the file's qpos, actions and object
-  /// arrays is finite; throws naming the first bad demo otherwise.
+  /// \brief Checks that every number in the file's qpos, actions, object and
+  /// visible arrays is finite; throws naming the first bad demo otherwise.
   void check_finite() const;
 
  private:

@@ -1,6 +1,6 @@
 // One demonstration in memory, as the dataset file stores it: per control step
-// t the observation (measured configuration c, task object state, ego image)
-// and the action (the commanded configuration). Plain data, no HDF5.
+// t the observation (measured configuration c, task object state, ego image,
+// what the ego camera sees of the task's keypoints) and the action (the commanded configuration). Plain data, no HDF5.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +19,7 @@ struct Episode {
   std::vector<robot::Config> actions;        ///< actions, T x 17
   std::vector<std::vector<double>> object;   ///< obs/object, T x k
   std::vector<std::uint8_t> ego_rgb;         ///< obs/ego_rgb, T x H x W x 3
+  std::vector<std::vector<double>> visible;  ///< obs/visible, T x 4k, recorded with the images, else empty
 
   int length() const { return static_cast<int>(qpos.size()); }
 };

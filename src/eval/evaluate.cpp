@@ -115,8 +115,9 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
     if (video) video->add(sim::video_frame(ego, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
     if (!policy_frame) return;
     const std::vector<double> objects = world.object_state();
+    const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state() : std::vector<double>();
     const std::span<const std::uint8_t> image = image_mode ? std::span<const std::uint8_t>(ego.rgb) : std::span<const std::uint8_t>();
-    history.push_back(observation::observe(mode, space, model, {world.configuration(), objects, image}));
+    history.push_back(observation::observe(mode, space, model, {world.configuration(), objects, image, visible}));
     while (static_cast<int>(history.size()) > n_obs) history.pop_front();
   };
   observe();

@@ -140,7 +140,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
   const auto work = [&] {
     try {
       sim::World world(o.task, sim::WorldSettings{o.image_width, o.image_height, false});
-      Expert expert;
+      Expert expert(world.model());
       for (;;) {
         int attempt;
         {
@@ -200,7 +200,9 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
   info.image_width = o.image_width;
   info.image_height = o.image_height;
   info.control_hz = sim::kControlHz;
-  info.object_labels = sim::World(o.task).object_labels();
+  const sim::World labels_of(o.task);
+  info.object_labels = labels_of.object_labels();
+  info.visible_labels = labels_of.visible_labels();
   info.env_args = nlohmann::json{{"env_name", o.task},
                                  {"type", "lookat"},
                                  {"env_kwargs",

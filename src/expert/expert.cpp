@@ -56,10 +56,10 @@ Mat3 small_tilt(std::mt19937_64& rng, double amount) {
 // the first action chunk cannot be inferred from the image, and later ones
 // can be read off the arm's own motion (a copycat shortcut) instead of the
 // image. The survey's place and length do not depend on the cube.
-void plan_pick_place(Plan& plan, const std::vector<double>& o, std::mt19937_64& rng) {
-  const Vec3 cube(o[0], o[1], o[2]), goal(o[7], o[8], o[9]);
+void plan_pick_place(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
+  const Vec3 cube = o.point("cube"), goal = o.point("goal");
   const double speed = uniform(rng, 0.85, 1.2);  // > 1 is slower
-  double cube_yaw = 2 * std::atan2(o[6], o[3]);
+  double cube_yaw = 2 * std::atan2(o["cube.qz"], o["cube.qw"]);  // the cube only turns about z
   cube_yaw = std::remainder(cube_yaw, kPi / 2);  // the cube looks the same every quarter turn
   const Mat3 R_grasp = rot_z(cube_yaw + uniform(rng, -0.03, 0.03)) * small_tilt(rng, 0.08);
   const Mat3 R_place = rot_z(cube_yaw + uniform(rng, -0.3, 0.3)) * small_tilt(rng, 0.08);
@@ -95,9 +95,9 @@ void plan_pick_place(Plan& plan, const std::vector<double>& o, std::mt19937_64& 
 // Take the door's bar handle from above, fingers closing across it, pull it
 // round the hinge, let go and back off. The camera watches from above and
 // behind the door's free edge, following the handle as it swings.
-void plan_microwave(Plan& plan, const std::vector<double>& o, std::mt19937_64& rng) {
-  const Vec3 hinge(o[1], o[2], o[3]), handle0(o[4], o[5], o[6]);
-  const double microwave_yaw = o[7];
+void plan_microwave(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
+  const Vec3 hinge = o.point("hinge"), handle0 = o.point("handle");
+  const double microwave_yaw = o["microwave.yaw"];
   const double speed = uniform(rng, 0.85, 1.2);
   const Mat3 tilt = small_tilt(rng, 0.06);
   // Fingers close along the door's outward normal: TCP y along it.
@@ -171,23 +171,38 @@ Waypoint Plan::at(double t) const {
 }
 
 Plan make_plan(const sim::World& world, std::mt19937_64& rng) {
-  const robot::Kinematics k = robot::forward_kinematics(robot::default_model(), world.command());
+  const robot::Kinematics k = robot::forward_kinematics(world.model(), world.command());
   Plan plan;
   plan.start_at({k.tcp.p_world, k.tcp.R_world, world.command()[robot::kGripper], k.camera.p_world});
-  const std::vector<double> objects = world.object_state();
-  if (world.task_name() == "pick_place") {
-    plan_pick_place(plan, objects, rng);
-  } else if (world.task_name() == "microwave") {
-    plan_microwave(plan, objects, rng);
-  } else {
-    throw std::invalid_argument("no expert for task '" + std::string(world.task_name()) + "'");
+  const ObjectState objects(world);
+  switch (world.task_id()) {
+    case sim::TaskId::pick_place: plan_pick_place(plan, objects, rng); break;
+    case sim::TaskId::microwave: plan_microwave(plan, objects, rng); break;
   }
   return plan;
 }
 
-Expert::Expert(Settings settings) : settings_(settings) {}
+ObjectState::ObjectState(const sim::World& world) : labels_(world.object_labels()), values_(world.object_state()) {}
+
+double ObjectState::operator[](const std::string& label) const {
+  const auto found = std::find(labels_.begin(), labels_.end(), label);
+  if (found == labels_.end()) {
+    std::string names;
+    for (const auto& l : labels_) names += (names.empty() ? "" : ", ") + l;
+    throw std::out_of_range("the task's object state has no '" + label + "' (it has " + names + ")");
+  }
+  return values_[static_cast<size_t>(found - labels_.begin())];
+}
+
+Vec3 ObjectState::point(const std::string& name) const {
+  return {(*this)[name + ".x"], (*this)[name + ".y"], (*this)[name + ".z"]};
+}
+
+Expert::Expert(const robot::RobotModel& model, Settings settings)
+    : model_(&model), settings_(settings), solver_(model) {}
 
 void Expert::begin(const sim::World& world, std::uint64_t seed) {
+  if (&world.model() != model_) throw std::invalid_argument("the expert and the world have different robot models");
   std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);  // its own stream, apart from the world's
   plan_ = make_plan(world, rng);
   command_ = world.command();
@@ -207,7 +222,7 @@ Config Expert::act(const sim::World&) {
     const double limit = (i == robot::kManipRail || i == robot::kViewRail) ? 0.25 * max_step : max_step;
     next[i] += std::clamp(r.q[i] - command_[i], -limit, limit);
   }
-  next[robot::kGripper] = std::clamp(w.gripper, 0.0, robot::default_model().gripper_max_width);
+  next[robot::kGripper] = std::clamp(w.gripper, 0.0, model_->gripper_max_width);
   command_ = next;
   return command_;
 }
@@ -229,6 +244,7 @@ data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t se
     if (record_images) {
       const sim::Image image = world.render(sim::View::ego);
       episode.ego_rgb.insert(episode.ego_rgb.end(), image.rgb.begin(), image.rgb.end());
+      episode.visible.push_back(world.visible_state());
     }
     const Config action = expert.act(world);
     episode.actions.push_back(action);

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "data/episode.h"
@@ -59,6 +60,21 @@ class Plan {
 /// The plan for one episode of a task, from the world just after reset.
 Plan make_plan(const sim::World& world, std::mt19937_64& rng);
 
+/// A task's object state read by label (sim::World::object_labels), so that a
+/// change of its layout is an error naming the label, not a silent misreading.
+class ObjectState {
+ public:
+  explicit ObjectState(const sim::World& world);
+  /// \brief Throws std::out_of_range naming the label and the labels there are.
+  double operator[](const std::string& label) const;
+  /// \brief The point "<name>.x", "<name>.y", "<name>.z".
+  Vec3 point(const std::string& name) const;
+
+ private:
+  std::vector<std::string> labels_;
+  std::vector<double> values_;
+};
+
 struct Settings {
   double max_joint_speed = 2.0;  ///< rad/s (and m/s for the rails, scaled by 0.25)
   double tail_s = 0.1;           ///< keep recording this long after success
@@ -66,7 +82,8 @@ struct Settings {
 
 class Expert {
  public:
-  explicit Expert(Settings settings = {});
+  /// \brief An expert for worlds of this robot (it keeps a reference).
+  explicit Expert(const robot::RobotModel& model, Settings settings = {});
   /// \brief Plans the episode for a freshly reset world; rng seeds the variation.
   void begin(const sim::World& world, std::uint64_t seed);
   /// \brief The commanded configuration for the next control step.
@@ -77,6 +94,7 @@ class Expert {
   const Settings& settings() const { return settings_; }
 
  private:
+  const robot::RobotModel* model_;
   Settings settings_;
   ik::Solver solver_;
   Plan plan_;
@@ -87,7 +105,7 @@ class Expert {
 
 /// \brief Resets the world with seed and records the expert until the task
 /// succeeds (plus Settings::tail_s), the plan runs out or the episode limit is
-/// reached. Images only when record_images.
+/// reached. Images and the visible keypoints only when record_images.
 data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t seed, bool record_images);
 
 }  // namespace lookat::expert

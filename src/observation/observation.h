@@ -27,13 +27,18 @@ struct Frame {
   const robot::Config& qpos;             ///< measured configuration c
   std::span<const double> object;        ///< the task's object state (sim::World::object_state's layout)
   std::span<const std::uint8_t> ego_rgb; ///< H x W x 3, or empty when the mode needs none
+  std::span<const double> visible = {};  ///< sim::World::visible_state's layout, or empty when the mode needs none
 };
 
 /// \brief Whether a mode shows the policy the ego image.
 bool uses_image(policy::ObsMode mode);
 
+/// \brief Whether a mode shows the policy the visible keypoints.
+bool uses_visible(policy::ObsMode mode);
+
 /// \brief The low-dimensional part: the robot state in the space, followed by
-/// the object state in privileged mode only.
+/// the object state in privileged mode, the visible keypoints in visible mode;
+/// throws when visible mode gets none.
 Eigen::VectorXd state_vector(policy::ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
                              const Frame& frame);
 

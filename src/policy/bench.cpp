@@ -26,23 +26,32 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   configure_runtime(c.threads);
   torch::manual_seed(c.seed);
   const Shapes shapes = shapes_for(c, dim, dim, image_size);
-  DiffusionPolicy model(c, shapes);
+  DiffusionPolicy model(c, shapes), ema(c, shapes);
+  Ema averager(model, ema, c.ema_power, c.ema_max_decay);
   torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(c.lr).weight_decay(c.weight_decay));
   const torch::Tensor images =
       c.obs == ObsMode::image ? torch::randint(0, 256, {batch, c.n_obs_steps, image_size, image_size, 3}, torch::kUInt8) : torch::Tensor();
   const torch::Tensor states = torch::rand({batch, c.n_obs_steps, dim}) * 2 - 1;
   const torch::Tensor actions = torch::rand({batch, c.horizon, dim}) * 2 - 1;
   std::uint64_t next_key = 0;
+  int step = 0;
   const auto train_step = [&] {
-    // As in training: each sample's draws from its own generator.
+    // As in training (trainer.cpp): each sample's draws from its own
+    // generator, the optimiser's step, the EMA's update, the loss read back.
     std::vector<std::uint64_t> keys(batch);
     for (auto& k : keys) k = next_key++;
     optimizer.zero_grad();
-    model->loss(images, states, actions, draw_training(c, shapes, keys)).backward();
+    const torch::Tensor loss = model->loss(images, states, actions, draw_training(c, shapes, keys));
+    loss.backward();
     optimizer.step();
+    averager.update(++step);
+    (void)loss.item<double>();
   };
-  train_step();  // warm-up: allocations, OpenMP threads
-  const int steps = 10;
+  // Warm-up: allocations, OpenMP threads and oneDNN's kernels settle over the
+  // first few steps; timing from the second step on made the benchmark read
+  // slower than an epoch of real training.
+  for (int i = 0; i < 5; ++i) train_step();
+  const int steps = 20;
   auto t0 = Clock::now();
   for (int i = 0; i < steps; ++i) train_step();
   BenchResult r;

@@ -23,7 +23,8 @@ template <>
 struct Choices<ObsMode> {
   static constexpr const char* key = "obs";
   static constexpr std::pair<const char*, ObsMode> list[] = {
-      {"image", ObsMode::image}, {"privileged", ObsMode::privileged}, {"state", ObsMode::privileged}};
+      {"image", ObsMode::image}, {"privileged", ObsMode::privileged}, {"visible", ObsMode::visible},
+      {"state", ObsMode::privileged}};
 };
 template <>
 struct Choices<Encoder> {

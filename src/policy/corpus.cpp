@@ -34,6 +34,10 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
   if (with_images && info.image_width == 0) {
     throw std::invalid_argument(path.string() + " has no images; use obs=privileged or collect with --image");
   }
+  if (observation::uses_visible(mode) && info.visible_labels.empty()) {
+    throw std::invalid_argument(path.string() + " has no visible keypoints (obs/visible: recorded with the images "
+                                "from dataset format 2 on); collect it again with this lookat, or use obs=image");
+  }
   Corpus c;
   c.fingerprint = kFnvOffset;
   c.task = info.task;
@@ -46,7 +50,8 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
     c.seeds.push_back(e.seed);
     const long begin = static_cast<long>(states.size());
     for (int t = 0; t < e.length(); ++t) {
-      states.push_back(observation::state_vector(mode, space, model, {e.qpos[t], e.object[t], {}}));
+      const std::span<const double> visible = e.visible.empty() ? std::span<const double>() : e.visible[t];
+      states.push_back(observation::state_vector(mode, space, model, {e.qpos[t], e.object[t], {}, visible}));
       actions.push_back(spaces::encode(space, model, e.actions[t]));
       for (int j = 0; j < robot::kConfigDim; ++j) {
         mix(c.fingerprint, e.qpos[t][j]);

@@ -40,8 +40,9 @@ std::string fnv1a64_text(std::string_view bytes) {
   return fingerprint_text(hash);
 }
 
-// An exported policy's policy.json, checked before anything is built from it.
-nlohmann::json read_policy_json(const fs::path& dir) {
+// An exported policy's policy.json, checked before anything is built from it,
+// and its weights' bytes (read once: checked here, loaded from memory).
+nlohmann::json read_policy_json(const fs::path& dir, std::string& weights_bytes) {
   const fs::path file = dir / "policy.json";
   const std::string remedy = "export it again with lookat export";
   const nlohmann::json about = data::read_json_file(file, remedy);
@@ -55,9 +56,9 @@ nlohmann::json read_policy_json(const fs::path& dir) {
   }
   const nlohmann::json& weights = about.at("weights");
   const fs::path weights_file = dir / weights.at("file").get<std::string>();
-  const std::string bytes = data::read_text_file(weights_file);
-  if (static_cast<long>(bytes.size()) != weights.at("bytes").get<long>() ||
-      fnv1a64_text(bytes) != weights.at("fnv1a64").get<std::string>()) {
+  weights_bytes = data::read_text_file(weights_file);
+  if (static_cast<long>(weights_bytes.size()) != weights.at("bytes").get<long>() ||
+      fnv1a64_text(weights_bytes) != weights.at("fnv1a64").get<std::string>()) {
     throw std::runtime_error(weights_file.string() + " is damaged (its size or hash differs from policy.json's); " + remedy);
   }
   return about;
@@ -75,8 +76,9 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
                              "(policy.json); make one with lookat train or lookat export");
   }
   s.config = parse_config(data::read_text_file(dir / "config.yaml"), (dir / "config.yaml").string());
+  std::string weights;  // an exported policy's
   try {
-    s.about = exported ? read_policy_json(dir) : read_json(dir / "run.json");
+    s.about = exported ? read_policy_json(dir, weights) : read_json(dir / "run.json");
     s.space = s.about.at("space");
     s.task = s.about.at("task");
     s.state_norm = data::Normalizer::from_json(s.about.at("state_normalizer").dump());
@@ -99,7 +101,7 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
       throw std::invalid_argument(dir.string() + " is an exported policy of epoch " + std::to_string(epoch) +
                                   "; it holds no other checkpoint (leave --checkpoint out)");
     }
-    s.epoch = load_weights(dir / s.about.at("weights").at("file").get<std::string>(), s.model);
+    s.epoch = load_weights(weights, (dir / s.about.at("weights").at("file").get<std::string>()).string(), s.model);
   } else {
     const fs::path file = dir / "checkpoints" / (checkpoint == "latest" ? "latest.pt" : "epoch_" + checkpoint + ".pt");
     if (!fs::exists(file)) throw std::runtime_error("no checkpoint " + file.string());

@@ -53,17 +53,17 @@ std::string save_weights(const fs::path& path, DiffusionPolicy& ema, int epoch) 
   return write_archive(path, root, "");
 }
 
-int load_weights(const fs::path& path, DiffusionPolicy& model) {
+int load_weights(const std::string& bytes, const std::string& name, DiffusionPolicy& model) {
   torch::serialize::InputArchive root, e;
   try {
-    root.load_from(path.string(), model->device);
+    root.load_from(bytes.data(), bytes.size(), model->device);
     root.read("ema", e);
     model->load(e);
     torch::Tensor epoch;
     root.read("epoch", epoch);
     return static_cast<int>(epoch.item<int64_t>());
   } catch (const c10::Error& err) {
-    throw std::runtime_error(path.string() + " does not hold this policy's weights (" +
+    throw std::runtime_error(name + " does not hold this policy's weights (" +
                              std::string(err.what_without_backtrace()).substr(0, 200) + ")");
   }
 }

@@ -32,7 +32,8 @@ Checkpoint load_checkpoint(const std::filesystem::path& path, DiffusionPolicy& m
 /// \brief An exported policy's weights: the EMA model and its epoch, nothing
 /// to train on. Returns the bytes written, so that policy.json can hash them.
 std::string save_weights(const std::filesystem::path& path, DiffusionPolicy& ema, int epoch);
-/// \brief Reads weights written by save_weights; returns the epoch.
-int load_weights(const std::filesystem::path& path, DiffusionPolicy& model);
+/// \brief Loads the bytes of a file written by save_weights (`name` for
+/// errors); returns the epoch.
+int load_weights(const std::string& bytes, const std::string& name, DiffusionPolicy& model);
 
 }  // namespace lookat::policy

@@ -13,6 +13,8 @@
 
 #include "robot/mjcf.h"
 #include "robot/robot_model.h"
+#include "sim/visibility.h"
+#include "sim/world.h"
 
 namespace lookat::sim {
 
@@ -20,18 +22,22 @@ class Task {
  public:
   virtual ~Task() = default;
   virtual std::string_view name() const = 0;
+  virtual TaskId id() const = 0;
   virtual robot::mjcf::SceneExtras scene() const = 0;
   /// \brief Looks up the task's bodies and joints in the compiled model.
   virtual void bind(const mjModel* m) = 0;
   /// \brief Places the objects for a new episode (qpos, mocap, static body
-  /// poses); returns the
-  /// robot's initial configuration. Uses only rng for randomness.
-  virtual robot::Config reset(mjModel* m, mjData* d, std::mt19937_64& rng) const = 0;
+  /// poses); returns the robot's initial configuration. Uses only rng for
+  /// randomness.
+  virtual robot::Config reset(mjModel* m, mjData* d, const robot::RobotModel& robot, std::mt19937_64& rng) const = 0;
   virtual bool success(const mjModel* m, const mjData* d) const = 0;
   virtual std::vector<std::string> object_labels() const = 0;
   virtual std::vector<double> object_state(const mjModel* m, const mjData* d) const = 0;
-  /// Control steps: 18 s, 2.6 times an expert demonstration's mean, leaves a
-  /// policy time to recover from a missed grasp.
+  /// \brief The points of the task's objects that the visible observation
+  /// reports, where they are now; the same names in every state.
+  virtual std::vector<Keypoint> keypoints(const mjModel* m, const mjData* d) const = 0;
+  /// Control steps (18 s): README "Simulation, tasks and experts" gives each
+  /// task's reason.
   virtual int episode_limit() const { return 900; }
 };
 
@@ -42,7 +48,11 @@ std::unique_ptr<Task> make_microwave();
 int require_id(const mjModel* m, mjtObj type, const std::string& name);
 /// Home pose with small noise on both arms, and the camera arm turned away
 /// from the table so that the camera does not yet see the task.
-robot::Config initial_configuration(std::mt19937_64& rng);
+robot::Config initial_configuration(const robot::RobotModel& model, std::mt19937_64& rng);
+/// The geoms of one body.
+std::vector<int> body_geoms(const mjModel* m, int body);
+/// A point given in a body's frame, in the world frame.
+Eigen::Vector3d point_on_body(const mjData* d, int body, const Eigen::Vector3d& p_body);
 /// True when geom `a`'s body and any geom of body `b` touch.
 bool bodies_touch(const mjModel* m, const mjData* d, int body_a, int body_b);
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "robot/mjcf.h"
 #include "sim/gl_context.h"
 #include "sim/task.h"
+#include "sim/visibility.h"
 
 namespace lookat::sim {
 namespace {
@@ -68,17 +70,8 @@ class Renderer {
     mjv_freeScene(&scene_);
   }
   Image render(const mjModel* m, mjData* d, int camera_id, int width, int height) {
-    if (width > context_.offWidth || height > context_.offHeight) {
-      throw std::invalid_argument("image " + std::to_string(width) + "x" + std::to_string(height) +
-                                  " is larger than the offscreen buffer " + std::to_string(context_.offWidth) + "x" +
-                                  std::to_string(context_.offHeight));
-    }
-    gl_->make_current();
-    camera_.type = mjCAMERA_FIXED;
-    camera_.fixedcamid = camera_id;
-    mjv_updateScene(m, d, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+    draw(m, d, camera_id, width, height);
     const mjrRect viewport = {0, 0, width, height};
-    mjr_render(viewport, &scene_, &context_);
     Image image{width, height, std::vector<std::uint8_t>(static_cast<size_t>(width) * height * 3)};
     flipped_.resize(image.rgb.size());
     mjr_readPixels(flipped_.data(), nullptr, viewport, &context_);
@@ -88,15 +81,59 @@ class Renderer {
     }
     return image;
   }
+  /// Which geom each pixel shows, and its depth, through a fixed camera.
+  SegmentedView segment(const mjModel* m, mjData* d, int camera_id, int width, int height) {
+    scene_.flags[mjRND_SEGMENT] = scene_.flags[mjRND_IDCOLOR] = 1;  // colour = segid + 1, 0 for none
+    draw(m, d, camera_id, width, height);
+    scene_.flags[mjRND_SEGMENT] = scene_.flags[mjRND_IDCOLOR] = 0;
+    const mjrRect viewport = {0, 0, width, height};
+    const size_t pixels = static_cast<size_t>(width) * height;
+    flipped_.resize(pixels * 3);
+    depth_.resize(pixels);
+    mjr_readPixels(flipped_.data(), depth_.data(), viewport, &context_);
+    std::vector<int> geom_of_segment(static_cast<size_t>(scene_.ngeom) + 1, -1);
+    for (int i = 0; i < scene_.ngeom; ++i) {
+      const mjvGeom& g = scene_.geoms[i];
+      if (g.segid >= 0 && g.segid < scene_.ngeom && g.objtype == mjOBJ_GEOM) geom_of_segment[g.segid + 1] = g.objid;
+    }
+    // OpenGL's depth buffer holds 1/z mapped to [0, 1] between the clip planes.
+    const double extent = m->stat.extent;
+    const double near = m->vis.map.znear * extent, far = m->vis.map.zfar * extent;
+    SegmentedView view{width, height, std::vector<int>(pixels, -1), std::vector<float>(pixels, 0.0f)};
+    for (int r = 0; r < height; ++r) {  // OpenGL's rows run bottom to top
+      for (int c = 0; c < width; ++c) {
+        const size_t from = static_cast<size_t>(height - 1 - r) * width + c, to = static_cast<size_t>(r) * width + c;
+        const std::uint8_t* rgb = flipped_.data() + 3 * from;
+        const size_t id = rgb[0] | (rgb[1] << 8) | (rgb[2] << 16);
+        view.geom[to] = id < geom_of_segment.size() ? geom_of_segment[id] : -1;
+        view.depth[to] = static_cast<float>(near / (1.0 - depth_[from] * (1.0 - near / far)));
+      }
+    }
+    return view;
+  }
   std::string_view backend() const { return gl_->backend(); }
 
  private:
+  void draw(const mjModel* m, mjData* d, int camera_id, int width, int height) {
+    if (width > context_.offWidth || height > context_.offHeight) {
+      throw std::invalid_argument("image " + std::to_string(width) + "x" + std::to_string(height) +
+                                  " is larger than the offscreen buffer " + std::to_string(context_.offWidth) + "x" +
+                                  std::to_string(context_.offHeight));
+    }
+    gl_->make_current();
+    camera_.type = mjCAMERA_FIXED;
+    camera_.fixedcamid = camera_id;
+    mjv_updateScene(m, d, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+    mjr_render({0, 0, width, height}, &scene_, &context_);
+  }
+
   std::unique_ptr<GlContext> gl_;
   mjvScene scene_;
   mjvOption option_;
   mjvCamera camera_;
   mjrContext context_;
   std::vector<std::uint8_t> flipped_;
+  std::vector<float> depth_;
 };
 
 }  // namespace
@@ -107,6 +144,7 @@ const std::vector<std::string>& task_names() {
 }
 
 struct World::Impl {
+  const robot::RobotModel* robot = nullptr;
   WorldSettings settings;
   std::unique_ptr<Task> task;
   std::string xml;
@@ -123,15 +161,17 @@ struct World::Impl {
   int steps = 0;
 };
 
-World::World(const std::string& task, WorldSettings settings) : impl_(std::make_unique<Impl>()) {
+World::World(const std::string& task, WorldSettings settings, const robot::RobotModel& model)
+    : impl_(std::make_unique<Impl>()) {
   if (settings.image_width <= 0 || settings.image_height <= 0) {
     throw std::invalid_argument("image size must be positive, got " + std::to_string(settings.image_width) + "x" +
                                 std::to_string(settings.image_height));
   }
   Impl& s = *impl_;
+  s.robot = &model;
   s.settings = settings;
   s.task = make_task(task);
-  s.xml = robot::mjcf::scene_xml(robot::default_model(), s.task->scene());
+  s.xml = robot::mjcf::scene_xml(model, s.task->scene());
   s.model.reset(compile(s.xml));
   s.data.reset(mj_makeData(s.model.get()));
   const mjModel* m = s.model.get();
@@ -156,6 +196,8 @@ World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
 std::string_view World::task_name() const { return impl_->task->name(); }
+TaskId World::task_id() const { return impl_->task->id(); }
+const robot::RobotModel& World::model() const { return *impl_->robot; }
 int World::episode_limit() const { return impl_->task->episode_limit(); }
 std::vector<std::string> World::object_labels() const { return impl_->task->object_labels(); }
 const WorldSettings& World::settings() const { return impl_->settings; }
@@ -169,7 +211,7 @@ void World::reset(std::uint64_t seed) {
   mjData* d = s.data.get();
   mj_resetData(m, d);
   std::mt19937_64 rng(seed);
-  const robot::Config c = s.task->reset(m, d, rng);
+  const robot::Config c = s.task->reset(m, d, *s.robot, rng);
   for (int i = 0; i < robot::kSolveDim; ++i) {
     d->qpos[s.qpos_of[i]] = c[i];
     d->ctrl[s.actuator_of[i]] = c[i];
@@ -185,7 +227,7 @@ void World::step(const robot::Config& target) {
   Impl& s = *impl_;
   const mjModel* m = s.model.get();
   mjData* d = s.data.get();
-  const robot::Config goal = robot::clamp_to_limits(robot::default_model(), target.allFinite() ? target : s.command);
+  const robot::Config goal = robot::clamp_to_limits(*s.robot, target.allFinite() ? target : s.command);
   const robot::Config start = s.command;
   for (int k = 1; k <= kSubsteps; ++k) {
     const robot::Config servo = start + (goal - start) * (static_cast<double>(k) / kSubsteps);
@@ -212,6 +254,28 @@ robot::Config World::configuration() const {
 std::vector<double> World::object_state() const { return impl_->task->object_state(impl_->model.get(), impl_->data.get()); }
 
 bool World::success() const { return impl_->task->success(impl_->model.get(), impl_->data.get()); }
+
+std::vector<std::string> World::visible_labels() const {
+  return feature_labels(impl_->task->keypoints(impl_->model.get(), impl_->data.get()));
+}
+
+std::vector<double> World::visible_state() {
+  Impl& s = *impl_;
+  const mjModel* m = s.model.get();
+  mjData* d = s.data.get();
+  if (!s.renderer) s.renderer = std::make_unique<Renderer>(m, s.settings.shadows);
+  const SegmentedView view = s.renderer->segment(m, d, s.ego_camera, kVisibleViewSize, kVisibleViewSize);
+  PinholeCamera camera;
+  camera.p_world_cam = Eigen::Map<const Eigen::Vector3d>(d->cam_xpos + 3 * s.ego_camera);
+  camera.R_world_cam = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->cam_xmat + 9 * s.ego_camera);
+  camera.fovy_rad = m->cam_fovy[s.ego_camera] * M_PI / 180.0;
+  std::vector<double> features;
+  for (const Keypoint& k : s.task->keypoints(m, d)) {
+    const auto f = keypoint_features(k, camera, view);
+    features.insert(features.end(), f.begin(), f.end());
+  }
+  return features;
+}
 
 Image World::render(View view) { return render(view, impl_->settings.image_width, impl_->settings.image_height); }
 

@@ -31,21 +31,32 @@ struct WorldSettings {
 /// only up to 2^53 - 1.
 inline constexpr std::uint64_t kMaxSeed = (1ULL << 53) - 1;
 
+/// The segmentation the visible observation is read from is this many pixels
+/// square, whatever the ego image's size: its features do not depend on it.
+inline constexpr int kVisibleViewSize = 96;
+
 inline constexpr int kSubsteps = 10;            ///< physics steps per control step
 inline constexpr double kControlHz = 50.0;      ///< control steps per second
+
+/// The tasks, for code that acts differently per task (the expert's plans).
+enum class TaskId { pick_place, microwave };
 
 /// The task names users type: pick_place, microwave.
 const std::vector<std::string>& task_names();
 
 class World {
  public:
-  /// \brief Throws std::invalid_argument for an unknown task or a bad image size.
-  explicit World(const std::string& task, WorldSettings settings = {});
+  /// \brief Throws std::invalid_argument for an unknown task or a bad image
+  /// size. The world keeps a reference to `model`.
+  explicit World(const std::string& task, WorldSettings settings = {},
+                 const robot::RobotModel& model = robot::default_model());
   ~World();
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;
 
   std::string_view task_name() const;
+  TaskId task_id() const;
+  const robot::RobotModel& model() const;
   int episode_limit() const;                     ///< control steps
   std::vector<std::string> object_labels() const;
   const WorldSettings& settings() const;
@@ -59,6 +70,12 @@ class World {
   robot::Config command() const;                 ///< the last commanded c
   std::vector<double> object_state() const;      ///< layout: object_labels()
   bool success() const;
+  /// \brief The visible observation's column labels (4 a keypoint: u, v,
+  /// depth, visible); sim/visibility.h says what they hold.
+  std::vector<std::string> visible_labels() const;
+  /// \brief What the ego camera sees of the task's keypoints now (renders a
+  /// segmentation; throws if no GL exists). Layout: visible_labels().
+  std::vector<double> visible_state();
   int step_count() const;                        ///< control steps since reset
 
   /// \brief Renders a view at the settings' image size (throws if no GL exists).

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "policy/config.h"
 #include "policy/yaml_settings.h"
@@ -41,27 +42,53 @@ std::map<std::string, int> per_task(const StudyConfig& c, const YAML::Node& v, c
   return out;
 }
 
+// The one list of a study config's keys, in the order files show them; each
+// key's type decides how it is read, written and described.
+template <class Config, class Visit>
+void for_each_key(Config& c, Visit&& visit) {
+  visit("tasks", c.tasks);
+  visit("spaces", c.spaces);
+  visit("demos", c.demos);
+  visit("collect_seed", c.collect_seed);
+  visit("image_size", c.image_size);
+  visit("preset", c.preset);
+  visit("overrides", c.overrides);
+  visit("epochs", c.epochs);
+  visit("eval_every", c.eval_every);
+  visit("rollouts", c.rollouts);
+  visit("eval_seed", c.eval_seed);
+  visit("videos", c.videos);
+  visit("workers", c.workers);
+  visit("viewpoint_ablation", c.viewpoint_ablation);
+}
+
+void read_value(const StudyConfig& c, std::map<std::string, int>& field, const YAML::Node& v, const std::string& at) {
+  field = per_task(c, v, at, "number");
+}
+void read_value(const StudyConfig&, std::vector<std::string>& field, const YAML::Node& v, const std::string& at) {
+  field = as<std::vector<std::string>>(v, at, "a list of names");
+}
+void read_value(const StudyConfig&, std::string& field, const YAML::Node& v, const std::string& at) {
+  field = as<std::string>(v, at, "a name");
+}
+void read_value(const StudyConfig&, bool& field, const YAML::Node& v, const std::string& at) {
+  field = as<bool>(v, at, "true or false");
+}
+template <class Integer>
+void read_value(const StudyConfig&, Integer& field, const YAML::Node& v, const std::string& at) {
+  field = as<Integer>(v, at, "an integer");
+}
+
 void set_value(StudyConfig& c, const std::string& key, const YAML::Node& v, const std::string& where) {
-  const std::string at = where + ": " + key;
-  if (key == "tasks") c.tasks = as<std::vector<std::string>>(v, at, "a list of task names");
-  else if (key == "spaces") c.spaces = as<std::vector<std::string>>(v, at, "a list of space names");
-  else if (key == "demos") c.demos = per_task(c, v, at, "demonstrations");
-  else if (key == "collect_seed") c.collect_seed = as<std::int64_t>(v, at, "an integer");
-  else if (key == "image_size") c.image_size = as<int>(v, at, "an integer");
-  else if (key == "preset") c.preset = as<std::string>(v, at, "a preset name");
-  else if (key == "overrides") c.overrides = as<std::vector<std::string>>(v, at, "a list of key=value strings");
-  else if (key == "epochs") c.epochs = per_task(c, v, at, "epochs");
-  else if (key == "eval_every") c.eval_every = as<int>(v, at, "an integer");
-  else if (key == "rollouts") c.rollouts = as<int>(v, at, "an integer");
-  else if (key == "eval_seed") c.eval_seed = as<std::int64_t>(v, at, "an integer");
-  else if (key == "videos") c.videos = as<int>(v, at, "an integer");
-  else if (key == "workers") c.workers = as<int>(v, at, "an integer");
-  else if (key == "viewpoint_ablation") c.viewpoint_ablation = as<bool>(v, at, "true or false");
-  else {
-    throw std::invalid_argument(where + ": unknown key '" + key +
-                                "'; keys are tasks, spaces, demos, collect_seed, image_size, preset, overrides, "
-                                "epochs, eval_every, rollouts, eval_seed, videos, workers, viewpoint_ablation");
-  }
+  bool known = false;
+  std::string keys;
+  for_each_key(c, [&](const char* name, auto& field) {
+    keys += (keys.empty() ? "" : ", ") + std::string(name);
+    if (key != name) return;
+    known = true;
+    read_value(c, field, v, where + ": " + key);
+  });
+  if (!known) throw std::invalid_argument(where + ": unknown key '" + key + "'; keys are " + keys);
 }
 
 void validate(const StudyConfig& c, const std::string& where) {
@@ -164,41 +191,31 @@ void apply_study_override(StudyConfig& config, const std::string& assignment) {
 std::string to_yaml(const StudyConfig& c) {
   YAML::Emitter out;
   out << YAML::BeginMap;
-  out << YAML::Key << "tasks" << YAML::Value << YAML::Flow << c.tasks;
-  out << YAML::Key << "spaces" << YAML::Value << YAML::Flow << c.spaces;
-  const auto per_task_value = [&](const std::map<std::string, int>& m) {  // one number when all agree
-    const bool same = std::all_of(m.begin(), m.end(), [&](const auto& kv) { return kv.second == m.begin()->second; });
-    if (same && !m.empty()) {
-      out << m.begin()->second;
+  for_each_key(c, [&](const char* name, const auto& field) {
+    using Field = std::decay_t<decltype(field)>;
+    out << YAML::Key << name << YAML::Value;
+    if constexpr (std::is_same_v<Field, std::map<std::string, int>>) {
+      // One number when every task has the same.
+      const bool same = std::all_of(field.begin(), field.end(),
+                                    [&](const auto& kv) { return kv.second == field.begin()->second; });
+      if (same && !field.empty()) {
+        out << field.begin()->second;
+      } else {
+        out << YAML::Flow << field;
+      }
+    } else if constexpr (std::is_same_v<Field, std::vector<std::string>>) {
+      out << YAML::Flow << field;
     } else {
-      out << YAML::Flow << m;
+      out << field;
     }
-  };
-  out << YAML::Key << "demos" << YAML::Value;
-  per_task_value(c.demos);
-  out << YAML::Key << "collect_seed" << YAML::Value << c.collect_seed;
-  out << YAML::Key << "image_size" << YAML::Value << c.image_size;
-  out << YAML::Key << "preset" << YAML::Value << c.preset;
-  out << YAML::Key << "overrides" << YAML::Value << YAML::Flow << c.overrides;
-  out << YAML::Key << "epochs" << YAML::Value << YAML::Flow << c.epochs;
-  out << YAML::Key << "eval_every" << YAML::Value << c.eval_every;
-  out << YAML::Key << "rollouts" << YAML::Value << c.rollouts;
-  out << YAML::Key << "eval_seed" << YAML::Value << c.eval_seed;
-  out << YAML::Key << "videos" << YAML::Value << c.videos;
-  out << YAML::Key << "workers" << YAML::Value << c.workers;
-  out << YAML::Key << "viewpoint_ablation" << YAML::Value << c.viewpoint_ablation;
+  });
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
 
 std::string to_json(const StudyConfig& c) {
-  const nlohmann::ordered_json j = {{"tasks", c.tasks},           {"spaces", c.spaces},
-                                    {"demos", c.demos},           {"collect_seed", c.collect_seed},
-                                    {"image_size", c.image_size}, {"preset", c.preset},
-                                    {"overrides", c.overrides},   {"epochs", c.epochs},
-                                    {"eval_every", c.eval_every}, {"rollouts", c.rollouts},
-                                    {"eval_seed", c.eval_seed},   {"videos", c.videos},
-                                    {"workers", c.workers},       {"viewpoint_ablation", c.viewpoint_ablation}};
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for_each_key(c, [&](const char* name, const auto& field) { j[name] = field; });
   return j.dump();
 }
 

@@ -130,7 +130,7 @@ class Study {
   /// The viewpoint ablation runs when the policy sees through the camera:
   /// held from the start, and after the demonstrator's first view (T, known
   /// once the task's data exist; 2 s stands in before).
-  bool ablation() const { return c_.viewpoint_ablation && policy_.obs == policy::ObsMode::image; }
+  bool ablation() const { return c_.viewpoint_ablation && policy::through_camera(policy_.obs); }
   std::vector<double> holds(const std::string& task) const {
     if (!ablation()) return {};
     const auto known = first_view_s_.find(task);
@@ -306,7 +306,7 @@ void Study::frequency(const std::string& task) {
   if (fs::exists(analysis::frequency_files(freq_dir(task)).json)) return finished(stage, 0, true, 0);
   event(stage);
   const auto t0 = Clock::now();
-  const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset(task), c_.spaces);
+  const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset(task), c_.spaces, robot::default_model());
   // hfc.json is written last (after spectrum.csv): its presence marks the stage finished.
   analysis::write_frequency_outputs(a, freq_dir(task), /*force=*/true);
   finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, 0);

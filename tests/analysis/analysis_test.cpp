@@ -114,7 +114,7 @@ TEST(FirstViewTime, IsTheMedianTimeTheCameraFirstRests) {
 
 TEST(AnalyseDataset, FindsTheSwingInEverySpaceAndWritesItsFiles) {
   const TempDir dir;
-  const FrequencyAnalysis a = analyse_dataset(make_dataset(dir), {"C", "L_E"});
+  const FrequencyAnalysis a = analyse_dataset(make_dataset(dir), {"C", "L_E"}, robot::default_model());
   EXPECT_EQ(a.task, "pick_place");
   EXPECT_EQ(a.samples, 128);
   ASSERT_EQ(a.spaces.size(), 2u);

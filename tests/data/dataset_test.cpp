@@ -1,6 +1,7 @@
 #include "data/dataset.h"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include "support/temp_dir.h"
 #include <unistd.h>
@@ -34,6 +35,7 @@ Episode synthetic_episode(int length, std::uint64_t seed, bool images) {
     e.qpos.push_back(q);
     e.actions.push_back(a);
     e.object.push_back({u(rng), u(rng), u(rng)});
+    if (images) e.visible.push_back({u(rng), u(rng), 0.5, 1.0});
   }
   if (images) {
     e.image_width = 8;
@@ -50,6 +52,7 @@ DatasetInfo info_for(const std::string& task) {
   info.image_height = 6;
   info.control_hz = 50;
   info.object_labels = {"a", "b", "c"};
+  info.visible_labels = {"k.u", "k.v", "k.depth", "k.visible"};
   info.env_args = "{}";
   info.version = "test";
   return info;
@@ -66,6 +69,7 @@ void expect_same(const Episode& a, const Episode& b) {
   EXPECT_EQ(a.qpos, b.qpos);
   EXPECT_EQ(a.actions, b.actions);
   EXPECT_EQ(a.object, b.object);
+  EXPECT_EQ(a.visible, b.visible);
   EXPECT_EQ(a.ego_rgb, b.ego_rgb);
   EXPECT_EQ(a.image_width, b.image_width);
   EXPECT_EQ(a.image_height, b.image_height);
@@ -87,6 +91,7 @@ TEST(Dataset, EpisodeAndDatasetRoundTrip) {
   EXPECT_EQ(reader.info().num_demos, 3);
   EXPECT_EQ(reader.info().total_steps, 5 + 6 + 7);
   EXPECT_EQ(reader.info().object_labels, (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(reader.info().visible_labels, info_for("pick_place").visible_labels);
   for (int i = 0; i < 3; ++i) expect_same(reader.episode(i), episodes[i]);
   EXPECT_TRUE(reader.episode(1, false).ego_rgb.empty());
   EXPECT_THROW(reader.episode(3), std::out_of_range);
@@ -94,6 +99,32 @@ TEST(Dataset, EpisodeAndDatasetRoundTrip) {
   // Same content, same bytes.
   merge_episode_files(dir / "again.h5", parts, info_for("pick_place"));
   EXPECT_EQ(bytes_of(dir / "set.h5"), bytes_of(dir / "again.h5"));
+}
+
+TEST(Dataset, AFormatOneFileStillReadsWithoutVisibleKeypoints) {
+  TempDir dir;
+  const fs::path part = dir / "part.h5";
+  Episode e = synthetic_episode(4, 1, true);
+  e.visible.clear();  // format 1 had no obs/visible
+  write_episode_file(part, e);
+  merge_episode_files(dir / "old.h5", {part}, info_for("pick_place"));
+  {  // make it what lookat wrote before: format 1, no visible_labels
+    const hid_t file = H5Fopen((dir / "old.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const hid_t data = H5Gopen2(file, "data", H5P_DEFAULT);
+    ASSERT_GE(H5Adelete(data, "visible_labels"), 0);
+    const hid_t attr = H5Aopen(data, "format", H5P_DEFAULT);
+    const hid_t type = H5Aget_type(attr);
+    const char* old_format = kFormatWithoutVisible;
+    ASSERT_GE(H5Awrite(attr, type, &old_format), 0);
+    H5Tclose(type);
+    H5Aclose(attr);
+    H5Gclose(data);
+    H5Fclose(file);
+  }
+  const DatasetReader reader(dir / "old.h5");
+  EXPECT_TRUE(reader.info().visible_labels.empty());
+  expect_same(reader.episode(0), e);
 }
 
 void expect_rejected(const fs::path& path, const std::string& message) {

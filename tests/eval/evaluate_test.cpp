@@ -39,7 +39,7 @@ TEST(Wilson, MatchesKnownValues) {
 TEST(Execute, ExpertActionsReplayedThroughEverySpaceSucceed) {
   for (const std::string& task : sim::task_names()) {
     sim::World world(task);
-    expert::Expert expert;
+    expert::Expert expert(world.model());
     const data::Episode demo = expert::record_episode(world, expert, 77, false);
     ASSERT_TRUE(demo.success) << task;
     ik::Solver solver;
@@ -62,7 +62,7 @@ TEST(Execute, EveryFifthExpertActionOverFiveStepsSucceeds) {
   constexpr int kStride = 5;
   for (const std::string& task : sim::task_names()) {
     sim::World world(task);
-    expert::Expert expert;
+    expert::Expert expert(world.model());
     const data::Episode demo = expert::record_episode(world, expert, 78, false);
     ASSERT_TRUE(demo.success) << task;
     ik::Solver solver;
@@ -141,7 +141,7 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   TempDir dir;
   // A tiny state-mode policy trained on three expert demonstrations.
   sim::World world("pick_place");
-  expert::Expert expert;
+  expert::Expert expert(world.model());
   std::vector<data::Episode> episodes;
   for (std::uint64_t seed = 0; seed < 3; ++seed) episodes.push_back(expert::record_episode(world, expert, seed, false));
   policy::TrainOptions t;

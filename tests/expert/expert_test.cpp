@@ -2,13 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 namespace lookat::expert {
 namespace {
 
 TEST(Expert, SucceedsOnAHandfulOfSeedsPerTask) {
   for (const std::string& task : sim::task_names()) {
     sim::World world(task);
-    Expert expert;
+    Expert expert(world.model());
     for (std::uint64_t seed = 100; seed < 104; ++seed) {
       const data::Episode e = record_episode(world, expert, seed, false);
       EXPECT_TRUE(e.success) << task << " seed " << seed;
@@ -23,7 +25,7 @@ TEST(Expert, SucceedsOnAHandfulOfSeedsPerTask) {
 
 TEST(Expert, MovesTheCameraAndVariesBetweenEpisodes) {
   sim::World world("pick_place");
-  Expert expert;
+  Expert expert(world.model());
   const data::Episode a = record_episode(world, expert, 5, false);
   const data::Episode b = record_episode(world, expert, 6, false);
   // The viewpoint arm moves (J1 of the viewpoint arm leaves its parked angle).
@@ -40,13 +42,36 @@ TEST(Expert, MovesTheCameraAndVariesBetweenEpisodes) {
 
 TEST(Expert, CommandsRespectTheJointSpeedLimit) {
   sim::World world("microwave");
-  Expert expert;
+  Expert expert(world.model());
   const data::Episode e = record_episode(world, expert, 9, false);
   const double max_step = expert.settings().max_joint_speed / sim::kControlHz;
   for (size_t t = 1; t < e.actions.size(); ++t) {
     const robot::Config d = e.actions[t] - e.actions[t - 1];
     for (int j = 0; j < robot::kSolveDim; ++j) EXPECT_LE(std::abs(d[j]), max_step + 1e-12);
   }
+}
+
+TEST(Expert, ReadsTheObjectStateByLabelAndNamesAMissingOne) {
+  sim::World world("pick_place");
+  world.reset(3);
+  const ObjectState o(world);
+  const std::vector<double> raw = world.object_state();
+  EXPECT_EQ(o.point("cube"), Vec3(raw[0], raw[1], raw[2]));
+  EXPECT_EQ(o["goal.y"], raw[8]);
+  try {
+    (void)o["door.angle"];
+    FAIL() << "a label pick_place does not have was read";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("'door.angle'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cube.qz"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Expert, RefusesAWorldOfAnotherRobotModel) {
+  sim::World world("pick_place");
+  const robot::RobotModel other = robot::default_model();  // equal, but not the model the world was built on
+  Expert expert(other);
+  EXPECT_THROW(expert.begin(world, 1), std::invalid_argument);
 }
 
 }  // namespace

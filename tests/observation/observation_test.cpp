@@ -13,8 +13,8 @@ namespace {
 using policy::ObsMode;
 
 struct Seen {
-  Observation image, privileged;
-  std::vector<double> objects;
+  Observation image, privileged, visible;
+  std::vector<double> objects, keypoints;
 };
 
 // Resets pick_place with `seed`, drives the viewpoint arm to `view` and lets it settle.
@@ -25,10 +25,12 @@ Seen observe_after(std::uint64_t seed, const robot::Config& view) {
   const sim::Image ego = world.render(sim::View::ego);
   const robot::Config q = world.configuration();
   const std::vector<double> objects = world.object_state();
+  const std::vector<double> keypoints = world.visible_state();
   const spaces::Space& space = spaces::by_name("L_E");
-  const Frame frame{q, objects, ego.rgb};
+  const Frame frame{q, objects, ego.rgb, keypoints};
   return {observe(ObsMode::image, space, robot::default_model(), frame),
-          observe(ObsMode::privileged, space, robot::default_model(), frame), objects};
+          observe(ObsMode::privileged, space, robot::default_model(), frame),
+          observe(ObsMode::visible, space, robot::default_model(), frame), objects, keypoints};
 }
 
 robot::Config looking(double j2, double j4, double j6) {
@@ -37,6 +39,13 @@ robot::Config looking(double j2, double j4, double j6) {
   c[12] = j4;
   c[14] = j6;
   return c;
+}
+
+// How many of the keypoints the camera sees (every 4th number is a flag).
+int seen(const std::vector<double>& keypoints) {
+  int n = 0;
+  for (size_t i = 3; i < keypoints.size(); i += 4) n += keypoints[i] != 0;
+  return n;
 }
 
 TEST(Observation, ACameraTurnedAwayCarriesNoTraceOfTheCubeWhilePrivilegedStateDoes) {
@@ -51,9 +60,25 @@ TEST(Observation, ACameraTurnedAwayCarriesNoTraceOfTheCubeWhilePrivilegedStateDo
   EXPECT_NE(a.privileged.state, b.privileged.state);
   EXPECT_TRUE(a.privileged.ego_rgb.empty());
   EXPECT_EQ(a.privileged.state.size(), a.image.state.size() + static_cast<long>(a.objects.size()));
+  // Visible: the keypoints are all unseen, so all zeros, whatever the cube's place.
+  ASSERT_EQ(a.keypoints.size(), 24u);  // 6 keypoints (cube centre, 4 top corners, goal) x 4
+  EXPECT_EQ(a.keypoints, std::vector<double>(24, 0.0));
+  EXPECT_EQ(b.keypoints, a.keypoints);
+  EXPECT_EQ(a.visible.state.size(), a.image.state.size() + 24);
+  EXPECT_TRUE(a.visible.ego_rgb.empty());
   // Looking at the table (its home pose), the same two seeds do look different.
   const Seen c = observe_after(1, robot::default_model().home), d = observe_after(2, robot::default_model().home);
   EXPECT_NE(c.image.ego_rgb, d.image.ego_rgb);
+  EXPECT_GE(seen(c.keypoints), 5);  // cube and goal in view
+  EXPECT_GE(seen(d.keypoints), 5);
+  EXPECT_NE(c.visible.state, d.visible.state);
+}
+
+TEST(Observation, VisibleModeWithoutKeypointsIsAnError) {
+  const robot::Config q = robot::default_model().home;
+  const std::vector<double> objects(10, 0.0);
+  EXPECT_THROW(state_vector(ObsMode::visible, spaces::by_name("C"), robot::default_model(), {q, objects, {}}),
+               std::invalid_argument);
 }
 
 TEST(Observation, ImageModeWithoutAnImageIsAnError) {

@@ -14,6 +14,7 @@
 #include "data/json_file.h"
 #include "policy/batches.h"
 #include "policy/config.h"
+#include "policy/corpus.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
 #include "policy/run_files.h"
@@ -57,7 +58,7 @@ TEST(PolicyConfig, BadSettingsNameTheProblem) {
   expect_error([&] { apply_override(c, "horizon=sixteen"); }, "'horizon' must be an integer");
   expect_error([&] { apply_override(c, "horizon=10"); }, "horizon must be a multiple of 4");
   expect_error([&] { apply_override(c, "down_dims=64"); }, "must be a list of integers");
-  expect_error([&] { apply_override(c, "obs=video"); }, "obs must be image or privileged or state");
+  expect_error([&] { apply_override(c, "obs=video"); }, "obs must be image or privileged or visible or state");
   expect_error([&] { apply_override(c, "lr=-1"); }, "lr must be positive");
   expect_error([&] { apply_override(c, "horizon"); }, "must look like key=value");
   expect_error([&] { parse_config("horizon: [16\nobs: image", "bad.yaml"); }, "bad.yaml: YAML syntax error");
@@ -223,6 +224,34 @@ std::vector<Eigen::VectorXd> act_once(const fs::path& run, const std::string& ch
   torch::manual_seed(123);
   Observation obs{Eigen::VectorXd::Constant(13, 0.1), {}};  // L_E state (10) + object (3)
   return policy.act({{obs, obs}})[0];
+}
+
+TEST(Corpus, VisibleModeReadsTheRecordedKeypointsAndRefusesADatasetWithout) {
+  TempDir dir;
+  const fs::path without = make_dataset(dir);
+  try {
+    load_corpus(without, spaces::by_name("L_E"), ObsMode::visible, robot::default_model());
+    FAIL() << "a dataset without obs/visible trained a visible policy";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no visible keypoints"), std::string::npos) << e.what();
+  }
+  std::vector<data::Episode> episodes(2);
+  for (int e = 0; e < 2; ++e) {
+    episodes[e].seed = e;
+    for (int t = 0; t < 10; ++t) {
+      episodes[e].qpos.push_back(robot::default_model().home);
+      episodes[e].actions.push_back(robot::default_model().home);
+      episodes[e].object.push_back({9.0, 9.0, 9.0});
+      episodes[e].visible.push_back({0.1 * t, -0.2, 0.5, 1.0});
+    }
+  }
+  const fs::path with = testing::write_dataset(dir.path(), "seen", episodes, {"a", "b", "c"}, "pick_place",
+                                               {"k.u", "k.v", "k.depth", "k.visible"});
+  const Corpus c = load_corpus(with, spaces::by_name("L_E"), ObsMode::visible, robot::default_model());
+  ASSERT_EQ(c.states.cols(), 10 + 4);  // L_E state, then the keypoint; no object state
+  EXPECT_DOUBLE_EQ(c.states(3, 10), 0.3);
+  EXPECT_DOUBLE_EQ(c.states(3, 13), 1.0);
+  EXPECT_EQ(c.images.defined(), false);  // no image is loaded
 }
 
 TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {

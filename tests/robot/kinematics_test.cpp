@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <random>
 
 #include "geometry/rotation.h"
@@ -69,6 +70,47 @@ TEST(Kinematics, ZeroPoseIsTheFoldedArmOfTheDhTable) {
   // flange frame turned half a turn about x: here the identity.
   EXPECT_LT((k.tcp.p_world - (p_flange + 0.17 * frames.R_world[7].col(2))).norm(), 1e-12);
   EXPECT_LT((k.tcp.R_world - frames.R_world[7] * model.R_flange_tcp).norm(), 1e-12);
+}
+
+// The xArm 7's kinematics as UFACTORY publishes them in the *modified* (Craig)
+// DH convention ("Kinematic and Dynamic Parameters of xArm 7": per joint d,
+// alpha_{i-1}, a_{i-1}; mm and rad), typed in here from that table, apart from
+// the standard DH table of robot_model.cpp: a slip in either shows as a
+// flange that differs.
+struct ModifiedDhRow {
+  double d_mm, alpha_prev, a_prev_mm;
+};
+constexpr double kPi = 3.14159265358979323846;
+constexpr ModifiedDhRow kXarm7ModifiedDh[7] = {{267, 0, 0},          {0, -kPi / 2, 0},        {293, kPi / 2, 0},
+                                               {0, kPi / 2, 52.5},   {342.5, kPi / 2, 77.5},  {0, kPi / 2, 0},
+                                               {97, -kPi / 2, 76}};
+
+Eigen::Isometry3d modified_dh_flange(const Eigen::Matrix<double, 7, 1>& joints) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 7; ++i) {
+    const ModifiedDhRow& r = kXarm7ModifiedDh[i];
+    T = T * Eigen::AngleAxisd(r.alpha_prev, Vec3::UnitX()) * Eigen::Translation3d(r.a_prev_mm / 1000, 0, 0) *
+        Eigen::AngleAxisd(joints[i], Vec3::UnitZ()) * Eigen::Translation3d(0, 0, r.d_mm / 1000);
+  }
+  return T;
+}
+
+TEST(Kinematics, FlangeMatchesTheManufacturersModifiedDhTable) {
+  const RobotModel& model = default_model();
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Config c = random_config(rng, model);
+    for (Arm arm : {Arm::manipulation, Arm::viewpoint}) {
+      const Eigen::Matrix<double, kArmDofs, 1> q_arm = c.segment<kArmDofs>(arm_offset(arm));
+      const LinkFrames f = link_frames(model, arm, q_arm);
+      // The flange in the arm's base frame (DH frame 0, which the rail carries).
+      const Vec3 p_base_flange = f.R_world[0].transpose() * (f.p_world[7] - f.p_world[0]);
+      const Mat3 R_base_flange = f.R_world[0].transpose() * f.R_world[7];
+      const Eigen::Isometry3d expected = modified_dh_flange(q_arm.tail<7>());
+      EXPECT_LT((p_base_flange - expected.translation()).norm(), 1e-9) << "trial " << trial;
+      EXPECT_LT((R_base_flange - expected.rotation()).norm(), 1e-9) << "trial " << trial;
+    }
+  }
 }
 
 TEST(Kinematics, RailsSlideAlongWorldY) {

@@ -32,7 +32,9 @@ TEST(StudyConfig, EmbeddedConfigsLoadAndRoundTrip) {
   EXPECT_EQ(cpu.policy_config().obs, policy::ObsMode::image);
   EXPECT_GT(cpu.policy_config().steps_per_epoch, 0);  // counted in gradient steps
   EXPECT_EQ(load_study_config("cpu-privileged").policy_config().obs, policy::ObsMode::privileged);
+  EXPECT_EQ(load_study_config("cpu-visible").policy_config().obs, policy::ObsMode::visible);
   const StudyConfig demo = load_study_config("demo");
+  EXPECT_EQ(demo.policy_config().obs, policy::ObsMode::visible);  // image training does not fit its 15 minutes
   EXPECT_EQ(demo.rollouts, 20);
   for (const char* space : {"L_E", "E_E", "C"}) {
     EXPECT_NE(std::find(demo.spaces.begin(), demo.spaces.end(), space), demo.spaces.end()) << space;
@@ -70,7 +72,7 @@ TEST(StudyConfig, BadValuesNameTheProblem) {
             std::string::npos);
   EXPECT_NE(error_of("overrides: [epochs=3]\n").find("set epochs, eval_every and workers as study keys"),
             std::string::npos);
-  EXPECT_NE(error_of("overrides: [obs=video]\n").find("obs must be image or privileged or state"), std::string::npos);
+  EXPECT_NE(error_of("overrides: [obs=video]\n").find("obs must be image or privileged or visible or state"), std::string::npos);
   // A key that is not a plain name was a yaml-cpp "bad conversion" (seen while writing fuzz_config).
   EXPECT_NE(error_of("[a]: 1\n").find("keys must be plain names"), std::string::npos);
   EXPECT_THROW(policy::parse_config("{x: 1}: 2\n", "p.yaml"), std::invalid_argument);

@@ -19,10 +19,14 @@ constexpr double kHandleStandoff = 0.05;  // bar axis in front of the door plane
 constexpr double kHandleHeight = kHeight - 0.04;
 constexpr double kHandleFromEdge = 0.07;  // bar centre from the door's free edge
 constexpr double kOpenAngle = 0.5;
+constexpr double kHandleHalfLength = 0.045, kHandleRadius = 0.008;
+constexpr double kBarY = -kWidth + kHandleFromEdge;  // in the door's frame
+constexpr double kCornerInset = 0.012;  // door corners on its face, off the edges
 
 class Microwave final : public Task {
  public:
   std::string_view name() const override { return "microwave"; }
+  TaskId id() const override { return TaskId::microwave; }
 
   robot::mjcf::SceneExtras scene() const override {
     std::ostringstream w;
@@ -50,14 +54,14 @@ class Microwave final : public Task {
     box(0, -kWidth / 2, kHeight / 2, kDoorHalfThickness, kWidth / 2 - 0.002, kHeight / 2 - 0.002, "mw_door");
     box(-kDoorHalfThickness - 0.0005, -kWidth / 2 + 0.03, kHeight / 2, 0.0005, kWidth / 2 - 0.09,
         kHeight / 2 - 0.04, "mw_glass");
-    const double bar_y = -kWidth + kHandleFromEdge;
+    const double bar_y = kBarY;
     for (double dy : {-0.035, 0.035}) {
       box(-kHandleStandoff / 2 - kDoorHalfThickness / 2, bar_y + dy, kHandleHeight, kHandleStandoff / 2, 0.006, 0.006,
           "mw_handle");
     }
-    w << "<geom name=\"handle\" type=\"capsule\" fromto=\"" << -kHandleStandoff << " " << bar_y - 0.045 << " "
-      << kHandleHeight << " " << -kHandleStandoff << " " << bar_y + 0.045 << " " << kHandleHeight
-      << "\" size=\"0.008\" material=\"mw_handle\" contype=\"1\" conaffinity=\"1\" friction=\"1.5 0.02 0.001\"/>\n"
+    w << "<geom name=\"handle\" type=\"capsule\" fromto=\"" << -kHandleStandoff << " " << bar_y - kHandleHalfLength
+      << " " << kHandleHeight << " " << -kHandleStandoff << " " << bar_y + kHandleHalfLength << " " << kHandleHeight
+      << "\" size=\"" << kHandleRadius << "\" material=\"mw_handle\" contype=\"1\" conaffinity=\"1\" friction=\"1.5 0.02 0.001\"/>\n"
       << "<site name=\"handle\" pos=\"" << -kHandleStandoff << " " << bar_y << " " << kHandleHeight
       << "\" size=\"0.005\"/>\n"
       << "</body>\n</body>\n";
@@ -72,9 +76,11 @@ class Microwave final : public Task {
     door_ = require_id(m, mjOBJ_BODY, "door");
     door_qpos_ = m->jnt_qposadr[require_id(m, mjOBJ_JOINT, "door")];
     handle_ = require_id(m, mjOBJ_SITE, "handle");
+    handle_geoms_ = {require_id(m, mjOBJ_GEOM, "handle")};
+    door_geoms_ = body_geoms(m, door_);
   }
 
-  robot::Config reset(mjModel* m, mjData* d, std::mt19937_64& rng) const override {
+  robot::Config reset(mjModel* m, mjData* d, const robot::RobotModel& robot, std::mt19937_64& rng) const override {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const double yaw = (u(rng) - 0.5) * 0.4;
     m->body_pos[3 * body_] = 0.12 + 0.06 * u(rng);
@@ -84,7 +90,7 @@ class Microwave final : public Task {
     m->body_quat[4 * body_ + 1] = m->body_quat[4 * body_ + 2] = 0.0;
     m->body_quat[4 * body_ + 3] = std::sin(yaw / 2);
     d->qpos[door_qpos_] = 0.0;
-    return initial_configuration(rng);
+    return initial_configuration(robot, rng);
   }
 
   bool success(const mjModel*, const mjData* d) const override { return d->qpos[door_qpos_] >= kOpenAngle; }
@@ -101,8 +107,26 @@ class Microwave final : public Task {
             2 * std::atan2(q[3], q[0])};
   }
 
+  std::vector<Keypoint> keypoints(const mjModel*, const mjData* d) const override {
+    const Eigen::Map<const Eigen::Vector3d> p_world_handle(d->site_xpos + 3 * handle_);
+    const double bar_top = kHandleHeight + kHandleRadius;
+    const double face = -kDoorHalfThickness;  // the door's outer face, in its frame
+    return {{"handle.centre", p_world_handle, handle_geoms_, true},
+            {"handle.end_free", point_on_body(d, door_, {-kHandleStandoff, kBarY - kHandleHalfLength, bar_top}),
+             handle_geoms_, false},
+            {"handle.end_hinge", point_on_body(d, door_, {-kHandleStandoff, kBarY + kHandleHalfLength, bar_top}),
+             handle_geoms_, false},
+            {"door.free_top", point_on_body(d, door_, {face, -kWidth + kCornerInset, kHeight - kCornerInset}),
+             door_geoms_, false},
+            {"door.free_bottom", point_on_body(d, door_, {face, -kWidth + kCornerInset, kCornerInset}), door_geoms_,
+             false},
+            {"door.hinge_top", point_on_body(d, door_, {face, -kCornerInset, kHeight - kCornerInset}), door_geoms_,
+             false}};
+  }
+
  private:
   int body_ = -1, door_ = -1, door_qpos_ = -1, handle_ = -1;
+  std::vector<int> handle_geoms_, door_geoms_;
 };
 
 }  // namespace

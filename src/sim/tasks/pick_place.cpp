@@ -4,6 +4,7 @@
 // and the gripper has let go of it.
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "sim/task.h"
 
@@ -12,11 +13,14 @@ namespace {
 
 constexpr double kCubeHalf = 0.025;
 constexpr double kGoalRadius = 0.03;  // success radius and marker size
+constexpr double kGoalHalfHeight = 0.0005;
 constexpr double kStartRadius = 0.15;
+constexpr double kCornerInset = 0.005;  // keeps the top corners on the face, off its edges
 
 class PickPlace final : public Task {
  public:
   std::string_view name() const override { return "pick_place"; }
+  TaskId id() const override { return TaskId::pick_place; }
 
   robot::mjcf::SceneExtras scene() const override {
     return {"<material name=\"cube\" rgba=\"0.15 0.75 0.2 1\"/>\n<material name=\"goal\" rgba=\"0.85 0.1 0.1 1\"/>\n",
@@ -31,11 +35,13 @@ class PickPlace final : public Task {
     cube_ = require_id(m, mjOBJ_BODY, "cube");
     goal_ = require_id(m, mjOBJ_BODY, "goal");
     cube_qpos_ = m->jnt_qposadr[require_id(m, mjOBJ_JOINT, "cube")];
+    cube_geoms_ = body_geoms(m, cube_);
+    goal_geoms_ = body_geoms(m, goal_);
     fingers_[0] = require_id(m, mjOBJ_BODY, "finger_left");
     fingers_[1] = require_id(m, mjOBJ_BODY, "finger_right");
   }
 
-  robot::Config reset(mjModel* m, mjData* d, std::mt19937_64& rng) const override {
+  robot::Config reset(mjModel* m, mjData* d, const robot::RobotModel& robot, std::mt19937_64& rng) const override {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const double goal_x = -0.12 + 0.18 * u(rng);
     const double goal_y = -0.12 + 0.24 * u(rng);
@@ -58,7 +64,7 @@ class PickPlace final : public Task {
     q[3] = std::cos(yaw / 2);
     q[4] = q[5] = 0.0;
     q[6] = std::sin(yaw / 2);
-    return initial_configuration(rng);
+    return initial_configuration(robot, rng);
   }
 
   bool success(const mjModel* m, const mjData* d) const override {
@@ -80,8 +86,20 @@ class PickPlace final : public Task {
     return {q[0], q[1], q[2], q[3], q[4], q[5], q[6], goal[0], goal[1], goal[2]};
   }
 
+  std::vector<Keypoint> keypoints(const mjModel*, const mjData* d) const override {
+    std::vector<Keypoint> points{{"cube.centre", point_on_body(d, cube_, Eigen::Vector3d::Zero()), cube_geoms_, true}};
+    const double c = kCubeHalf - kCornerInset;
+    for (const auto& [name, x, y] : {std::tuple{"cube.corner_pp", c, c}, {"cube.corner_pm", c, -c},
+                                     {"cube.corner_mp", -c, c}, {"cube.corner_mm", -c, -c}}) {
+      points.push_back({name, point_on_body(d, cube_, {x, y, kCubeHalf}), cube_geoms_, false});
+    }
+    points.push_back({"goal.centre", point_on_body(d, goal_, {0, 0, kGoalHalfHeight}), goal_geoms_, false});
+    return points;
+  }
+
  private:
   int cube_ = -1, goal_ = -1, cube_qpos_ = -1;
+  std::vector<int> cube_geoms_, goal_geoms_;
   int fingers_[2] = {-1, -1};
 };
 
