@@ -32,7 +32,7 @@ find_package(NLopt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# Each module is one library; the dependency arrows follow DESIGN.md.
+# Each module is one library that links only the modules it uses; the graph has no cycles.
 add_library(lookat_geometry src/geometry/rotation.cpp)
 target_include_directories(lookat_geometry PUBLIC src)
 target_link_libraries(lookat_geometry PUBLIC Eigen3::Eigen)

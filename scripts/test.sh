@@ -9,7 +9,7 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh"
 cd "${LOOKAT_BUILD_DIR:-$root/build}"
-# Tests run two at a time and each uses one thread (see DESIGN.md).
+# Tests run one per core at a time, and each uses one thread.
 ctest --output-on-failure --timeout 900 -j "${LOOKAT_JOBS:-$(nproc)}"
 
 if [ "${LOOKAT_SANITIZE_TESTS:-1}" = 1 ]; then
