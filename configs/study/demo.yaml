@@ -10,8 +10,11 @@ collect_seed: 0
 image_size: 96
 preset: cpu
 overrides: [obs=visible, lr=1.0e-3, warmup_steps=100]
-epochs: {pick_place: 12, microwave: 12}
-eval_every: 6
+# Timed at 18 min 18 s with 12 epochs each and an evaluation every 6 (on
+# 2026-12-15): now one evaluation per cell, at its last epoch, with the
+# viewpoint ablation beside it, and 10 epochs for pick_place.
+epochs: {pick_place: 10, microwave: 12}
+eval_every: 12
 rollouts: 20
 eval_seed: 1000000
 videos: 1

@@ -90,13 +90,14 @@ std::string shown_path(const fs::path& path, const fs::path& study) {
 
 // The cost model of the progress bar and its ETA, in seconds on the 2-core
 // development machine with two cells side by side: the privileged constants
-// fitted to the privileged study's logs, the image factor from bench policy
-// (with two image cells side by side a step took 0.28 s, about 3x a privileged
-// one, so the image ETA reads low). Only the ETA depends on them.
+// fitted to the privileged study's logs, the image factors to the cpu image
+// study's first cells (2026-12-15: 276 s per 1000 steps of 64 samples, 4.3 ms a
+// sample; 50 rollouts in 106-148 s). Only the ETA depends on them.
 constexpr double kCollectSecondsPerDemo = 0.5;    // an expert demonstration with its images
 constexpr double kTrainSecondsPerSample = 1.3e-3;  // one training sample (a window) in privileged state
-constexpr double kImageSampleFactor = 1.6;         // an image sample (encoder and crops) against that
+constexpr double kImageSampleFactor = 3.3;         // an image sample (encoder, images in the batch) against that
 constexpr double kEvalSecondsPerRollout = 0.6;     // one closed-loop rollout in privileged state
+constexpr double kImageRolloutFactor = 4.0;        // an image rollout (ego renders, encoder) against that
 constexpr long kEstimatedStepsPerDemo = 300;       // before the dataset exists
 
 class Study {
@@ -145,7 +146,7 @@ class Study {
     const double per_sample = kTrainSecondsPerSample * (image_mode() ? kImageSampleFactor : 1.0);
     return per_sample * training_samples(task);
   }
-  double eval_cost() const { return kEvalSecondsPerRollout * (image_mode() ? kImageSampleFactor : 1.0) * c_.rollouts; }
+  double eval_cost() const { return kEvalSecondsPerRollout * (image_mode() ? kImageRolloutFactor : 1.0) * c_.rollouts; }
   /// The samples a cell's training draws: its steps times the batch. The steps
   /// of an epoch over the dataset are known once it exists; before, an estimate
   /// of kEstimatedStepsPerDemo a demo.
