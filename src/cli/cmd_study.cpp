@@ -93,9 +93,10 @@ void add_study_commands(CLI::App& app, Action& action) {
 
   auto* demo = app.add_subcommand(
       "demo",
-      "The main job on an embedded default: a small study of both tasks in the L_E, E_E and C spaces (a few\n"
-      "dozen demonstrations, short training, 20 rollouts each, the frequency analysis), about 15 minutes on\n"
-      "2 cores. Prints Table I and writes REPORT.md, plots and videos.");
+      "The main job on an embedded default: a small study of both tasks in the L_E, E_E and C spaces, the\n"
+      "policy seeing the task keypoints its moving camera shows (obs=visible): a few dozen demonstrations,\n"
+      "short training, 20 rollouts each, with the viewpoint held and not, and the frequency analysis; about\n"
+      "15 minutes on 2 cores. Prints Table I and writes REPORT.md, plots and videos.");
   auto d = std::make_shared<StudyArgs>();
   d->config = "demo";
   d->out = "lookat-demo";
