@@ -5,6 +5,7 @@
 #include <GL/osmesa.h>
 
 #include <cstdlib>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -83,6 +84,11 @@ class OsmesaContext final : public GlContext {
 }  // namespace
 
 std::unique_ptr<GlContext> GlContext::create() {
+  // One context is made at a time: setenv below is not thread-safe against the
+  // getenv calls of another thread's EGL or Mesa start-up (collect's workers
+  // create theirs at once; a smoke study crashed there once in CI).
+  static std::mutex creating;
+  const std::lock_guard lock(creating);
   // Mesa's software rasteriser splits each frame over worker threads; for
   // images this small the hand-offs cost more than they save (measured: 1.3 ms
   // a 96x96 frame in the calling thread against 2.1 ms with two threads), and
