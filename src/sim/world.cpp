@@ -150,7 +150,7 @@ struct World::Impl {
   std::string xml;
   std::unique_ptr<mjModel, ModelDeleter> model;
   std::unique_ptr<mjData, DataDeleter> data;
-  std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<Renderer> gl;  // see renderer()
   std::array<int, robot::kSolveDim> qpos_of{};  // c index -> qpos address
   std::array<int, robot::kSolveDim> dof_of{};   // c index -> dof address
   int finger_left_qpos = -1, finger_right_qpos = -1;
@@ -159,6 +159,12 @@ struct World::Impl {
   int ego_camera = -1, overview_camera = -1;
   robot::Config command = robot::Config::Zero();
   int steps = 0;
+
+  /// The renderer, made on first use (an image or a segmentation).
+  Renderer& renderer() {
+    if (!gl) gl = std::make_unique<Renderer>(model.get(), settings.shadows);
+    return *gl;
+  }
 };
 
 World::World(const std::string& task, WorldSettings settings, const robot::RobotModel& model)
@@ -263,8 +269,7 @@ std::vector<double> World::visible_state() {
   Impl& s = *impl_;
   const mjModel* m = s.model.get();
   mjData* d = s.data.get();
-  if (!s.renderer) s.renderer = std::make_unique<Renderer>(m, s.settings.shadows);
-  const SegmentedView view = s.renderer->segment(m, d, s.ego_camera, kVisibleViewSize, kVisibleViewSize);
+  const SegmentedView view = s.renderer().segment(m, d, s.ego_camera, kVisibleViewSize, kVisibleViewSize);
   PinholeCamera camera;
   camera.p_world_cam = Eigen::Map<const Eigen::Vector3d>(d->cam_xpos + 3 * s.ego_camera);
   camera.R_world_cam = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->cam_xmat + 9 * s.ego_camera);
@@ -282,11 +287,10 @@ Image World::render(View view) { return render(view, impl_->settings.image_width
 Image World::render(View view, int width, int height) {
   Impl& s = *impl_;
   if (width <= 0 || height <= 0) throw std::invalid_argument("image size must be positive");
-  if (!s.renderer) s.renderer = std::make_unique<Renderer>(s.model.get(), s.settings.shadows);
-  return s.renderer->render(s.model.get(), s.data.get(), view == View::ego ? s.ego_camera : s.overview_camera, width,
+  return s.renderer().render(s.model.get(), s.data.get(), view == View::ego ? s.ego_camera : s.overview_camera, width,
                             height);
 }
 
-std::string_view World::gl_backend() const { return impl_->renderer ? impl_->renderer->backend() : ""; }
+std::string_view World::gl_backend() const { return impl_->gl ? impl_->gl->backend() : ""; }
 
 }  // namespace lookat::sim

@@ -54,15 +54,14 @@ class Microwave final : public Task {
     box(0, -kWidth / 2, kHeight / 2, kDoorHalfThickness, kWidth / 2 - 0.002, kHeight / 2 - 0.002, "mw_door");
     box(-kDoorHalfThickness - 0.0005, -kWidth / 2 + 0.03, kHeight / 2, 0.0005, kWidth / 2 - 0.09,
         kHeight / 2 - 0.04, "mw_glass");
-    const double bar_y = kBarY;
     for (double dy : {-0.035, 0.035}) {
-      box(-kHandleStandoff / 2 - kDoorHalfThickness / 2, bar_y + dy, kHandleHeight, kHandleStandoff / 2, 0.006, 0.006,
+      box(-kHandleStandoff / 2 - kDoorHalfThickness / 2, kBarY + dy, kHandleHeight, kHandleStandoff / 2, 0.006, 0.006,
           "mw_handle");
     }
-    w << "<geom name=\"handle\" type=\"capsule\" fromto=\"" << -kHandleStandoff << " " << bar_y - kHandleHalfLength
-      << " " << kHandleHeight << " " << -kHandleStandoff << " " << bar_y + kHandleHalfLength << " " << kHandleHeight
+    w << "<geom name=\"handle\" type=\"capsule\" fromto=\"" << -kHandleStandoff << " " << kBarY - kHandleHalfLength
+      << " " << kHandleHeight << " " << -kHandleStandoff << " " << kBarY + kHandleHalfLength << " " << kHandleHeight
       << "\" size=\"" << kHandleRadius << "\" material=\"mw_handle\" contype=\"1\" conaffinity=\"1\" friction=\"1.5 0.02 0.001\"/>\n"
-      << "<site name=\"handle\" pos=\"" << -kHandleStandoff << " " << bar_y << " " << kHandleHeight
+      << "<site name=\"handle\" pos=\"" << -kHandleStandoff << " " << kBarY << " " << kHandleHeight
       << "\" size=\"0.005\"/>\n"
       << "</body>\n</body>\n";
     return {"<material name=\"mw_body\" rgba=\"0.85 0.85 0.88 1\"/>\n<material name=\"mw_inside\" rgba=\"0.3 0.3 "
