@@ -112,8 +112,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src/analysis/report.cpp
-  src/analysis/viewpoint.cpp)
-target_link_libraries(lookat_analysis PUBLIC lookat_spaces PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
+  src/analysis/viewpoint.cpp src/analysis/target_view.cpp)
+target_link_libraries(lookat_analysis PUBLIC lookat_spaces lookat_sim PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
   nlohmann_json::nlohmann_json)
 
 # study: the comparative study as one resumable job; its configs are embedded too.
@@ -127,7 +127,7 @@ target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_an
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
 target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study

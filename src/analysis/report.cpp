@@ -99,6 +99,18 @@ bool any_held(const StudyReport& report) {
   return false;
 }
 
+// Whether any Table I row has the "target in view" measure (older evaluations do not).
+bool any_in_view(const StudyReport& report) {
+  for (const TaskResult& t : report.tasks) {
+    for (const auto& [c, e] : table_one_rows(t)) {
+      if (std::isfinite(e.target_in_view)) return true;
+    }
+  }
+  return false;
+}
+
+std::string in_view_text(const EvalPoint& e) { return std::isfinite(e.target_in_view) ? fixed(e.target_in_view, 2) : "-"; }
+
 // "0.12 / 0.40": success with the viewpoint held from the start, then after T.
 std::string held_text(const CellResult& c) {
   if (c.held.empty()) return "-";
@@ -129,6 +141,7 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                        {"success_rate_within_paper_limit",
                         value_or_null(std::isfinite(e.success_paper_limit), e.success_paper_limit)},
                        {"duration_mean_steps", value_or_null(has_duration(e), e.duration_mean)},
+                       {"visible_fraction", value_or_null(std::isfinite(e.target_in_view), e.target_in_view)},
                        {"viewpoint_ablation", held},
                        {"policy", value_or_null(!c.policy.empty(), c.policy)}});
     }
@@ -189,10 +202,10 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
 
 std::string table_one_text(const StudyReport& report) {
   std::ostringstream s;
-  const bool held = any_held(report);
+  const bool held = any_held(report), in_view = any_in_view(report);
   s << std::left << std::setw(22) << "Task (epochs)" << std::setw(7) << "Space" << std::right << std::setw(10)
     << "Duration" << std::setw(8) << "Std" << "  " << std::left << std::setw(20) << "Success (95% CI)"
-    << std::setw(8) << "<=500" << (held ? "Held 0/T    " : "") << "Paper\n";
+    << std::setw(8) << "<=500" << (held ? "Held 0/T    " : "") << (in_view ? "In view " : "") << "Paper\n";
   for (const TaskResult& t : report.tasks) {
     for (const auto& [c, e] : table_one_rows(t)) {
       s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space
@@ -200,6 +213,7 @@ std::string table_one_text(const StudyReport& report) {
         << (has_duration(e) ? fixed(e.duration_std, 1) : "-") << "  " << std::left << std::setw(20) << success_text(e)
         << std::setw(8) << fixed(e.success_paper_limit, 2);
       if (held) s << std::setw(12) << held_text(c);
+      if (in_view) s << std::setw(8) << in_view_text(e);
       s << fixed(paper_success(t.task, c.space), 2) << "\n";
     }
   }
@@ -217,7 +231,12 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
         "space (its Table I: 200 epochs for pick-and-place, 10 for the microwave, image observations).\n\n"
      << "\"Within 500 steps\" counts the successes inside the paper's episode limit (ours run to the task's limit), "
         "for a like-for-like comparison with its columns.";
-  const bool held = any_held(report);
+  const bool held = any_held(report), in_view = any_in_view(report);
+  if (in_view) {
+    md << " \"Target in view\" is the share of the policy's frames in which the ego camera saw at least 20 % of the "
+          "task's target (the cube, the handle), averaged over the rollouts (lookat visibility measures the same on "
+          "a dataset).";
+  }
   if (held) {
     md << " \"Viewpoint held\" is the success of the same checkpoint with the viewpoint arm held still: from the "
           "start (it never leaves its parked pose), then after T seconds, when the demonstrator's camera has first "
@@ -225,8 +244,8 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
           "camera keeps its success when the camera is held.";
   }
   md << "\n\n| Task (epochs) | Space | Mean duration | Std duration | Success rate (95 % CI) | Within 500 steps |"
-     << (held ? " Viewpoint held: from start / after T |" : "") << " Paper |\n"
-     << "|---|---|---|---|---|---|" << (held ? "---|" : "") << "---|\n";
+     << (held ? " Viewpoint held: from start / after T |" : "") << (in_view ? " Target in view |" : "") << " Paper |\n"
+     << "|---|---|---|---|---|---|" << (held ? "---|" : "") << (in_view ? "---|" : "") << "---|\n";
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
     for (const auto& [c, e] : table_one_rows(t)) {
@@ -234,7 +253,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
          << bold_if(e.success == b.success, success_text(e)) << " | " << fixed(e.success_paper_limit, 2) << " | "
-         << (held ? held_text(c) + " | " : "") << fixed(paper_success(t.task, c.space), 2) << " |\n";
+         << (held ? held_text(c) + " | " : "") << (in_view ? in_view_text(e) + " | " : "") << fixed(paper_success(t.task, c.space), 2) << " |\n";
     }
   }
   md << "\n";

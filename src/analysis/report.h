@@ -17,6 +17,7 @@ struct EvalPoint {
   double success = 0, ci_low = 0, ci_high = 0;
   double duration_mean = 0, duration_std = 0;  ///< steps, successful rollouts only
   double success_paper_limit = NAN;            ///< successes within the paper's 500 steps, over all rollouts
+  double target_in_view = NAN;                 ///< policy frames with the target in the ego view (eval's visible_fraction)
 };
 
 /// The last checkpoint evaluated with the viewpoint arm held after some seconds.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <atomic>
 #include <deque>
@@ -56,11 +57,13 @@ bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::Vector
 
 namespace {
 
-constexpr const char* kRolloutsHeader = "seed,success,steps,ik_failures\n";
+constexpr const char* kRolloutsHeader = "seed,success,steps,ik_failures,target_in_view\n";
 
 std::string rollout_row(const Rollout& r) {
+  char in_view[32] = "";
+  if (std::isfinite(r.target_in_view)) std::snprintf(in_view, sizeof in_view, "%.17g", r.target_in_view);  // exact: a resume reads it back
   return std::to_string(r.seed) + "," + (r.success ? "1" : "0") + "," + std::to_string(r.steps) + "," +
-         std::to_string(r.ik_failures) + "\n";
+         std::to_string(r.ik_failures) + "," + in_view + "\n";
 }
 
 // The finished rollouts of an interrupted evaluation. A process killed while
@@ -78,11 +81,20 @@ std::vector<Rollout> read_rollouts(const fs::path& csv) {
     int success = 0;
     std::istringstream row(line);
     char c1 = 0, c2 = 0, c3 = 0;
-    if (row >> r.seed >> c1 >> success >> c2 >> r.steps >> c3 >> r.ik_failures && c1 == ',' && c2 == ',' &&
-        c3 == ',' && (success == 0 || success == 1) && r.steps >= 0 && (row >> std::ws).eof()) {
-      r.success = success != 0;
-      done.push_back(r);
+    if (!(row >> r.seed >> c1 >> success >> c2 >> r.steps >> c3 >> r.ik_failures) || c1 != ',' || c2 != ',' ||
+        c3 != ',' || (success != 0 && success != 1) || r.steps < 0) {
+      continue;
     }
+    // target_in_view: absent in rows of older versions, empty when not measured.
+    if (row.peek() == ',') {
+      row.get();
+      double in_view = 0;
+      if (row >> in_view) r.target_in_view = in_view;
+      row.clear();
+    }
+    if (!(row >> std::ws).eof()) continue;
+    r.success = success != 0;
+    done.push_back(r);
   }
   return done;
 }
@@ -102,6 +114,7 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
   const int n_obs = net.config().n_obs_steps;
   const int stride = net.config().frame_stride;
   Rollout rollout{seed, false, 0, 0};
+  std::vector<double> target_fractions;  // at each policy frame
   std::deque<policy::Observation> history;
   std::deque<Eigen::VectorXd> queued;  // actions of the current chunk still to execute
   std::deque<robot::Config> commands;  // control steps of the current action still to send
@@ -114,6 +127,7 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
     if ((image_mode && policy_frame) || video) ego = world.render(sim::View::ego);
     if (video) video->add(sim::video_frame(ego, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
     if (!policy_frame) return;
+    target_fractions.push_back(world.target_visible_fraction(sim::View::ego));
     const std::vector<double> objects = world.object_state();
     const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state() : std::vector<double>();
     const std::span<const std::uint8_t> image = image_mode ? std::span<const std::uint8_t>(ego.rgb) : std::span<const std::uint8_t>();
@@ -140,6 +154,7 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
     ++rollout.steps;
     if (world.success() || rollout.steps >= world.episode_limit()) {
       rollout.success = world.success();
+      rollout.target_in_view = sim::summarise_target_in_view(target_fractions).in_view_share();
       return rollout;
     }
     observe();
@@ -266,10 +281,14 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   for (const auto& [seed, r] : finished) rows += rollout_row(r);
   csv_out.close();
   data::write_file_atomically(csv, rows, /*force=*/true);
-  int successes = 0, early_successes = 0;
-  double sum = 0, sum_sq = 0;
+  int successes = 0, early_successes = 0, measured = 0;
+  double sum = 0, sum_sq = 0, in_view = 0;
   for (int i = 0; i < o.episodes; ++i) {
     const Rollout& r = finished.at(o.first_seed + i);
+    if (std::isfinite(r.target_in_view)) {
+      ++measured;
+      in_view += r.target_in_view;
+    }
     if (r.success) {
       ++successes;
       early_successes += r.steps <= kPaperEpisodeLimit;
@@ -281,6 +300,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   s.success_rate = static_cast<double>(successes) / o.episodes;
   s.success_ci95 = wilson_interval(successes, o.episodes);
   s.success_rate_paper_limit = static_cast<double>(early_successes) / o.episodes;
+  s.visible_fraction = measured ? in_view / measured : std::numeric_limits<double>::quiet_NaN();
   if (successes > 0) {
     s.duration_mean_steps = sum / successes;
     s.duration_std_steps = std::sqrt(std::max(0.0, sum_sq / successes - s.duration_mean_steps * s.duration_mean_steps));
@@ -297,6 +317,8 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                   {"success_rate_within_paper_limit", s.success_rate_paper_limit},
                                   {"duration_mean_steps", successes ? nlohmann::json(s.duration_mean_steps) : nlohmann::json()},
                                   {"duration_std_steps", successes ? nlohmann::json(s.duration_std_steps) : nlohmann::json()},
+                                  {"visible_fraction", measured ? nlohmann::json(s.visible_fraction) : nlohmann::json()},
+                                  {"visible_fraction_camera", sim::view_name(sim::View::ego)},
                                   {"wall_s", s.wall_s},
                                   {"obs", policy::to_string(net.config().obs)},
                                   {"viewpoint", to_string(o.viewpoint)},

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -72,6 +73,10 @@ struct Rollout {
   bool success = false;
   int steps = 0;
   int ik_failures = 0;
+  /// Policy frames at which the ego camera had the task's target in view
+  /// (sim::kTargetInViewFraction), over all its policy frames; NaN in rows
+  /// written before it was measured.
+  double target_in_view = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Summary {
@@ -82,6 +87,7 @@ struct Summary {
   std::pair<double, double> success_ci95;
   double success_rate_paper_limit = 0;  ///< successes within kPaperEpisodeLimit steps, over all rollouts
   double duration_mean_steps = 0, duration_std_steps = 0;  ///< successful rollouts only
+  double visible_fraction = 0;  ///< Rollout::target_in_view's mean (over rollouts that have it)
   double wall_s = 0;
 };
 

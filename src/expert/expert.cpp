@@ -176,7 +176,8 @@ Plan make_plan(const sim::World& world, std::mt19937_64& rng) {
   plan.start_at({k.tcp.p_world, k.tcp.R_world, world.command()[robot::kGripper], k.camera.p_world});
   const ObjectState objects(world);
   switch (world.task_id()) {
-    case sim::TaskId::pick_place: plan_pick_place(plan, objects, rng); break;
+    case sim::TaskId::pick_place:
+    case sim::TaskId::occluded_pick: plan_pick_place(plan, objects, rng); break;
     case sim::TaskId::microwave: plan_microwave(plan, objects, rng); break;
   }
   return plan;

@@ -37,6 +37,21 @@ const char* arm_prefix(Arm arm) { return arm == Arm::manipulation ? "manip" : "v
 std::string quat_x(double angle) { return num(std::cos(angle / 2)) + " " + num(std::sin(angle / 2)) + " 0 0"; }
 std::string quat_z(double angle) { return num(std::cos(angle / 2)) + " 0 0 " + num(std::sin(angle / 2)); }
 
+// A wrist camera as labs mount one: on the hand, beside the fingers, tilted in
+// so that the fingertips sit in the lower middle of the image. A camera only,
+// no housing geom, so that the hand's mass and the physics stay as they were.
+void write_wrist_camera(std::ostream& out, const RobotModel& model) {
+  const Vec3 p_flange_wristcam(0.055, 0.0, 0.05);
+  const Vec3 p_flange_aim(0.0, 0.0, model.p_flange_tcp.z() + 0.03);
+  // MuJoCo cameras look along their -z: z = -(aim direction), x = flange y.
+  const Vec3 z = -(p_flange_aim - p_flange_wristcam).normalized();
+  const Vec3 x = Vec3::UnitY();
+  const Vec3 y = z.cross(x);
+  out << "<camera name=\"" << kWristCamera << "\" pos=\"" << vec(p_flange_wristcam.x(), p_flange_wristcam.y(),
+                                                                     p_flange_wristcam.z())
+      << "\" xyaxes=\"" << vec(x.x(), x.y(), x.z()) << " " << vec(y.x(), y.y(), y.z()) << "\" fovy=\"70\"/>\n";
+}
+
 void write_gripper(std::ostream& out, const RobotModel& model) {
   const double half = model.gripper_max_width / 2;
   const double tip = model.p_flange_tcp.z();
@@ -44,6 +59,7 @@ void write_gripper(std::ostream& out, const RobotModel& model) {
       << "<geom class=\"hand\" type=\"box\" size=\"0.025 0.065 0.03\" pos=\"0 0 0.07\"/>\n"
       << "<site name=\"" << kTcpSite << "\" pos=\"" << vec(0, 0, tip) << "\" quat=\"" << quat_x(M_PI)
       << "\" size=\"0.006\" rgba=\"1 0.5 0 1\"/>\n";
+  write_wrist_camera(out, model);
   for (int side : {+1, -1}) {
     const std::string_view name = side > 0 ? kGripperLeftJoint : kGripperRightJoint;
     // Each finger slides along flange y; its inner face is at +-width/2.
@@ -167,7 +183,8 @@ std::string scene_xml(const RobotModel& model, const SceneExtras& extras) {
          "conaffinity=\"1\"/>\n"
       << "<geom name=\"table\" type=\"box\" size=\"0.3 0.55 0.4\" pos=\"0 0 -0.4\" material=\"table\" contype=\"1\" "
          "conaffinity=\"1\"/>\n"
-      << "<camera name=\"" << kOverviewCamera << "\" pos=\"0 -1.35 0.95\" xyaxes=\"1 0 0 0 0.6 0.8\" fovy=\"50\"/>\n";
+      << "<camera name=\"" << kOverviewCamera << "\" pos=\"0 -1.35 0.95\" xyaxes=\"1 0 0 0 0.6 0.8\" fovy=\"50\"/>\n"
+      << "<camera name=\"" << kTopCamera << "\" pos=\"0 0 1.3\" xyaxes=\"1 0 0 0 1 0\" fovy=\"50\"/>\n";
   write_arm(out, model, Arm::manipulation);
   write_arm(out, model, Arm::viewpoint);
   out << extras.worldbody << "</worldbody>\n"

@@ -18,6 +18,8 @@ inline constexpr std::string_view kTcpSite = "tcp";             ///< TCP frame (
 inline constexpr std::string_view kCameraSite = "camera";       ///< camera frame (z optical axis)
 inline constexpr std::string_view kEgoCamera = "ego";           ///< MuJoCo camera on the viewpoint arm
 inline constexpr std::string_view kOverviewCamera = "overview"; ///< fixed camera over the table
+inline constexpr std::string_view kTopCamera = "top";           ///< fixed camera straight above the table
+inline constexpr std::string_view kWristCamera = "wrist";       ///< camera on the gripper's hand
 inline constexpr double kTimestep = 0.002;                      ///< s per physics step
 
 /// Extra XML spliced into the scene, e.g. a task's objects.

@@ -33,6 +33,12 @@ class Task {
   virtual bool success(const mjModel* m, const mjData* d) const = 0;
   virtual std::vector<std::string> object_labels() const = 0;
   virtual std::vector<double> object_state(const mjModel* m, const mjData* d) const = 0;
+  /// \brief Moves the movable objects to a state object_state() returned
+  /// (for replays); fixtures are left where reset placed them.
+  virtual void set_object_state(const mjModel* m, mjData* d, const std::vector<double>& state) const = 0;
+  /// \brief The geoms of the object the task is about (the cube, the handle):
+  /// what World::target_visible_fraction measures.
+  virtual std::vector<int> target_geoms() const = 0;
   /// \brief The points of the task's objects that the visible observation
   /// reports, where they are now; the same names in every state.
   virtual std::vector<Keypoint> keypoints(const mjModel* m, const mjData* d) const = 0;
@@ -43,6 +49,7 @@ class Task {
 
 std::unique_ptr<Task> make_pick_place();
 std::unique_ptr<Task> make_microwave();
+std::unique_ptr<Task> make_occluded_pick();
 
 // Helpers shared by the tasks.
 int require_id(const mjModel* m, mjtObj type, const std::string& name);

@@ -27,6 +27,7 @@ struct DataDeleter {
 std::unique_ptr<Task> make_task(const std::string& name) {
   if (name == "pick_place") return make_pick_place();
   if (name == "microwave") return make_microwave();
+  if (name == "occluded_pick") return make_occluded_pick();
   std::string names;
   for (const auto& n : task_names()) names += (names.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown task '" + name + "'; choose one of " + names);
@@ -81,20 +82,22 @@ class Renderer {
     }
     return image;
   }
-  /// Which geom each pixel shows, and its depth, through a fixed camera.
-  SegmentedView segment(const mjModel* m, mjData* d, int camera_id, int width, int height) {
+  /// Which geom each pixel shows, and its depth, through a fixed camera;
+  /// with `only`, as if the scene held nothing but those geoms.
+  SegmentedView segment(const mjModel* m, mjData* d, int camera_id, int width, int height,
+                        const std::vector<int>* only = nullptr) {
     scene_.flags[mjRND_SEGMENT] = scene_.flags[mjRND_IDCOLOR] = 1;  // colour = segid + 1, 0 for none
-    draw(m, d, camera_id, width, height);
+    draw(m, d, camera_id, width, height, only);
     scene_.flags[mjRND_SEGMENT] = scene_.flags[mjRND_IDCOLOR] = 0;
     const mjrRect viewport = {0, 0, width, height};
     const size_t pixels = static_cast<size_t>(width) * height;
     flipped_.resize(pixels * 3);
     depth_.resize(pixels);
     mjr_readPixels(flipped_.data(), depth_.data(), viewport, &context_);
-    std::vector<int> geom_of_segment(static_cast<size_t>(scene_.ngeom) + 1, -1);
+    std::vector<int> geom_of_segment(static_cast<size_t>(scene_.maxgeom) + 1, -1);
     for (int i = 0; i < scene_.ngeom; ++i) {
       const mjvGeom& g = scene_.geoms[i];
-      if (g.segid >= 0 && g.segid < scene_.ngeom && g.objtype == mjOBJ_GEOM) geom_of_segment[g.segid + 1] = g.objid;
+      if (g.segid >= 0 && g.segid < scene_.maxgeom && g.objtype == mjOBJ_GEOM) geom_of_segment[g.segid + 1] = g.objid;
     }
     // OpenGL's depth buffer holds 1/z mapped to [0, 1] between the clip planes.
     const double extent = m->stat.extent;
@@ -114,7 +117,7 @@ class Renderer {
   std::string_view backend() const { return gl_->backend(); }
 
  private:
-  void draw(const mjModel* m, mjData* d, int camera_id, int width, int height) {
+  void draw(const mjModel* m, mjData* d, int camera_id, int width, int height, const std::vector<int>* only = nullptr) {
     if (width > context_.offWidth || height > context_.offHeight) {
       throw std::invalid_argument("image " + std::to_string(width) + "x" + std::to_string(height) +
                                   " is larger than the offscreen buffer " + std::to_string(context_.offWidth) + "x" +
@@ -124,6 +127,16 @@ class Renderer {
     camera_.type = mjCAMERA_FIXED;
     camera_.fixedcamid = camera_id;
     mjv_updateScene(m, d, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+    if (only) {  // keep the listed geoms, in order (segids are their scene indices, kept for segment())
+      int kept = 0;
+      for (int i = 0; i < scene_.ngeom; ++i) {
+        const mjvGeom& g = scene_.geoms[i];
+        if (g.objtype == mjOBJ_GEOM && std::find(only->begin(), only->end(), g.objid) != only->end()) {
+          scene_.geoms[kept++] = g;
+        }
+      }
+      scene_.ngeom = kept;
+    }
     mjr_render({0, 0, width, height}, &scene_, &context_);
   }
 
@@ -139,8 +152,58 @@ class Renderer {
 }  // namespace
 
 const std::vector<std::string>& task_names() {
-  static const std::vector<std::string> names = {"pick_place", "microwave"};
+  static const std::vector<std::string> names = {"pick_place", "microwave", "occluded_pick"};
   return names;
+}
+
+namespace {
+constexpr View kViews[] = {View::ego, View::wrist, View::overview, View::top};
+
+std::string_view camera_name(View view) {
+  switch (view) {
+    case View::ego: return robot::mjcf::kEgoCamera;
+    case View::wrist: return robot::mjcf::kWristCamera;
+    case View::overview: return robot::mjcf::kOverviewCamera;
+    case View::top: return robot::mjcf::kTopCamera;
+  }
+  return {};
+}
+
+bool is_fixed(View view) { return view == View::overview || view == View::top; }
+}  // namespace
+
+TargetInView summarise_target_in_view(const std::vector<double>& fractions) {
+  TargetInView out;
+  out.frames = static_cast<int>(fractions.size());
+  for (double f : fractions) {
+    out.frames_in_view += f >= kTargetInViewFraction;
+    out.mean_fraction += f;
+  }
+  if (out.frames > 0) out.mean_fraction /= out.frames;
+  out.first_frame_in_view = !fractions.empty() && fractions.front() >= kTargetInViewFraction;
+  return out;
+}
+
+std::string view_name(View view) {
+  return (is_fixed(view) ? "static:" : "") + std::string(camera_name(view));
+}
+
+const std::vector<std::string>& view_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (View v : kViews) out.push_back(view_name(v));
+    return out;
+  }();
+  return names;
+}
+
+View parse_view(std::string_view name) {
+  for (View v : kViews) {
+    if (name == view_name(v) || (is_fixed(v) && name == camera_name(v))) return v;
+  }
+  std::string names;
+  for (const auto& n : view_names()) names += (names.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown camera '" + std::string(name) + "'; choose one of " + names);
 }
 
 struct World::Impl {
@@ -156,7 +219,7 @@ struct World::Impl {
   int finger_left_qpos = -1, finger_right_qpos = -1;
   int gripper_actuator = -1;
   std::array<int, robot::kSolveDim> actuator_of{};
-  int ego_camera = -1, overview_camera = -1;
+  std::array<int, std::size(kViews)> camera_of{};  // View -> MuJoCo camera id
   robot::Config command = robot::Config::Zero();
   int steps = 0;
 
@@ -191,8 +254,7 @@ World::World(const std::string& task, WorldSettings settings, const robot::Robot
   s.finger_left_qpos = m->jnt_qposadr[require_id(m, mjOBJ_JOINT, std::string(robot::mjcf::kGripperLeftJoint))];
   s.finger_right_qpos = m->jnt_qposadr[require_id(m, mjOBJ_JOINT, std::string(robot::mjcf::kGripperRightJoint))];
   s.gripper_actuator = require_id(m, mjOBJ_ACTUATOR, "gripper");
-  s.ego_camera = require_id(m, mjOBJ_CAMERA, std::string(robot::mjcf::kEgoCamera));
-  s.overview_camera = require_id(m, mjOBJ_CAMERA, std::string(robot::mjcf::kOverviewCamera));
+  for (View v : kViews) s.camera_of[static_cast<int>(v)] = require_id(m, mjOBJ_CAMERA, std::string(camera_name(v)));
   s.task->bind(m);
   reset(0);
 }
@@ -269,11 +331,12 @@ std::vector<double> World::visible_state() {
   Impl& s = *impl_;
   const mjModel* m = s.model.get();
   mjData* d = s.data.get();
-  const SegmentedView view = s.renderer().segment(m, d, s.ego_camera, kVisibleViewSize, kVisibleViewSize);
+  const int ego = s.camera_of[static_cast<int>(View::ego)];
+  const SegmentedView view = s.renderer().segment(m, d, ego, kVisibleViewSize, kVisibleViewSize);
   PinholeCamera camera;
-  camera.p_world_cam = Eigen::Map<const Eigen::Vector3d>(d->cam_xpos + 3 * s.ego_camera);
-  camera.R_world_cam = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->cam_xmat + 9 * s.ego_camera);
-  camera.fovy_rad = m->cam_fovy[s.ego_camera] * M_PI / 180.0;
+  camera.p_world_cam = Eigen::Map<const Eigen::Vector3d>(d->cam_xpos + 3 * ego);
+  camera.R_world_cam = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->cam_xmat + 9 * ego);
+  camera.fovy_rad = m->cam_fovy[ego] * M_PI / 180.0;
   std::vector<double> features;
   for (const Keypoint& k : s.task->keypoints(m, d)) {
     const auto f = keypoint_features(k, camera, view);
@@ -287,8 +350,32 @@ Image World::render(View view) { return render(view, impl_->settings.image_width
 Image World::render(View view, int width, int height) {
   Impl& s = *impl_;
   if (width <= 0 || height <= 0) throw std::invalid_argument("image size must be positive");
-  return s.renderer().render(s.model.get(), s.data.get(), view == View::ego ? s.ego_camera : s.overview_camera, width,
-                            height);
+  return s.renderer().render(s.model.get(), s.data.get(), s.camera_of[static_cast<int>(view)], width, height);
+}
+
+void World::set_pose(const robot::Config& c, const std::vector<double>& object_state) {
+  Impl& s = *impl_;
+  mjData* d = s.data.get();
+  for (int i = 0; i < robot::kSolveDim; ++i) d->qpos[s.qpos_of[i]] = c[i];
+  d->qpos[s.finger_left_qpos] = d->qpos[s.finger_right_qpos] = c[robot::kGripper] / 2;
+  s.task->set_object_state(s.model.get(), d, object_state);
+  mj_forward(s.model.get(), d);
+}
+
+double World::target_visible_fraction(View view) {
+  Impl& s = *impl_;
+  const mjModel* m = s.model.get();
+  mjData* d = s.data.get();
+  const int camera = s.camera_of[static_cast<int>(view)];
+  const std::vector<int> target = s.task->target_geoms();
+  const auto count = [&](const SegmentedView& v) {
+    return std::count_if(v.geom.begin(), v.geom.end(),
+                         [&](int g) { return std::find(target.begin(), target.end(), g) != target.end(); });
+  };
+  const long alone = count(s.renderer().segment(m, d, camera, kVisibleViewSize, kVisibleViewSize, &target));
+  if (alone == 0) return 0.0;
+  const long seen = count(s.renderer().segment(m, d, camera, kVisibleViewSize, kVisibleViewSize));
+  return std::min(1.0, static_cast<double>(seen) / alone);
 }
 
 std::string_view World::gl_backend() const { return impl_->gl ? impl_->gl->backend() : ""; }

@@ -18,7 +18,18 @@
 
 namespace lookat::sim {
 
-enum class View { ego, overview };
+/// The scene's cameras: ego rides on the viewpoint arm, wrist on the gripper's
+/// hand; overview (in front of the table, looking over it) and top (straight
+/// above it) are fixed.
+enum class View { ego, wrist, overview, top };
+
+/// \brief The name users type: "ego", "wrist", "static:overview", "static:top".
+std::string view_name(View view);
+/// \brief Reads a view_name() (a fixed camera's bare name too); throws
+/// std::invalid_argument naming the choices.
+View parse_view(std::string_view name);
+/// \brief Every view_name(), for help texts.
+const std::vector<std::string>& view_names();
 
 struct WorldSettings {
   int image_width = 96;   ///< ego and overview images (paper: 256 x 192)
@@ -38,10 +49,25 @@ inline constexpr int kVisibleViewSize = 96;
 inline constexpr int kSubsteps = 10;            ///< physics steps per control step
 inline constexpr double kControlHz = 50.0;      ///< control steps per second
 
-/// The tasks, for code that acts differently per task (the expert's plans).
-enum class TaskId { pick_place, microwave };
+/// A frame counts as showing the task's target when at least this fraction of
+/// its pixels in the image is visible (World::target_visible_fraction).
+inline constexpr double kTargetInViewFraction = 0.2;
 
-/// The task names users type: pick_place, microwave.
+/// How well a camera showed the task's target over one episode.
+struct TargetInView {
+  int frames = 0;
+  int frames_in_view = 0;           ///< frames at or above kTargetInViewFraction
+  double mean_fraction = 0;         ///< the per-frame fractions' mean
+  bool first_frame_in_view = false;
+  double in_view_share() const { return frames ? static_cast<double>(frames_in_view) / frames : 0.0; }
+};
+/// \brief Summarises per-frame World::target_visible_fraction values.
+TargetInView summarise_target_in_view(const std::vector<double>& fractions);
+
+/// The tasks, for code that acts differently per task (the expert's plans).
+enum class TaskId { pick_place, microwave, occluded_pick };
+
+/// The task names users type: pick_place, microwave, occluded_pick.
 const std::vector<std::string>& task_names();
 
 class World {
@@ -77,6 +103,17 @@ class World {
   /// segmentation; throws if no GL exists). Layout: visible_labels().
   std::vector<double> visible_state();
   int step_count() const;                        ///< control steps since reset
+
+  /// \brief Puts the robot at c and the task's movable objects at a recorded
+  /// object state (layout: object_labels()), without stepping the physics; what
+  /// the state does not hold (fixtures placed by reset) stays as it is, so call
+  /// it after reset() with the episode's seed. For replaying a recording.
+  void set_pose(const robot::Config& c, const std::vector<double>& object_state);
+  /// \brief The share of the task's target object (the cube, the handle) that
+  /// `view` sees now: its visible pixels over the pixels it would cover in the
+  /// image with nothing else in the scene; 0 when it is wholly outside the
+  /// image. Renders two segmentations (throws if no GL exists).
+  double target_visible_fraction(View view);
 
   /// \brief Renders a view at the settings' image size (throws if no GL exists).
   Image render(View view);

@@ -75,6 +75,7 @@ analysis::EvalPoint eval_point(const fs::path& file) {
   analysis::EvalPoint e{s.at("epoch"), s.at("episodes"), s.at("success_rate"), s.at("success_ci95")[0],
                         s.at("success_ci95")[1], number(s.at("duration_mean_steps")), number(s.at("duration_std_steps"))};
   if (s.contains("success_rate_within_paper_limit")) e.success_paper_limit = s.at("success_rate_within_paper_limit");
+  if (s.contains("visible_fraction")) e.target_in_view = number(s.at("visible_fraction"));  // newer evaluations
   return e;
 }
 

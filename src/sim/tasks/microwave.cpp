@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "sim/task.h"
 
@@ -105,6 +106,13 @@ class Microwave final : public Task {
     return {d->qpos[door_qpos_], hinge[0],  hinge[1],  hinge[2], handle[0], handle[1], handle[2],
             2 * std::atan2(q[3], q[0])};
   }
+
+  void set_object_state(const mjModel*, mjData* d, const std::vector<double>& state) const override {
+    if (state.size() != object_labels().size()) throw std::invalid_argument("microwave: wrong object state size");
+    d->qpos[door_qpos_] = state[0];  // the microwave itself is a fixture
+  }
+
+  std::vector<int> target_geoms() const override { return handle_geoms_; }
 
   std::vector<Keypoint> keypoints(const mjModel*, const mjData* d) const override {
     const Eigen::Map<const Eigen::Vector3d> p_world_handle(d->site_xpos + 3 * handle_);
