@@ -47,7 +47,13 @@ void add_collect(CLI::App& app, Action& action) {
   cmd->add_option("--episodes", o->episodes, "successful demonstrations to keep")->capture_default_str();
   add_seed_option(cmd, "--seed", o->seed, "seed of the first episode (episode i uses seed + i)");
   cmd->add_option("--out", o->out, "dataset file to write (.h5)")->required();
-  cmd->add_option("--image", *image, "ego image size WxH (the paper used 256x192)")->capture_default_str();
+  cmd->add_option("--image", *image, "image size WxH (the paper used 256x192)")->capture_default_str();
+  std::string cameras;
+  for (const auto& n : sim::view_names()) cameras += (cameras.empty() ? "" : "|") + n;
+  cmd->add_option("--camera", o->camera,
+                  "the camera whose images are recorded: " + cameras +
+                      "; any but ego is for a fixed-camera baseline, and the expert then keeps the viewpoint arm parked")
+      ->capture_default_str();
   cmd->add_option("--workers", o->workers, "episodes simulated in parallel")->capture_default_str();
   cmd->add_flag("--force", o->force, "overwrite an existing dataset, discard an interrupted collection");
   cmd->add_flag("--resume", o->resume, "continue an interrupted collection of the same options");
@@ -113,7 +119,7 @@ void add_inspect(CLI::App& app, Action& action) {
                 << info.control_hz << " Hz; per demo min " << shortest << ", mean " << std::fixed
                 << std::setprecision(1) << static_cast<double>(info.total_steps) / std::max(1, info.num_demos)
                 << ", max " << longest << "\n  image        " << info.image_width << "x" << info.image_height
-                << "\n  object state ";
+                << " from camera " << info.camera << "\n  object state ";
       for (const auto& l : info.object_labels) std::cout << l << " ";
       std::cout << "\n  visible      ";
       if (info.visible_labels.empty()) std::cout << "not recorded (obs=visible cannot train on it)";
@@ -166,8 +172,8 @@ void add_video(CLI::App& app, Action& action) {
       const size_t frame_bytes = static_cast<size_t>(e.image_width) * e.image_height * 3;
       const auto ego = [&](int t) {
         sim::Image image{e.image_width, e.image_height,
-                         std::vector<std::uint8_t>(e.ego_rgb.begin() + t * frame_bytes,
-                                                   e.ego_rgb.begin() + (t + 1) * frame_bytes)};
+                         std::vector<std::uint8_t>(e.rgb.begin() + t * frame_bytes,
+                                                   e.rgb.begin() + (t + 1) * frame_bytes)};
         return image;
       };
       // The overview is not stored: replay the recorded commands from the same seed.

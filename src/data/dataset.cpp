@@ -213,10 +213,12 @@ Episode read_demo(hid_t demo, const std::string& where, bool images) {
     e.visible = read_rows(demo, "obs/visible", where);
     if (e.visible.size() != e.qpos.size()) throw std::runtime_error(where + ": obs/visible has the wrong length");
   }
-  if (H5Lexists(demo, "obs/ego_rgb", H5P_DEFAULT) > 0) {
+  if (has_attr(demo, "camera")) e.camera = read_string_attr(demo, "camera", where);
+  const std::string field = image_field(e.camera);
+  if (H5Lexists(demo, field.c_str(), H5P_DEFAULT) > 0) {
     if (images) {
-      const auto d = read_dataset(demo, "obs/ego_rgb", H5T_NATIVE_UINT8, e.ego_rgb, 1, 4, where);
-      if (d[0] != e.qpos.size() || d[3] != 3) throw std::runtime_error(where + "/obs/ego_rgb has the wrong shape");
+      const auto d = read_dataset(demo, field, H5T_NATIVE_UINT8, e.rgb, 1, 4, where);
+      if (d[0] != e.qpos.size() || d[3] != 3) throw std::runtime_error(where + "/" + field + " has the wrong shape");
       e.image_height = static_cast<int>(d[1]);
       e.image_width = static_cast<int>(d[2]);
     }
@@ -243,11 +245,12 @@ void write_demo(hid_t parent, const std::string& name, const Episode& e) {
     write_rows(obs.get(), "visible", e.visible);
   }
   if (e.image_width > 0) {
-    if (e.ego_rgb.size() != T * e.image_width * e.image_height * 3) {
+    if (e.rgb.size() != T * e.image_width * e.image_height * 3) {
       throw std::invalid_argument("episode images do not match its length and image size");
     }
-    write_images(obs.get(), "ego_rgb", T, e.image_height, e.image_width, e.ego_rgb.data());
+    write_images(obs.get(), image_field(e.camera).substr(4), T, e.image_height, e.image_width, e.rgb.data());
   }
+  write_attr(demo.get(), "camera", e.camera);
   write_attr(demo.get(), "seed", static_cast<unsigned long long>(e.seed));
   write_attr(demo.get(), "num_samples", static_cast<long long>(T));
   write_attr(demo.get(), "success", static_cast<long long>(e.success ? 1 : 0));
@@ -313,6 +316,11 @@ std::vector<std::string> parse_json_list(const std::string& text) {
 
 }  // namespace
 
+std::string image_field(const std::string& camera) {
+  const std::string name = camera.starts_with("static:") ? camera.substr(7) : camera;
+  return "obs/" + name + "_rgb";
+}
+
 void write_episode_file(const fs::path& path, const Episode& episode) {
   Handle file = create_file(path);
   write_demo(file.get(), "demo", episode);
@@ -348,6 +356,7 @@ void merge_episode_files(const fs::path& out, const std::vector<fs::path>& parts
     write_attr(data.get(), "total", static_cast<long long>(info.total_steps));
     write_attr(data.get(), "image_width", static_cast<long long>(info.image_width));
     write_attr(data.get(), "image_height", static_cast<long long>(info.image_height));
+    write_attr(data.get(), "camera", info.camera);
     write_attr(data.get(), "control_hz", info.control_hz);
     write_attr(data.get(), "object_labels", json_list(info.object_labels));
     write_attr(data.get(), "visible_labels", json_list(info.visible_labels));
@@ -381,6 +390,7 @@ DatasetReader::DatasetReader(const fs::path& path) : path_(path), file_(std::mak
   info_.total_steps = static_cast<long>(read_number_attr(data, "total", where));
   info_.image_width = static_cast<int>(read_number_attr(data, "image_width", where));
   info_.image_height = static_cast<int>(read_number_attr(data, "image_height", where));
+  if (has_attr(data, "camera")) info_.camera = read_string_attr(data, "camera", where);
   info_.control_hz = read_number_attr(data, "control_hz", where);
   info_.object_labels = parse_json_list(read_string_attr(data, "object_labels", where));
   if (format == kFormat) info_.visible_labels = parse_json_list(read_string_attr(data, "visible_labels", where));

@@ -1,19 +1,21 @@
 // The dataset file: HDF5 in the layout robomimic users know, readable with h5py.
 //
 //   /data                  attrs: format ("lookat-dataset-2"), task, num_demos, total,
-//                                 image_width, image_height, control_hz, object_labels (JSON),
+//                                 image_width, image_height, camera, control_hz, object_labels (JSON),
 //                                 visible_labels (JSON), env_args (JSON settings), lookat_version
 //   /data/demo_N/obs/qpos     (T, 17) float64   measured configuration c
 //   /data/demo_N/obs/object   (T, k)  float64   task object state
-//   /data/demo_N/obs/ego_rgb  (T, H, W, 3) uint8, one chunk per frame, deflate
-//   /data/demo_N/obs/visible  (T, 4k) float64  the ego camera's view of k task keypoints
+//   /data/demo_N/obs/ego_rgb  (T, H, W, 3) uint8, one chunk per frame, deflate; from another
+//                             camera obs/wrist_rgb, obs/overview_rgb, ... (image_field)
+//   /data/demo_N/obs/visible  (T, 4k) float64  that camera's view of k task keypoints
 //                                              (sim/visibility.h), recorded with the images
 //   /data/demo_N/actions      (T, 17) float64   commanded configuration
-//   /data/demo_N              attrs: seed, num_samples, success
+//   /data/demo_N              attrs: seed, num_samples, success, camera
 //
 // Every state-action space is derived from qpos and actions (spaces::encode);
 // nothing is stored twice. Format 1 is format 2 without obs/visible and
-// visible_labels; it is still read. Object timestamps are off so that the same content
+// visible_labels; it is still read. A file without the camera attributes
+// (written before them) has ego images. Object timestamps are off so that the same content
 // gives the same bytes.
 #pragma once
 
@@ -29,6 +31,10 @@ namespace lookat::data {
 inline constexpr const char* kFormat = "lookat-dataset-2";
 inline constexpr const char* kFormatWithoutVisible = "lookat-dataset-1";
 
+/// \brief Where a camera's images lie in a demo: "obs/ego_rgb" for "ego",
+/// "obs/overview_rgb" for "static:overview" (robomimic's obs/<name>_rgb).
+std::string image_field(const std::string& camera);
+
 /// What the /data group's attributes hold.
 struct DatasetInfo {
   std::string task;
@@ -36,6 +42,7 @@ struct DatasetInfo {
   long total_steps = 0;
   int image_width = 0;
   int image_height = 0;
+  std::string camera = "ego";  ///< Episode::camera of every demo
   double control_hz = 0;
   std::vector<std::string> object_labels;
   std::vector<std::string> visible_labels;  ///< empty when obs/visible was not recorded

@@ -1,9 +1,10 @@
 // One demonstration in memory, as the dataset file stores it: per control step
-// t the observation (measured configuration c, task object state, ego image,
-// what the ego camera sees of the task's keypoints) and the action (the commanded configuration). Plain data, no HDF5.
+// t the observation (measured configuration c, task object state, the image
+// of one camera, what that camera sees of the task's keypoints) and the action (the commanded configuration). Plain data, no HDF5.
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "robot/robot_model.h"
@@ -18,7 +19,10 @@ struct Episode {
   std::vector<robot::Config> qpos;           ///< obs/qpos, T x 17
   std::vector<robot::Config> actions;        ///< actions, T x 17
   std::vector<std::vector<double>> object;   ///< obs/object, T x k
-  std::vector<std::uint8_t> ego_rgb;         ///< obs/ego_rgb, T x H x W x 3
+  /// The camera the images and obs/visible come from, as sim::view_name()
+  /// gives it: "ego" (the viewpoint arm's), "wrist", "static:overview", ...
+  std::string camera = "ego";
+  std::vector<std::uint8_t> rgb;             ///< obs/<camera>_rgb (image_field), T x H x W x 3
   std::vector<std::vector<double>> visible;  ///< obs/visible, T x 4k, recorded with the images, else empty
 
   int length() const { return static_cast<int>(qpos.size()); }

@@ -111,6 +111,7 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
                                         : std::numeric_limits<long>::max();
   const policy::ObsMode mode = net.config().obs;
   const bool image_mode = observation::uses_image(mode);
+  const sim::View camera = sim::parse_view(net.camera());  // the policy's: ego, or a fixed-camera baseline's
   const int n_obs = net.config().n_obs_steps;
   const int stride = net.config().frame_stride;
   Rollout rollout{seed, false, 0, 0};
@@ -122,15 +123,15 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
   const auto observe = [&] {
     const bool policy_frame = rollout.steps % stride == 0;
     if (!policy_frame && !video) return;
-    // One ego render serves the policy and the video.
-    sim::Image ego;
-    if ((image_mode && policy_frame) || video) ego = world.render(sim::View::ego);
-    if (video) video->add(sim::video_frame(ego, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
+    // One render of the policy's camera serves the policy and the video.
+    sim::Image seen;
+    if ((image_mode && policy_frame) || video) seen = world.render(camera);
+    if (video) video->add(sim::video_frame(seen, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
     if (!policy_frame) return;
-    target_fractions.push_back(world.target_visible_fraction(sim::View::ego));
+    target_fractions.push_back(world.target_visible_fraction(camera));
     const std::vector<double> objects = world.object_state();
-    const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state() : std::vector<double>();
-    const std::span<const std::uint8_t> image = image_mode ? std::span<const std::uint8_t>(ego.rgb) : std::span<const std::uint8_t>();
+    const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state(camera) : std::vector<double>();
+    const std::span<const std::uint8_t> image = image_mode ? std::span<const std::uint8_t>(seen.rgb) : std::span<const std::uint8_t>();
     history.push_back(observation::observe(mode, space, model, {world.configuration(), objects, image, visible}));
     while (static_cast<int>(history.size()) > n_obs) history.pop_front();
   };
@@ -318,7 +319,8 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                   {"duration_mean_steps", successes ? nlohmann::json(s.duration_mean_steps) : nlohmann::json()},
                                   {"duration_std_steps", successes ? nlohmann::json(s.duration_std_steps) : nlohmann::json()},
                                   {"visible_fraction", measured ? nlohmann::json(s.visible_fraction) : nlohmann::json()},
-                                  {"visible_fraction_camera", sim::view_name(sim::View::ego)},
+                                  {"visible_fraction_camera", net.camera()},
+                                  {"camera", net.camera()},
                                   {"wall_s", s.wall_s},
                                   {"obs", policy::to_string(net.config().obs)},
                                   {"viewpoint", to_string(o.viewpoint)},

@@ -73,7 +73,7 @@ struct Rollout {
   bool success = false;
   int steps = 0;
   int ik_failures = 0;
-  /// Policy frames at which the ego camera had the task's target in view
+  /// Policy frames at which the policy's camera had the task's target in view
   /// (sim::kTargetInViewFraction), over all its policy frames; NaN in rows
   /// written before it was measured.
   double target_in_view = std::numeric_limits<double>::quiet_NaN();

@@ -30,11 +30,13 @@ std::string attempt_name(int attempt, const char* extension) {
 }
 
 nlohmann::json manifest_of(const CollectOptions& o) {
-  return {{"task", o.task},
-          {"seed", o.seed},
-          {"episodes", o.episodes},
-          {"image_width", o.image_width},
-          {"image_height", o.image_height}};
+  nlohmann::json m = {{"task", o.task},
+                      {"seed", o.seed},
+                      {"episodes", o.episodes},
+                      {"image_width", o.image_width},
+                      {"image_height", o.image_height}};
+  if (o.camera != sim::view_name(sim::View::ego)) m["camera"] = o.camera;  // older manifests have ego images
+  return m;
 }
 
 // Which attempts an interrupted collection already finished.
@@ -64,6 +66,7 @@ void validate(const CollectOptions& o) {
                                 std::to_string(o.image_height));
   }
   if (o.out.empty()) throw std::invalid_argument("--out is required");
+  sim::parse_view(o.camera);  // throws naming the cameras
   const fs::path folder = o.out.has_parent_path() ? o.out.parent_path() : fs::path(".");
   if (!fs::is_directory(folder)) {
     throw std::invalid_argument("cannot write " + o.out.string() + ": folder " + folder.string() + " does not exist");
@@ -140,7 +143,10 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
   const auto work = [&] {
     try {
       sim::World world(o.task, sim::WorldSettings{o.image_width, o.image_height, false});
-      Expert expert(world.model());
+      const sim::View camera = sim::parse_view(o.camera);
+      Settings settings;
+      settings.park_viewpoint = camera != sim::View::ego;
+      Expert expert(world.model(), settings);
       for (;;) {
         int attempt;
         {
@@ -155,7 +161,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
           interrupted = true;
           return;
         }
-        const data::Episode episode = record_episode(world, expert, o.seed + attempt, true);
+        const data::Episode episode = record_episode(world, expert, o.seed + attempt, true, camera);
         steps += episode.length();
         if (episode.success) {
           data::write_episode_file(parts / attempt_name(attempt, ".h5"), episode);
@@ -199,6 +205,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
   info.task = o.task;
   info.image_width = o.image_width;
   info.image_height = o.image_height;
+  info.camera = sim::view_name(sim::parse_view(o.camera));
   info.control_hz = sim::kControlHz;
   const sim::World labels_of(o.task);
   info.object_labels = labels_of.object_labels();
@@ -208,6 +215,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
                                  {"env_kwargs",
                                   {{"image_width", o.image_width},
                                    {"image_height", o.image_height},
+                                   {"camera", info.camera},
                                    {"control_hz", sim::kControlHz},
                                    {"substeps", sim::kSubsteps},
                                    {"seed", o.seed},

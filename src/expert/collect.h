@@ -23,6 +23,10 @@ struct CollectOptions {
   std::filesystem::path out;
   int image_width = 96;
   int image_height = 96;
+  /// The camera whose images (and visible keypoints) are recorded, a
+  /// sim::view_name(). Any camera but the ego one is a fixed-camera baseline's:
+  /// the expert then keeps the viewpoint arm parked.
+  std::string camera = "ego";
   int workers = 1;
   bool force = false;   ///< overwrite an existing output, discard an interrupted collection
   bool resume = false;  ///< continue an interrupted collection

@@ -214,7 +214,8 @@ void Expert::begin(const sim::World& world, std::uint64_t seed) {
 Config Expert::act(const sim::World&) {
   ++step_;
   const Waypoint w = plan_.at(step_ / sim::kControlHz);
-  const ik::Result r = solver_.solve(ik::LookAtTarget{w.p_m, w.R_m, w.p_v}, command_);
+  const ik::Result r = settings_.park_viewpoint ? solver_.solve_gripper_arm(w.p_m, w.R_m, command_)
+                                                : solver_.solve(ik::LookAtTarget{w.p_m, w.R_m, w.p_v}, command_);
   ik_failures_ += r.status != ik::Status::converged;
   // Joint speed limit: leaving the parked camera pose is a fast but finite turn.
   const double max_step = settings_.max_joint_speed / sim::kControlHz;
@@ -228,11 +229,13 @@ Config Expert::act(const sim::World&) {
   return command_;
 }
 
-data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t seed, bool record_images) {
+data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t seed, bool record_images,
+                             sim::View camera) {
   world.reset(seed);
   expert.begin(world, seed);
   data::Episode episode;
   episode.seed = seed;
+  episode.camera = sim::view_name(camera);
   if (record_images) {
     episode.image_width = world.settings().image_width;
     episode.image_height = world.settings().image_height;
@@ -243,9 +246,9 @@ data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t se
     episode.qpos.push_back(world.configuration());
     episode.object.push_back(world.object_state());
     if (record_images) {
-      const sim::Image image = world.render(sim::View::ego);
-      episode.ego_rgb.insert(episode.ego_rgb.end(), image.rgb.begin(), image.rgb.end());
-      episode.visible.push_back(world.visible_state());
+      const sim::Image image = world.render(camera);
+      episode.rgb.insert(episode.rgb.end(), image.rgb.begin(), image.rgb.end());
+      episode.visible.push_back(world.visible_state(camera));
     }
     const Config action = expert.act(world);
     episode.actions.push_back(action);

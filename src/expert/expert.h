@@ -78,6 +78,10 @@ class ObjectState {
 struct Settings {
   double max_joint_speed = 2.0;  ///< rad/s (and m/s for the rails, scaled by 0.25)
   double tail_s = 0.1;           ///< keep recording this long after success
+  /// The viewpoint arm stays parked where reset put it and only the gripper
+  /// arm moves (its IK alone): demonstrations for a camera that does not ride
+  /// on the viewpoint arm (the fixed-camera baselines).
+  bool park_viewpoint = false;
 };
 
 class Expert {
@@ -105,7 +109,8 @@ class Expert {
 
 /// \brief Resets the world with seed and records the expert until the task
 /// succeeds (plus Settings::tail_s), the plan runs out or the episode limit is
-/// reached. Images and the visible keypoints only when record_images.
-data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t seed, bool record_images);
+/// reached. Images and the visible keypoints, from `camera`, only when record_images.
+data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t seed, bool record_images,
+                             sim::View camera = sim::View::ego);
 
 }  // namespace lookat::expert

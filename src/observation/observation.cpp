@@ -7,6 +7,22 @@ namespace lookat::observation {
 bool uses_image(policy::ObsMode mode) { return mode == policy::ObsMode::image; }
 bool uses_visible(policy::ObsMode mode) { return mode == policy::ObsMode::visible; }
 
+void check_camera(policy::ObsMode mode, const spaces::Space& space, const std::string& camera) {
+  if (!uses_image(mode) && !uses_visible(mode)) return;
+  const std::string name(space.name);
+  const bool ego = camera == "ego";  // sim::view_name(sim::View::ego); observation sees no sim
+  if (space.viewpoint_arm && !ego) {
+    throw std::invalid_argument("space " + name + " moves the viewpoint arm, but the images come from camera " +
+                                camera + ", which does not ride on it; train M_C or M_E on them, or collect "
+                                "with --camera ego");
+  }
+  if (!space.viewpoint_arm && ego) {
+    throw std::invalid_argument("space " + name + " leaves the viewpoint arm parked, so its ego camera would look "
+                                "past the table; collect the data with a fixed camera (--camera static:overview, "
+                                "static:top or wrist), or train a space that moves the camera");
+  }
+}
+
 Eigen::VectorXd state_vector(policy::ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
                              const Frame& frame) {
   const Eigen::VectorXd robot_state = spaces::encode(space, model, frame.qpos);
@@ -26,8 +42,8 @@ Observation observe(policy::ObsMode mode, const spaces::Space& space, const robo
   Observation o;
   o.state = state_vector(mode, space, model, frame);
   if (uses_image(mode)) {
-    if (frame.ego_rgb.empty()) throw std::invalid_argument("an image observation needs the ego image");
-    o.ego_rgb.assign(frame.ego_rgb.begin(), frame.ego_rgb.end());
+    if (frame.rgb.empty()) throw std::invalid_argument("an image observation needs the camera's image");
+    o.rgb.assign(frame.rgb.begin(), frame.rgb.end());
   }
   return o;
 }

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -19,14 +20,14 @@ namespace lookat::observation {
 /// One environment's observation at one step, in a run's space and mode.
 struct Observation {
   Eigen::VectorXd state;              ///< robot state in the space (+ object state when privileged)
-  std::vector<std::uint8_t> ego_rgb;  ///< H x W x 3 in image mode, else empty
+  std::vector<std::uint8_t> rgb;  ///< H x W x 3 in image mode (the policy's camera), else empty
 };
 
 /// What one control step offers, wherever it comes from.
 struct Frame {
   const robot::Config& qpos;             ///< measured configuration c
   std::span<const double> object;        ///< the task's object state (sim::World::object_state's layout)
-  std::span<const std::uint8_t> ego_rgb; ///< H x W x 3, or empty when the mode needs none
+  std::span<const std::uint8_t> rgb;  ///< H x W x 3 from the policy's camera, or empty when the mode needs none
   std::span<const double> visible = {};  ///< sim::World::visible_state's layout, or empty when the mode needs none
 };
 
@@ -35,6 +36,12 @@ bool uses_image(policy::ObsMode mode);
 
 /// \brief Whether a mode shows the policy the visible keypoints.
 bool uses_visible(policy::ObsMode mode);
+
+/// \brief Whether a space suits the camera a mode sees through (a
+/// sim::view_name(): "ego" rides on the viewpoint arm, the others do not);
+/// throws std::invalid_argument saying what to use instead. A mode that sees
+/// no camera (privileged) suits every pair.
+void check_camera(policy::ObsMode mode, const spaces::Space& space, const std::string& camera);
 
 /// \brief The low-dimensional part: the robot state in the space, followed by
 /// the object state in privileged mode, the visible keypoints in visible mode;

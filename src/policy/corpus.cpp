@@ -38,9 +38,15 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
     throw std::invalid_argument(path.string() + " has no visible keypoints (obs/visible: recorded with the images "
                                 "from dataset format 2 on); collect it again with this lookat, or use obs=image");
   }
+  try {
+    observation::check_camera(mode, space, info.camera);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path.string() + ": " + e.what());
+  }
   Corpus c;
   c.fingerprint = kFnvOffset;
   c.task = info.task;
+  c.camera = info.camera;
   c.image_height = with_images ? info.image_height : 0;
   c.image_width = with_images ? info.image_width : 0;
   std::vector<Eigen::VectorXd> states, actions;
@@ -59,7 +65,7 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
       }
     }
     if (with_images) {
-      frames.push_back(torch::from_blob(const_cast<std::uint8_t*>(e.ego_rgb.data()),
+      frames.push_back(torch::from_blob(const_cast<std::uint8_t*>(e.rgb.data()),
                                         {e.length(), e.image_height, e.image_width, 3}, torch::kUInt8)
                            .clone());
     }

@@ -27,6 +27,7 @@ struct Corpus {
   std::uint64_t fingerprint = 0;  ///< FNV-1a over every recorded qpos and action
   std::string task;
   int image_height = 0, image_width = 0;
+  std::string camera;  ///< the dataset's (data::DatasetInfo::camera)
   std::vector<std::uint64_t> seeds;  ///< of the demonstrations, so evaluation can avoid them
 };
 

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 struct Policy::Impl {
   PolicyConfig config;
-  std::string space, task;
+  std::string space, task, camera;
   data::Normalizer state_norm, action_norm;
   Shapes shapes;
   DiffusionPolicy model{nullptr};
@@ -81,6 +81,7 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
     s.about = exported ? read_policy_json(dir, weights) : read_json(dir / "run.json");
     s.space = s.about.at("space");
     s.task = s.about.at("task");
+    s.camera = s.about.value("camera", "ego");
     s.state_norm = data::Normalizer::from_json(s.about.at("state_normalizer").dump());
     s.action_norm = data::Normalizer::from_json(s.about.at("action_normalizer").dump());
     s.shapes = {s.about.at("state_dim"), s.about.at("action_dim"), s.about.at("image_height"), s.about.at("image_width")};
@@ -131,7 +132,7 @@ ExportResult export_policy(const fs::path& run_dir, const std::string& checkpoin
     const std::string bytes = save_weights(staging / "weights.pt", s.model, s.epoch);
     data::write_file_atomically(staging / "config.yaml", to_yaml(s.config), true);
     nlohmann::ordered_json about = {{"format", kExportFormat}, {"format_version", kExportFormatVersion}};
-    for (const char* key : {"task", "space", "obs", "state_dim", "action_dim", "image_height", "image_width",
+    for (const char* key : {"task", "space", "obs", "camera", "state_dim", "action_dim", "image_height", "image_width",
                             "state_normalizer", "action_normalizer", "parameters", "train_seeds", "dataset_fingerprint"}) {
       if (s.about.contains(key)) about[key] = s.about.at(key);
     }
@@ -157,6 +158,7 @@ Policy::Policy(Policy&&) noexcept = default;
 const PolicyConfig& Policy::config() const { return impl_->config; }
 const std::string& Policy::space() const { return impl_->space; }
 const std::string& Policy::task() const { return impl_->task; }
+const std::string& Policy::camera() const { return impl_->camera; }
 const std::vector<std::uint64_t>& Policy::train_seeds() const { return impl_->train_seeds; }
 int Policy::state_dim() const { return impl_->shapes.state_dim; }
 int Policy::image_width() const { return impl_->shapes.image_width; }
@@ -184,10 +186,10 @@ std::vector<std::vector<Eigen::VectorXd>> Policy::act(const std::vector<std::vec
       const Eigen::VectorXf x = s.state_norm.normalize(obs.state).cast<float>();
       states[b][k].copy_(torch::from_blob(const_cast<float*>(x.data()), {x.size()}, torch::kFloat));
       if (images.defined()) {
-        if (obs.ego_rgb.size() != static_cast<size_t>(s.shapes.image_height * s.shapes.image_width * 3)) {
+        if (obs.rgb.size() != static_cast<size_t>(s.shapes.image_height * s.shapes.image_width * 3)) {
           throw std::invalid_argument("observation image has the wrong size");
         }
-        images[b][k].copy_(torch::from_blob(const_cast<std::uint8_t*>(obs.ego_rgb.data()),
+        images[b][k].copy_(torch::from_blob(const_cast<std::uint8_t*>(obs.rgb.data()),
                                             {s.shapes.image_height, s.shapes.image_width, 3}, torch::kUInt8));
       }
     }

@@ -121,6 +121,8 @@ class Policy {
   const PolicyConfig& config() const;
   const std::string& space() const;
   const std::string& task() const;
+  /// The camera its images came from (a sim::view_name(); "ego" for runs made before it was recorded).
+  const std::string& camera() const;
   int epoch() const;
   const std::vector<std::uint64_t>& train_seeds() const;  ///< seeds of the training demonstrations
   int state_dim() const;

@@ -122,6 +122,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                                 {"dataset", fs::absolute(o.data).string()},
                                 {"dataset_fingerprint", fingerprint_text(corpus.fingerprint)},
                                 {"obs", to_string(config.obs)},
+                                {"camera", corpus.camera},
                                 {"state_dim", shapes.state_dim},
                                 {"action_dim", shapes.action_dim},
                                 {"image_height", shapes.image_height},

@@ -327,16 +327,16 @@ std::vector<std::string> World::visible_labels() const {
   return feature_labels(impl_->task->keypoints(impl_->model.get(), impl_->data.get()));
 }
 
-std::vector<double> World::visible_state() {
+std::vector<double> World::visible_state(View seen_from) {
   Impl& s = *impl_;
   const mjModel* m = s.model.get();
   mjData* d = s.data.get();
-  const int ego = s.camera_of[static_cast<int>(View::ego)];
-  const SegmentedView view = s.renderer().segment(m, d, ego, kVisibleViewSize, kVisibleViewSize);
+  const int id = s.camera_of[static_cast<int>(seen_from)];
+  const SegmentedView view = s.renderer().segment(m, d, id, kVisibleViewSize, kVisibleViewSize);
   PinholeCamera camera;
-  camera.p_world_cam = Eigen::Map<const Eigen::Vector3d>(d->cam_xpos + 3 * ego);
-  camera.R_world_cam = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->cam_xmat + 9 * ego);
-  camera.fovy_rad = m->cam_fovy[ego] * M_PI / 180.0;
+  camera.p_world_cam = Eigen::Map<const Eigen::Vector3d>(d->cam_xpos + 3 * id);
+  camera.R_world_cam = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->cam_xmat + 9 * id);
+  camera.fovy_rad = m->cam_fovy[id] * M_PI / 180.0;
   std::vector<double> features;
   for (const Keypoint& k : s.task->keypoints(m, d)) {
     const auto f = keypoint_features(k, camera, view);

@@ -99,9 +99,10 @@ class World {
   /// \brief The visible observation's column labels (4 a keypoint: u, v,
   /// depth, visible); sim/visibility.h says what they hold.
   std::vector<std::string> visible_labels() const;
-  /// \brief What the ego camera sees of the task's keypoints now (renders a
-  /// segmentation; throws if no GL exists). Layout: visible_labels().
-  std::vector<double> visible_state();
+  /// \brief What a camera (the ego one unless told) sees of the task's
+  /// keypoints now (renders a segmentation; throws if no GL exists). Layout:
+  /// visible_labels().
+  std::vector<double> visible_state(View view = View::ego);
   int step_count() const;                        ///< control steps since reset
 
   /// \brief Puts the robot at c and the task's movable objects at a recorded

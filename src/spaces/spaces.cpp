@@ -17,16 +17,22 @@ using robot::Mat3;
 using robot::Vec3;
 constexpr double kPi = std::numbers::pi;
 
-// The one table of spaces.
-constexpr std::array<Space, 7> kSpaces = {{
-    {"C", 17, Rotation::none, false, Inverse::identity, "configuration space: rails, joints, gripper"},
-    {"E_E", 13, Rotation::euler, true, Inverse::ee_ik, "end-effector space, Euler angles"},
-    {"E_Q", 15, Rotation::quaternion, true, Inverse::ee_ik, "end-effector space, quaternions"},
-    {"E_AA", 15, Rotation::axis_angle, true, Inverse::ee_ik, "end-effector space, axis-angle"},
-    {"L_E", 10, Rotation::euler, false, Inverse::lookat_ik, "look-at space, Euler angles"},
-    {"L_Q", 11, Rotation::quaternion, false, Inverse::lookat_ik, "look-at space, quaternion"},
-    {"L_AA", 11, Rotation::axis_angle, false, Inverse::lookat_ik, "look-at space, axis-angle"},
+// The one table of spaces: the paper's seven, then the manipulation-only two.
+constexpr std::array<Space, 9> kSpaces = {{
+    {"C", 17, Rotation::none, false, Inverse::identity, true, "configuration space: rails, joints, gripper"},
+    {"E_E", 13, Rotation::euler, true, Inverse::ee_ik, true, "end-effector space, Euler angles"},
+    {"E_Q", 15, Rotation::quaternion, true, Inverse::ee_ik, true, "end-effector space, quaternions"},
+    {"E_AA", 15, Rotation::axis_angle, true, Inverse::ee_ik, true, "end-effector space, axis-angle"},
+    {"L_E", 10, Rotation::euler, false, Inverse::lookat_ik, true, "look-at space, Euler angles"},
+    {"L_Q", 11, Rotation::quaternion, false, Inverse::lookat_ik, true, "look-at space, quaternion"},
+    {"L_AA", 11, Rotation::axis_angle, false, Inverse::lookat_ik, true, "look-at space, axis-angle"},
+    {"M_C", robot::kArmDofs + 1, Rotation::none, false, Inverse::identity, false,
+     "gripper arm only, configuration: rail, joints, gripper (camera parked)"},
+    {"M_E", 7, Rotation::euler, false, Inverse::ee_ik, false, "gripper arm only, end effector, Euler angles (camera parked)"},
 }};
+constexpr size_t kPaperSpaces = 7;
+
+constexpr int kManip = robot::kManipRail;  // first entry of the gripper arm in c
 
 int rotation_size(Rotation r) {
   switch (r) {
@@ -65,10 +71,11 @@ struct Field {
 };
 
 std::vector<Field> fields(const Space& s) {
-  if (s.rotation == Rotation::none) return {{"c", robot::kConfigDim}};
+  if (s.rotation == Rotation::none) return {{s.viewpoint_arm ? "c" : "c_m", s.dim}};
   const std::string rot(rotation_prefix(s.rotation));
   const int k = rotation_size(s.rotation);
-  std::vector<Field> f = {{"p_m", 3}, {rot + "_m", k}, {"p_v", 3}};
+  std::vector<Field> f = {{"p_m", 3}, {rot + "_m", k}};
+  if (s.viewpoint_arm) f.push_back({"p_v", 3});
   if (s.camera_rotation) f.push_back({rot + "_v", k});
   f.push_back({"g", 1});
   return f;
@@ -100,7 +107,9 @@ Mat3 get_rotation(Rotation r, const Eigen::VectorXd& x, int at) {
 
 }  // namespace
 
-std::span<const Space> all() { return kSpaces; }
+std::span<const Space> all() { return std::span<const Space>(kSpaces).first(kPaperSpaces); }
+
+std::span<const Space> manipulation_only() { return std::span<const Space>(kSpaces).subspan(kPaperSpaces); }
 
 std::string names_joined() {
   std::string out;
@@ -135,7 +144,9 @@ std::string layout(const Space& space) {
 std::vector<std::string> labels(const Space& space) {
   std::vector<std::string> out;
   if (space.rotation == Rotation::none) {
-    for (int i = 0; i < robot::kConfigDim; ++i) out.emplace_back(robot::joint_name(i));
+    for (int i = 0; i < robot::kConfigDim; ++i) {
+      if (space.viewpoint_arm || i < kManip + robot::kArmDofs || i == robot::kGripper) out.emplace_back(robot::joint_name(i));
+    }
     return out;
   }
   const auto rot = rotation_components(space.rotation);
@@ -152,7 +163,12 @@ std::vector<std::string> labels(const Space& space) {
 }
 
 Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const Config& c) {
-  if (space.rotation == Rotation::none) return c;
+  if (space.rotation == Rotation::none && space.viewpoint_arm) return c;
+  if (space.rotation == Rotation::none) {
+    Eigen::VectorXd x(space.dim);
+    x << c.segment<robot::kArmDofs>(kManip), c[robot::kGripper];
+    return x;
+  }
   const robot::Kinematics k = robot::forward_kinematics(model, c);
   const int rk = rotation_size(space.rotation);
   Eigen::VectorXd x(space.dim);
@@ -161,8 +177,10 @@ Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const
   at += 3;
   put_rotation(space.rotation, k.tcp.R_world, x, at);
   at += rk;
-  x.segment<3>(at) = k.camera.p_world;
-  at += 3;
+  if (space.viewpoint_arm) {
+    x.segment<3>(at) = k.camera.p_world;
+    at += 3;
+  }
   if (space.camera_rotation) {
     put_rotation(space.rotation, k.camera.R_world * model.R_cam_view, x, at);
     at += rk;
@@ -183,6 +201,7 @@ void require_dimension(const Space& space, const Eigen::VectorXd& x) {
 }  // namespace
 
 Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now) {
+  if (!space.viewpoint_arm) return decode_gripper_arm(space, solver, x, c_now);
   const robot::RobotModel& model = solver.model();
   require_dimension(space, x);
   Decoded out;
@@ -222,7 +241,14 @@ Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::
   const robot::RobotModel& model = solver.model();
   const int view = robot::arm_offset(robot::Arm::viewpoint);
   if (space.inverse == Inverse::identity) {
-    Decoded d = decode(space, solver, x, c_now);
+    require_dimension(space, x);
+    Eigen::VectorXd full = x;
+    if (!space.viewpoint_arm) {  // M_C: the gripper arm's entries, the rest from c_now
+      full = robot::finite_within_limits(model, c_now);
+      full.segment<robot::kArmDofs>(kManip) = x.head<robot::kArmDofs>();
+      full[robot::kGripper] = x[robot::kArmDofs];
+    }
+    Decoded d = decode(kSpaces.front(), solver, full, c_now);
     d.q.segment<robot::kArmDofs>(view) = robot::finite_within_limits(model, c_now).segment<robot::kArmDofs>(view);
     d.ik.q = d.q;
     return d;
@@ -241,8 +267,8 @@ Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::
 Bounds bounds(const Space& space, const robot::RobotModel& model) {
   Bounds b{Eigen::VectorXd(space.dim), Eigen::VectorXd(space.dim)};
   if (space.rotation == Rotation::none) {
-    b.lower = model.lower;
-    b.upper = model.upper;
+    b.lower = encode(space, model, model.lower);
+    b.upper = encode(space, model, model.upper);
     return b;
   }
   // No point of an arm is farther from its base than the sum of its links.
@@ -276,7 +302,7 @@ Bounds bounds(const Space& space, const robot::RobotModel& model) {
   const int rk = rotation_size(space.rotation);
   put_position(0, robot::Arm::manipulation, model.p_flange_tcp.norm());
   put_rotation_bounds(3);
-  put_position(3 + rk, robot::Arm::viewpoint, model.p_flange_cam.norm());
+  if (space.viewpoint_arm) put_position(3 + rk, robot::Arm::viewpoint, model.p_flange_cam.norm());
   if (space.camera_rotation) put_rotation_bounds(6 + rk);
   b.lower[space.dim - 1] = 0.0;
   b.upper[space.dim - 1] = model.gripper_max_width;

@@ -16,6 +16,12 @@
 // frame turned half a turn about x, robot_model.h); eul: extrinsic
 // x-y-z Euler angles; q: quaternion (w, x, y, z), w >= 0; aa: unit axis and
 // angle in [0, pi]; g: gripper width (m). See geometry/rotation.h.
+//
+// Two more, for fixed-camera baselines, leave the viewpoint arm out: it stays
+// where it is (parked) and only the gripper arm moves.
+//
+//   M_C    9  c_m (manipulation rail, 7 joints, gripper)
+//   M_E    7  p_m, eul_m, g                (gripper-arm-only IK)
 #pragma once
 
 #include <Eigen/Core>
@@ -34,19 +40,22 @@ enum class Rotation { none, euler, quaternion, axis_angle };
 enum class Inverse { identity, ee_ik, lookat_ik };
 
 struct Space {
-  std::string_view name;  ///< what users type: C, E_E, E_Q, E_AA, L_E, L_Q, L_AA
+  std::string_view name;  ///< what users type: C, E_E, E_Q, E_AA, L_E, L_Q, L_AA, M_C, M_E
   int dim;
-  Rotation rotation;      ///< representation of the rotations (none for C)
+  Rotation rotation;      ///< representation of the rotations (none for C and M_C)
   bool camera_rotation;   ///< E spaces carry the camera orientation; L spaces do not
   Inverse inverse;
+  bool viewpoint_arm;     ///< the space moves the viewpoint arm (false: M_C, M_E)
   std::string_view description;
 };
 
-/// \brief All seven spaces, in the paper's order of increasing abstraction.
+/// \brief The paper's seven spaces, in its order of increasing abstraction.
 std::span<const Space> all();
-/// \brief The space called name; throws std::invalid_argument naming the valid ones.
+/// \brief The manipulation-only spaces M_C and M_E (the viewpoint arm stays put).
+std::span<const Space> manipulation_only();
+/// \brief Any of the nine by name; throws std::invalid_argument naming the valid ones.
 const Space& by_name(std::string_view name);
-/// \brief "C, E_E, E_Q, E_AA, L_E, L_Q, L_AA".
+/// \brief "C, E_E, E_Q, E_AA, L_E, L_Q, L_AA, M_C, M_E".
 std::string names_joined();
 
 std::string_view inverse_name(Inverse inverse);

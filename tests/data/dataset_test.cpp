@@ -40,7 +40,7 @@ Episode synthetic_episode(int length, std::uint64_t seed, bool images) {
   if (images) {
     e.image_width = 8;
     e.image_height = 6;
-    for (int i = 0; i < length * 8 * 6 * 3; ++i) e.ego_rgb.push_back(static_cast<std::uint8_t>(rng()));
+    for (int i = 0; i < length * 8 * 6 * 3; ++i) e.rgb.push_back(static_cast<std::uint8_t>(rng()));
   }
   return e;
 }
@@ -70,9 +70,10 @@ void expect_same(const Episode& a, const Episode& b) {
   EXPECT_EQ(a.actions, b.actions);
   EXPECT_EQ(a.object, b.object);
   EXPECT_EQ(a.visible, b.visible);
-  EXPECT_EQ(a.ego_rgb, b.ego_rgb);
+  EXPECT_EQ(a.rgb, b.rgb);
   EXPECT_EQ(a.image_width, b.image_width);
   EXPECT_EQ(a.image_height, b.image_height);
+  EXPECT_EQ(a.camera, b.camera);
 }
 
 TEST(Dataset, EpisodeAndDatasetRoundTrip) {
@@ -93,12 +94,33 @@ TEST(Dataset, EpisodeAndDatasetRoundTrip) {
   EXPECT_EQ(reader.info().object_labels, (std::vector<std::string>{"a", "b", "c"}));
   EXPECT_EQ(reader.info().visible_labels, info_for("pick_place").visible_labels);
   for (int i = 0; i < 3; ++i) expect_same(reader.episode(i), episodes[i]);
-  EXPECT_TRUE(reader.episode(1, false).ego_rgb.empty());
+  EXPECT_TRUE(reader.episode(1, false).rgb.empty());
   EXPECT_THROW(reader.episode(3), std::out_of_range);
   reader.check_finite();
   // Same content, same bytes.
   merge_episode_files(dir / "again.h5", parts, info_for("pick_place"));
   EXPECT_EQ(bytes_of(dir / "set.h5"), bytes_of(dir / "again.h5"));
+}
+
+TEST(Dataset, AFixedCamerasImagesLieUnderItsOwnName) {
+  TempDir dir;
+  Episode e = synthetic_episode(6, 7, true);
+  e.camera = "static:top";
+  write_episode_file(dir / "part.h5", e);
+  DatasetInfo info = info_for("occluded_pick");
+  info.camera = "static:top";
+  merge_episode_files(dir / "set.h5", {dir / "part.h5"}, info);
+  const DatasetReader reader(dir / "set.h5");
+  EXPECT_EQ(reader.info().camera, "static:top");
+  expect_same(reader.episode(0), e);
+  EXPECT_EQ(image_field("static:top"), "obs/top_rgb");
+  EXPECT_EQ(image_field("ego"), "obs/ego_rgb");
+  // h5py users find it where robomimic looks: obs/<name>_rgb.
+  const hid_t file = H5Fopen((dir / "set.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  EXPECT_GT(H5Lexists(file, "/data/demo_0/obs/top_rgb", H5P_DEFAULT), 0);
+  EXPECT_LE(H5Lexists(file, "/data/demo_0/obs/ego_rgb", H5P_DEFAULT), 0);
+  H5Fclose(file);
 }
 
 TEST(Dataset, AFormatOneFileStillReadsWithoutVisibleKeypoints) {

@@ -40,6 +40,21 @@ TEST(Expert, MovesTheCameraAndVariesBetweenEpisodes) {
   EXPECT_EQ(again.actions, a.actions);
 }
 
+TEST(Expert, AParkedViewpointStaysParkedWhileTheGripperArmDoesTheTask) {
+  sim::World world("occluded_pick");
+  Settings settings;
+  settings.park_viewpoint = true;
+  Expert expert(world.model(), settings);
+  for (std::uint64_t seed : {40, 41}) {
+    const data::Episode e = record_episode(world, expert, seed, false);
+    EXPECT_TRUE(e.success) << "seed " << seed;
+    EXPECT_EQ(expert.ik_failures(), 0) << "seed " << seed;
+    for (const auto& a : e.actions) {
+      EXPECT_EQ(a.segment<robot::kArmDofs>(robot::kViewRail), e.actions.front().segment<robot::kArmDofs>(robot::kViewRail));
+    }
+  }
+}
+
 TEST(Expert, CommandsRespectTheJointSpeedLimit) {
   sim::World world("microwave");
   Expert expert(world.model());

@@ -101,7 +101,7 @@ TEST(Spaces, UnknownNameNamesTheValidOnes) {
     FAIL() << "expected an exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("L_X"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("C, E_E, E_Q, E_AA, L_E, L_Q, L_AA"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("C, E_E, E_Q, E_AA, L_E, L_Q, L_AA, M_C, M_E"), std::string::npos);
   }
 }
 
@@ -177,7 +177,47 @@ TEST(Spaces, BadVectorsAreRejectedOrInvalid) {
 TEST(Spaces, GripperWidthIsTheLastEntryEverywhere) {
   Config c = default_model().home;
   c[robot::kGripper] = 0.042;
-  for (const Space& s : all()) EXPECT_EQ(encode(s, default_model(), c)[s.dim - 1], 0.042) << s.name;
+  for (const auto& list : {all(), manipulation_only()}) {
+    for (const Space& s : list) EXPECT_EQ(encode(s, default_model(), c)[s.dim - 1], 0.042) << s.name;
+  }
+}
+
+TEST(Spaces, ManipulationOnlySpacesMoveTheGripperArmAndLeaveTheCameraWhereItIs) {
+  ASSERT_EQ(manipulation_only().size(), 2u);
+  EXPECT_EQ(by_name("M_C").dim, 9);
+  EXPECT_EQ(by_name("M_E").dim, 7);
+  EXPECT_EQ(layout(by_name("M_E")), "p_m(3) eul_m(3) g(1)");
+  EXPECT_EQ(labels(by_name("M_C")).front(), "manip_rail");
+  EXPECT_EQ(labels(by_name("M_C")).back(), "gripper");
+  const std::vector<Config> goals = reachable_configs(8);
+  ik::Solver solver;
+  const int view = robot::arm_offset(robot::Arm::viewpoint);
+  for (const Space& space : manipulation_only()) {
+    for (size_t i = 0; i + 1 < goals.size(); ++i) {
+      const Config& goal = goals[i];
+      // Now: near the goal for the gripper arm, somewhere else for the camera arm.
+      Config now = goal;
+      now.segment<robot::kArmDofs>(view) = goals[i + 1].segment<robot::kArmDofs>(view);
+      now[robot::kManipRail + 2] += 0.05;
+      const Eigen::VectorXd x = encode(space, default_model(), goal);
+      ASSERT_EQ(x.size(), space.dim);
+      ASSERT_EQ(static_cast<int>(labels(space).size()), space.dim);
+      const Decoded d = decode(space, solver, x, now);
+      EXPECT_EQ(d.ik.status, ik::Status::converged) << space.name;
+      EXPECT_EQ(d.q.segment<robot::kArmDofs>(view), now.segment<robot::kArmDofs>(view)) << space.name;
+      EXPECT_NEAR(d.q[robot::kGripper], goal[robot::kGripper], 1e-12) << space.name;
+      const robot::Kinematics want = robot::forward_kinematics(default_model(), goal);
+      const robot::Kinematics got = robot::forward_kinematics(default_model(), d.q);
+      EXPECT_LT((got.tcp.p_world - want.tcp.p_world).norm(), 1e-4) << space.name;
+      EXPECT_LT((got.tcp.R_world - want.tcp.R_world).norm(), 1e-3) << space.name;
+      const Bounds b = bounds(space, default_model());
+      EXPECT_TRUE((x.array() >= b.lower.array()).all() && (x.array() <= b.upper.array()).all()) << space.name;
+    }
+  }
+  // M_C passes the gripper arm's joints through unchanged.
+  const Eigen::VectorXd x = encode(by_name("M_C"), default_model(), goals[0]);
+  EXPECT_EQ(decode(by_name("M_C"), solver, x, goals[1]).q.segment<robot::kArmDofs>(robot::kManipRail),
+            goals[0].segment<robot::kArmDofs>(robot::kManipRail));
 }
 
 }  // namespace
