@@ -122,7 +122,7 @@ lookat_embed_yaml(study ${LOOKAT_STUDY_HEADER} lookat::study kStudyConfigs)
 add_library(lookat_study src/study/config.cpp src/study/child_process.cpp src/study/study.cpp ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_viewpoint lookat_expert lookat_data
-  lookat_sim lookat_spaces yaml-cpp nlohmann_json::nlohmann_json)
+  lookat_sim lookat_spaces lookat_observation yaml-cpp nlohmann_json::nlohmann_json)
 
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp

@@ -99,6 +99,16 @@ bool any_held(const StudyReport& report) {
   return false;
 }
 
+// Whether any cell sees through a camera other than the ego one (a fixed-camera baseline).
+bool any_fixed_camera(const StudyReport& report) {
+  for (const TaskResult& t : report.tasks) {
+    for (const CellResult& c : t.cells) {
+      if (c.camera != "ego") return true;
+    }
+  }
+  return false;
+}
+
 // Whether any Table I row has the "target in view" measure (older evaluations do not).
 bool any_in_view(const StudyReport& report) {
   for (const TaskResult& t : report.tasks) {
@@ -133,6 +143,7 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
       for (const HeldViewpoint& h : c.held) held.push_back({{"hold_after_s", h.hold_after_s}, {"success_rate", h.eval.success}});
       cells.push_back({{"task", t.task},
                        {"space", c.space},
+                       {"camera", c.camera},
                        {"obs", report.obs},
                        {"epochs", t.epochs},
                        {"episodes", e.episodes},
@@ -202,14 +213,16 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
 
 std::string table_one_text(const StudyReport& report) {
   std::ostringstream s;
-  const bool held = any_held(report), in_view = any_in_view(report);
-  s << std::left << std::setw(22) << "Task (epochs)" << std::setw(7) << "Space" << std::right << std::setw(10)
+  const bool held = any_held(report), in_view = any_in_view(report), cameras = any_fixed_camera(report);
+  s << std::left << std::setw(22) << "Task (epochs)" << std::setw(7) << "Space" << (cameras ? "Camera           " : "")
+    << std::right << std::setw(10)
     << "Duration" << std::setw(8) << "Std" << "  " << std::left << std::setw(20) << "Success (95% CI)"
     << std::setw(8) << "<=500" << (held ? "Held 0/T    " : "") << (in_view ? "In view " : "") << "Paper\n";
   for (const TaskResult& t : report.tasks) {
     for (const auto& [c, e] : table_one_rows(t)) {
-      s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space
-        << std::right << std::setw(10) << (has_duration(e) ? fixed(e.duration_mean, 1) : "-") << std::setw(8)
+      s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space;
+      if (cameras) s << std::setw(17) << c.camera;
+      s << std::right << std::setw(10) << (has_duration(e) ? fixed(e.duration_mean, 1) : "-") << std::setw(8)
         << (has_duration(e) ? fixed(e.duration_std, 1) : "-") << "  " << std::left << std::setw(20) << success_text(e)
         << std::setw(8) << fixed(e.success_paper_limit, 2);
       if (held) s << std::setw(12) << held_text(c);
@@ -231,7 +244,12 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
         "space (its Table I: 200 epochs for pick-and-place, 10 for the microwave, image observations).\n\n"
      << "\"Within 500 steps\" counts the successes inside the paper's episode limit (ours run to the task's limit), "
         "for a like-for-like comparison with its columns.";
-  const bool held = any_held(report), in_view = any_in_view(report);
+  const bool held = any_held(report), in_view = any_in_view(report), cameras = any_fixed_camera(report);
+  if (cameras) {
+    md << " \"Camera\" is where the policy's images come from: `ego` rides on the viewpoint arm, which the policy "
+          "moves; the others are fixed-camera baselines (`wrist` on the gripper's hand, `static:*` mounted in the "
+          "room), trained in the manipulation-only spaces with the viewpoint arm parked.";
+  }
   if (in_view) {
     md << " \"Target in view\" is the share of the policy's frames in which the ego camera saw at least 20 % of the "
           "task's target (the cube, the handle), averaged over the rollouts (lookat visibility measures the same on "
@@ -243,13 +261,13 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
           "come to rest (the median over the demonstrations; T per task below). A policy that does not use its "
           "camera keeps its success when the camera is held.";
   }
-  md << "\n\n| Task (epochs) | Space | Mean duration | Std duration | Success rate (95 % CI) | Within 500 steps |"
+  md << "\n\n| Task (epochs) | Space |" << (cameras ? " Camera |" : "") << " Mean duration | Std duration | Success rate (95 % CI) | Within 500 steps |"
      << (held ? " Viewpoint held: from start / after T |" : "") << (in_view ? " Target in view |" : "") << " Paper |\n"
-     << "|---|---|---|---|---|---|" << (held ? "---|" : "") << (in_view ? "---|" : "") << "---|\n";
+     << "|---|---|---|---|---|---|" << (cameras ? "---|" : "") << (held ? "---|" : "") << (in_view ? "---|" : "") << "---|\n";
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
     for (const auto& [c, e] : table_one_rows(t)) {
-      md << "| " << t.task << " (" << t.epochs << ") | " << c.space << " | "
+      md << "| " << t.task << " (" << t.epochs << ") | " << c.space << " | " << (cameras ? c.camera + " | " : "")
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
          << bold_if(e.success == b.success, success_text(e)) << " | " << fixed(e.success_paper_limit, 2) << " | "

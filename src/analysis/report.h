@@ -34,6 +34,7 @@ struct CellResult {
   std::string video;             ///< a rollout video, relative to the report
   std::vector<HeldViewpoint> held;  ///< the viewpoint ablation, ascending hold_after_s
   std::string policy;            ///< the exported policy, relative to the repository (or the report); empty: none
+  std::string camera = "ego";    ///< where its images come from (a sim::view_name())
 };
 
 struct TaskResult {

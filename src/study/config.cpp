@@ -48,6 +48,7 @@ template <class Config, class Visit>
 void for_each_key(Config& c, Visit&& visit) {
   visit("tasks", c.tasks);
   visit("spaces", c.spaces);
+  visit("cells", c.cells);
   visit("demos", c.demos);
   visit("collect_seed", c.collect_seed);
   visit("image_size", c.image_size);
@@ -67,6 +68,23 @@ void read_value(const StudyConfig& c, std::map<std::string, int>& field, const Y
 }
 void read_value(const StudyConfig&, std::vector<std::string>& field, const YAML::Node& v, const std::string& at) {
   field = as<std::vector<std::string>>(v, at, "a list of names");
+}
+void read_value(const StudyConfig&, std::vector<Cell>& field, const YAML::Node& v, const std::string& at) {
+  const std::string expected = "a list of {task, space, camera} maps (camera defaults to ego)";
+  if (!v.IsSequence()) throw std::invalid_argument(at + " must be " + expected);
+  field.clear();
+  for (const YAML::Node& item : v) {
+    if (!item.IsMap()) throw std::invalid_argument(at + " must be " + expected + ", got '" + YAML::Dump(item) + "'");
+    Cell cell;
+    for (const auto& kv : item) {
+      const std::string key = as<std::string>(kv.first, at, expected);
+      std::string* target = key == "task" ? &cell.task : key == "space" ? &cell.space : key == "camera" ? &cell.camera : nullptr;
+      if (!target) throw std::invalid_argument(at + ": a cell has an unknown key '" + key + "'; keys are task, space, camera");
+      *target = as<std::string>(kv.second, at + "." + key, "a name");
+    }
+    if (cell.task.empty() || cell.space.empty()) throw std::invalid_argument(at + ": every cell needs a task and a space");
+    field.push_back(cell);
+  }
 }
 void read_value(const StudyConfig&, std::string& field, const YAML::Node& v, const std::string& at) {
   field = as<std::string>(v, at, "a name");
@@ -112,6 +130,18 @@ void validate(const StudyConfig& c, const std::string& where) {
       throw std::invalid_argument(at + e.what());
     }
   }
+  for (const Cell& cell : c.cells) {
+    const std::string name = "cell {" + cell.task + ", " + cell.space + ", " + cell.camera + "}";
+    require(std::find(c.tasks.begin(), c.tasks.end(), cell.task) != c.tasks.end(),
+            at + name + ": its task is not in tasks");
+    try {
+      spaces::by_name(cell.space);
+      sim::parse_view(cell.camera);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(at + name + ": " + e.what());
+    }
+    require(std::count(c.cells.begin(), c.cells.end(), cell) == 1, at + name + " is listed twice");
+  }
   require(c.image_size >= 16 && c.image_size <= 1024, at + "image_size must be in [16, 1024]");
   require(c.eval_every >= 1, at + "eval_every must be at least 1");
   require(c.rollouts >= 1, at + "rollouts must be at least 1");
@@ -137,6 +167,15 @@ policy::PolicyConfig StudyConfig::policy_config() const {
   policy::PolicyConfig p = policy::load_config(preset);
   for (const auto& o : overrides) policy::apply_override(p, o);
   return p;
+}
+
+std::vector<Cell> StudyConfig::cell_list() const {
+  if (!cells.empty()) return cells;
+  std::vector<Cell> out;
+  for (const auto& t : tasks) {
+    for (const auto& s : spaces) out.push_back({t, s, "ego"});
+  }
+  return out;
 }
 
 std::vector<int> StudyConfig::eval_epochs(const std::string& task) const {
@@ -193,8 +232,16 @@ std::string to_yaml(const StudyConfig& c) {
   out << YAML::BeginMap;
   for_each_key(c, [&](const char* name, const auto& field) {
     using Field = std::decay_t<decltype(field)>;
-    out << YAML::Key << name << YAML::Value;
-    if constexpr (std::is_same_v<Field, std::map<std::string, int>>) {
+    if constexpr (std::is_same_v<Field, std::vector<Cell>>) {
+      if (field.empty()) return;  // the task x space product: nothing to write
+      out << YAML::Key << name << YAML::Value << YAML::BeginSeq;
+      for (const Cell& cell : field) {
+        out << YAML::Flow << YAML::BeginMap << YAML::Key << "task" << YAML::Value << cell.task << YAML::Key << "space"
+            << YAML::Value << cell.space << YAML::Key << "camera" << YAML::Value << cell.camera << YAML::EndMap;
+      }
+      out << YAML::EndSeq;
+    } else if constexpr (std::is_same_v<Field, std::map<std::string, int>>) {
+      out << YAML::Key << name << YAML::Value;
       // One number when every task has the same.
       const bool same = std::all_of(field.begin(), field.end(),
                                     [&](const auto& kv) { return kv.second == field.begin()->second; });
@@ -204,9 +251,9 @@ std::string to_yaml(const StudyConfig& c) {
         out << YAML::Flow << field;
       }
     } else if constexpr (std::is_same_v<Field, std::vector<std::string>>) {
-      out << YAML::Flow << field;
+      out << YAML::Key << name << YAML::Value << YAML::Flow << field;
     } else {
-      out << field;
+      out << YAML::Key << name << YAML::Value << field;
     }
   });
   out << YAML::EndMap;
@@ -215,7 +262,16 @@ std::string to_yaml(const StudyConfig& c) {
 
 std::string to_json(const StudyConfig& c) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
-  for_each_key(c, [&](const char* name, const auto& field) { j[name] = field; });
+  for_each_key(c, [&](const char* name, const auto& field) {
+    using Field = std::decay_t<decltype(field)>;
+    if constexpr (std::is_same_v<Field, std::vector<Cell>>) {
+      nlohmann::ordered_json cells = nlohmann::ordered_json::array();
+      for (const Cell& cell : field) cells.push_back({{"task", cell.task}, {"space", cell.space}, {"camera", cell.camera}});
+      j[name] = cells;
+    } else {
+      j[name] = field;
+    }
+  });
   return j.dump();
 }
 

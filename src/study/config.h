@@ -12,9 +12,20 @@
 
 namespace lookat::study {
 
+/// One policy of a study: a task, a space and the camera its images come from
+/// (a sim::view_name(); "ego" rides on the viewpoint arm).
+struct Cell {
+  std::string task, space, camera = "ego";
+  bool operator==(const Cell&) const = default;
+};
+
 struct StudyConfig {
   std::vector<std::string> tasks{"pick_place", "microwave"};
   std::vector<std::string> spaces{"C", "E_E", "E_Q", "E_AA", "L_E", "L_Q", "L_AA"};
+  /// Explicit cells, e.g. fixed-camera baselines beside active ones; empty:
+  /// every task with every space, through the ego camera. Their tasks must be
+  /// listed in `tasks` (which decide demos and epochs).
+  std::vector<Cell> cells;
   std::map<std::string, int> demos{{"pick_place", 100}, {"microwave", 100}};  ///< demonstrations per task
   std::int64_t collect_seed = 0;
   int image_size = 96;                       ///< ego image width and height
@@ -31,6 +42,8 @@ struct StudyConfig {
   /// demonstrator's camera has reached its first view.
   bool viewpoint_ablation = true;
 
+  /// \brief The cells the study runs: `cells`, or tasks x spaces (ego camera), in order.
+  std::vector<Cell> cell_list() const;
   int epochs_for(const std::string& task) const { return epochs.at(task); }
   int demos_for(const std::string& task) const { return demos.at(task); }
   /// The cells' policy settings: the preset with the overrides.

@@ -22,6 +22,7 @@
 #include "data/kill_point.h"
 #include "eval/viewpoint.h"
 #include "expert/collect.h"
+#include "observation/observation.h"
 #include "policy/config.h"
 #include "spaces/spaces.h"
 #include "study/child_process.h"
@@ -69,6 +70,14 @@ std::string last_line(const fs::path& path) {
 
 struct Interrupted {};
 
+// How a camera shows in file and stage names: nothing for the ego camera (so
+// that studies without explicit cells keep their names), "_overview" etc.
+std::string camera_suffix(const std::string& camera) {
+  if (camera == "ego") return "";
+  return "_" + (camera.starts_with("static:") ? camera.substr(7) : camera);
+}
+std::string camera_stage(const std::string& camera) { return camera == "ego" ? "" : " @" + camera; }
+
 analysis::EvalPoint eval_point(const fs::path& file) {
   const nlohmann::json s = data::read_json_file(file, "delete its eval folder and rerun the study");
   const auto number = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };  // null: no success
@@ -109,32 +118,51 @@ class Study {
   StudyResult run();
 
  private:
-  fs::path dataset(const std::string& task) const { return o_.out / "data" / (task + ".h5"); }
-  fs::path freq_dir(const std::string& task) const { return o_.out / "freq" / task; }
-  fs::path run_dir(const std::string& task, const std::string& space) const {
-    return o_.out / "runs" / (task + "_" + space);
+  /// A task's demonstrations with one camera's images.
+  struct Dataset {
+    std::string task, camera;
+  };
+  fs::path dataset(const std::string& task, const std::string& camera) const {
+    return o_.out / "data" / (task + camera_suffix(camera) + ".h5");
   }
-  fs::path summary(const std::string& task, const std::string& space, int epoch,
-                   const eval::Viewpoint& viewpoint = {}) const {
-    return run_dir(task, space) / "eval" / eval::eval_folder_name("epoch_" + std::to_string(epoch), viewpoint) /
-           "summary.json";
-  }
-  fs::path policy_dir(const std::string& task, const std::string& space) const {
-    return o_.out / "policies" / (task + "_" + space);
-  }
-  int stages_total() const {
-    int n = 3 * static_cast<int>(c_.tasks.size());  // collect, freq, export
-    for (const auto& t : c_.tasks) {
-      n += static_cast<int>(c_.spaces.size() * (1 + c_.eval_epochs(t).size() + holds(t).size()));
+  /// The datasets the cells need, in the cells' order.
+  std::vector<Dataset> datasets() const {
+    std::vector<Dataset> out;
+    for (const Cell& c : cells_) {
+      const bool known = std::any_of(out.begin(), out.end(),
+                                     [&](const Dataset& d) { return d.task == c.task && d.camera == c.camera; });
+      if (!known) out.push_back({c.task, c.camera});
     }
+    return out;
+  }
+  std::vector<Cell> cells_of(const std::string& task) const {
+    std::vector<Cell> out;
+    for (const Cell& c : cells_) {
+      if (c.task == task) out.push_back(c);
+    }
+    return out;
+  }
+  static std::string cell_name(const Cell& c) { return c.task + "_" + c.space + camera_suffix(c.camera); }
+  static std::string cell_stage(const Cell& c) { return c.task + " " + c.space + camera_stage(c.camera); }
+  fs::path freq_dir(const std::string& task) const { return o_.out / "freq" / task; }
+  fs::path run_dir(const Cell& c) const { return o_.out / "runs" / cell_name(c); }
+  fs::path summary(const Cell& c, int epoch, const eval::Viewpoint& viewpoint = {}) const {
+    return run_dir(c) / "eval" / eval::eval_folder_name("epoch_" + std::to_string(epoch), viewpoint) / "summary.json";
+  }
+  fs::path policy_dir(const Cell& c) const { return o_.out / "policies" / cell_name(c); }
+  int stages_total() const {
+    int n = static_cast<int>(datasets().size() + 2 * c_.tasks.size());  // collects; freq and export per task
+    for (const Cell& c : cells_) n += static_cast<int>(1 + c_.eval_epochs(c.task).size() + holds(c).size());
     return n;
   }
-  /// The viewpoint ablation runs when the policy sees through the camera:
-  /// held from the start, and after the demonstrator's first view (T, known
-  /// once the task's data exist; 2 s stands in before).
+  /// The viewpoint ablation runs when the policy sees through the moving
+  /// camera: held from the start, and after the demonstrator's first view (T,
+  /// known once the task's data exist; 2 s stands in before). A fixed-camera
+  /// cell has no viewpoint to hold.
   bool ablation() const { return c_.viewpoint_ablation && policy::through_camera(policy_.obs); }
-  std::vector<double> holds(const std::string& task) const {
-    if (!ablation()) return {};
+  std::vector<double> holds(const Cell& cell) const {
+    if (!ablation() || cell.camera != "ego" || !spaces::by_name(cell.space).viewpoint_arm) return {};
+    const std::string& task = cell.task;
     const auto known = first_view_s_.find(task);
     const double t = known != first_view_s_.end() ? known->second : 2.0;
     return t > 0 ? std::vector<double>{0.0, t} : std::vector<double>{0.0};
@@ -159,19 +187,19 @@ class Study {
   bool image_mode() const { return policy_.obs == policy::ObsMode::image; }
   double work_total() const {
     double w = 0;
-    for (const auto& t : c_.tasks) {
-      w += collect_cost(t) + c_.spaces.size() * (train_cost(t) + eval_cost() * (c_.eval_epochs(t).size() + holds(t).size()));
+    for (const Dataset& d : datasets()) w += collect_cost(d.task);
+    for (const Cell& c : cells_) {
+      w += train_cost(c.task) + eval_cost() * (c_.eval_epochs(c.task).size() + holds(c).size());
     }
     return w;
   }
 
   void prepare();
-  void collect(const std::string& task);
+  void collect(const Dataset& d);
   void frequency(const std::string& task);
-  void cell(const std::string& task, const std::string& space, int threads);
-  void train(const std::string& task, const std::string& space, int threads);
-  void evaluate(const std::string& task, const std::string& space, int epoch, int threads,
-                const eval::Viewpoint& viewpoint = {});
+  void cell(const Cell& c, int threads);
+  void train(const Cell& c, int threads);
+  void evaluate(const Cell& c, int epoch, int threads, const eval::Viewpoint& viewpoint = {});
   void export_best(const analysis::TaskResult& task);
   /// status: what the child has done, as text and as a fraction of the stage
   /// earlier_s: the time an interrupted run of this stage spent before, so
@@ -235,12 +263,20 @@ class Study {
   std::map<std::string, long> dataset_steps_;
   std::map<std::string, double> first_view_s_;  // task -> T of the viewpoint ablation; as dataset_steps_
   const policy::PolicyConfig policy_ = c_.policy_config();  // the preset with the overrides
+  const std::vector<Cell> cells_ = c_.cell_list();
   fs::path program_;  // the frozen copy of the binary the children run
   nlohmann::ordered_json timings_ = nlohmann::ordered_json::object();  // in the order the stages ran
   StudyResult result_;
 };
 
 void Study::prepare() {
+  for (const Cell& c : cells_) {
+    try {
+      observation::check_camera(policy_.obs, spaces::by_name(c.space), c.camera);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("cell {" + c.task + ", " + c.space + ", " + c.camera + "}: " + e.what());
+    }
+  }
   StudyConfig fixed = c_;
   fixed.workers = 1;  // how many cells run at once does not change the results
   const std::string yaml = to_yaml(fixed);
@@ -268,16 +304,20 @@ void Study::prepare() {
   program_ = freeze_program(o_.program, o_.out / "bin" / "lookat");
 }
 
-void Study::collect(const std::string& task) {
-  const std::string stage = task + " collect";
+void Study::collect(const Dataset& d) {
+  const std::string& task = d.task;
+  const std::string stage = task + camera_stage(d.camera) + " collect";
+  const fs::path file = dataset(task, d.camera);
   const auto note_dataset_steps = [&] {
-    const long steps = data::DatasetReader(dataset(task)).info().total_steps;
-    const double first_view = ablation() ? analysis::first_view_time_s(dataset(task), robot::default_model()) : 0.0;
+    const long steps = data::DatasetReader(file).info().total_steps;
+    // T of the ablation: from the demonstrations whose camera moves.
+    const bool moving = d.camera == "ego";
+    const double first_view = ablation() && moving ? analysis::first_view_time_s(file, robot::default_model()) : 0.0;
     const std::lock_guard lock(mutex_);
-    dataset_steps_[task] = steps;
-    first_view_s_[task] = first_view;
+    dataset_steps_.emplace(task, steps);  // the first dataset's; the others' differ little
+    if (moving) first_view_s_[task] = first_view;
   };
-  if (fs::exists(dataset(task))) {
+  if (fs::exists(file)) {
     note_dataset_steps();
     return finished(stage, 0, true, collect_cost(task));
   }
@@ -287,7 +327,8 @@ void Study::collect(const std::string& task) {
   co.task = task;
   co.episodes = c_.demos_for(task);
   co.seed = static_cast<std::uint64_t>(c_.collect_seed);
-  co.out = dataset(task);
+  co.out = file;
+  co.camera = d.camera;
   co.image_width = co.image_height = c_.image_size;
   co.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   co.resume = fs::exists(expert::parts_folder(co.out));
@@ -308,7 +349,13 @@ void Study::frequency(const std::string& task) {
   if (fs::exists(analysis::frequency_files(freq_dir(task)).json)) return finished(stage, 0, true, 0);
   event(stage);
   const auto t0 = Clock::now();
-  const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset(task), c_.spaces, robot::default_model());
+  // On the task's first dataset, in the spaces of its cells.
+  std::vector<std::string> task_spaces;
+  for (const Cell& c : cells_of(task)) {
+    if (std::find(task_spaces.begin(), task_spaces.end(), c.space) == task_spaces.end()) task_spaces.push_back(c.space);
+  }
+  const analysis::FrequencyAnalysis a =
+      analysis::analyse_dataset(dataset(task, cells_of(task).front().camera), task_spaces, robot::default_model());
   // hfc.json is written last (after spectrum.csv): its presence marks the stage finished.
   analysis::write_frequency_outputs(a, freq_dir(task), /*force=*/true);
   finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, 0);
@@ -337,14 +384,15 @@ void Study::child(const std::string& stage, double cost, const std::vector<std::
   finished(stage, earlier_s + std::chrono::duration<double>(Clock::now() - t0).count(), false, cost);
 }
 
-void Study::train(const std::string& task, const std::string& space, int threads) {
-  const std::string stage = task + " " + space + " train";
-  const fs::path run = run_dir(task, space);
+void Study::train(const Cell& cell, int threads) {
+  const std::string& task = cell.task;
+  const std::string stage = cell_stage(cell) + " train";
+  const fs::path run = run_dir(cell);
   const int epochs = c_.epochs_for(task);
   if (fs::exists(run / "checkpoints" / ("epoch_" + std::to_string(epochs) + ".pt"))) {
     return finished(stage, 0, true, train_cost(task));
   }
-  std::vector<std::string> args{"train", "--data", dataset(task).string(), "--space", space, "--preset", c_.preset,
+  std::vector<std::string> args{"train", "--data", dataset(task, cell.camera).string(), "--space", cell.space, "--preset", c_.preset,
                                 "--epochs", std::to_string(epochs), "--out", run.string()};
   double earlier_s = 0;
   if (fs::exists(run / "checkpoints" / "latest.pt")) {
@@ -356,26 +404,26 @@ void Study::train(const std::string& task, const std::string& space, int threads
   args.insert(args.end(), c_.overrides.begin(), c_.overrides.end());
   args.push_back("checkpoint_every=" + std::to_string(c_.eval_every));
   args.push_back("threads=" + std::to_string(threads));
-  child(stage, train_cost(task), args, o_.out / "logs" / (task + "_" + space + "_train.log"), [&] {
+  child(stage, train_cost(task), args, o_.out / "logs" / (cell_name(cell) + "_train.log"), [&] {
     const long done = count_lines(run / "metrics.jsonl");
     return std::pair{std::to_string(done) + "/" + std::to_string(epochs) + " epochs", double(done) / epochs};
   }, earlier_s);
 }
 
-void Study::evaluate(const std::string& task, const std::string& space, int epoch, int threads,
-                     const eval::Viewpoint& viewpoint) {
-  const std::string stage = task + " " + space + " eval epoch " + std::to_string(epoch) +
+void Study::evaluate(const Cell& cell, int epoch, int threads, const eval::Viewpoint& viewpoint) {
+  const std::string& task = cell.task;
+  const std::string stage = cell_stage(cell) + " eval epoch " + std::to_string(epoch) +
                             (viewpoint.hold ? " " + eval::to_string(viewpoint) : "");
-  const fs::path file = summary(task, space, epoch, viewpoint);
+  const fs::path file = summary(cell, epoch, viewpoint);
   if (fs::exists(file)) return finished(stage, 0, true, eval_cost());
   const fs::path out = file.parent_path();
   const bool video = epoch == c_.epochs_for(task) && !viewpoint.hold;
-  std::vector<std::string> args{"eval", run_dir(task, space).string(), "--checkpoint", std::to_string(epoch),
+  std::vector<std::string> args{"eval", run_dir(cell).string(), "--checkpoint", std::to_string(epoch),
                                 "--episodes", std::to_string(c_.rollouts), "--seed", std::to_string(c_.eval_seed),
                                 "--workers", std::to_string(threads), "--video",
                                 std::to_string(video ? c_.videos : 0), "--viewpoint", eval::to_string(viewpoint)};
   if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
-  const std::string log = task + "_" + space + "_eval_" + out.filename().string() + ".log";
+  const std::string log = cell_name(cell) + "_eval_" + out.filename().string() + ".log";
   child(stage, eval_cost(), args, o_.out / "logs" / log,
         [&] {
           const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
@@ -385,10 +433,10 @@ void Study::evaluate(const std::string& task, const std::string& space, int epoc
   write_report();  // so that a long study's results can be read as they come
 }
 
-void Study::cell(const std::string& task, const std::string& space, int threads) {
-  train(task, space, threads);
-  for (int epoch : c_.eval_epochs(task)) evaluate(task, space, epoch, threads);
-  for (double t : holds(task)) evaluate(task, space, c_.epochs_for(task), threads, {true, t});
+void Study::cell(const Cell& c, int threads) {
+  train(c, threads);
+  for (int epoch : c_.eval_epochs(c.task)) evaluate(c, epoch, threads);
+  for (double t : holds(c)) evaluate(c, c_.epochs_for(c.task), threads, {true, t});
 }
 
 // The best cell of a finished task, exported for evaluation without its run
@@ -397,10 +445,11 @@ void Study::export_best(const analysis::TaskResult& t) {
   const std::string stage = t.task + " export";
   const analysis::CellResult* best = analysis::best_cell(t);
   if (!best || best->evals.empty()) return;
-  const fs::path dir = policy_dir(t.task, best->space);
+  const Cell cell{t.task, best->space, best->camera};
+  const fs::path dir = policy_dir(cell);
   if (fs::exists(dir / "policy.json")) return finished(stage, 0, true, 0);
-  for (const auto& space : c_.spaces) fs::remove_all(policy_dir(t.task, space));  // another best before: not kept
-  const std::vector<std::string> args{"export", run_dir(t.task, best->space).string(), "--checkpoint",
+  for (const Cell& other : cells_of(t.task)) fs::remove_all(policy_dir(other));  // another best before: not kept
+  const std::vector<std::string> args{"export", run_dir(cell).string(), "--checkpoint",
                                       std::to_string(t.epochs), "--out", dir.string(), "--force"};
   child(stage, 0, args, o_.out / "logs" / (t.task + "_export.log"), [] { return std::pair{std::string(), 0.0}; });
 }
@@ -409,8 +458,10 @@ analysis::StudyReport Study::gather() const {
   analysis::StudyReport r;
   std::string overrides;
   for (const auto& s : c_.overrides) overrides += (overrides.empty() ? "" : " ") + s;
-  r.title = "lookat study: " + std::to_string(c_.tasks.size()) + " task(s) x " + std::to_string(c_.spaces.size()) +
-            " space(s), observation: " + policy::describe(policy_.obs);
+  r.title = "lookat study: " +
+            (c_.cells.empty() ? std::to_string(c_.tasks.size()) + " task(s) x " + std::to_string(c_.spaces.size()) + " space(s)"
+                              : std::to_string(cells_.size()) + " cells") +
+            ", observation: " + policy::describe(policy_.obs);
   std::string epoch_size = "an epoch is one pass over the training windows";
   if (policy_.steps_per_epoch > 0) {
     epoch_size = "an epoch is " + std::to_string(policy_.steps_per_epoch) + " gradient steps of batch " +
@@ -428,6 +479,7 @@ analysis::StudyReport Study::gather() const {
             std::to_string(c_.eval_every) + " epochs.";
   int evals_done = 0, evals_total = 0;
   for (const auto& task : c_.tasks) {
+    if (cells_of(task).empty()) continue;
     analysis::TaskResult t;
     t.task = task;
     t.epochs = c_.epochs_for(task);
@@ -441,13 +493,15 @@ analysis::StudyReport Study::gather() const {
       }
       t.heatmap = fs::relative(analysis::frequency_files(freq_dir(task)).heatmap, o_.out).string();
     }
-    for (const auto& space : c_.spaces) {
+    for (const Cell& c : cells_of(task)) {
+      const std::string& space = c.space;
       analysis::CellResult cell;
       cell.space = space;
+      cell.camera = c.camera;
       cell.dim = spaces::by_name(space).dim;
       cell.hfc = hfc.count(space) ? hfc[space] : NAN;
       for (int epoch : c_.eval_epochs(task)) {
-        const fs::path file = summary(task, space, epoch);
+        const fs::path file = summary(c, epoch);
         ++evals_total;
         if (!fs::exists(file)) continue;
         ++evals_done;
@@ -460,11 +514,11 @@ analysis::StudyReport Study::gather() const {
           if (!files.empty()) cell.video = fs::relative(files.front(), o_.out).string();
         }
       }
-      for (double hold : holds(task)) {
-        const fs::path file = summary(task, space, t.epochs, {true, hold});
+      for (double hold : holds(c)) {
+        const fs::path file = summary(c, t.epochs, {true, hold});
         if (fs::exists(file)) cell.held.push_back({hold, eval_point(file)});
       }
-      if (fs::exists(policy_dir(task, space) / "policy.json")) cell.policy = shown_path(policy_dir(task, space), o_.out);
+      if (fs::exists(policy_dir(c) / "policy.json")) cell.policy = shown_path(policy_dir(c), o_.out);
       t.cells.push_back(cell);
     }
     if (ablation() && first_view_s_.count(task)) t.first_view_s = first_view_s_.at(task);
@@ -489,15 +543,12 @@ analysis::StudyReport Study::gather() const {
 StudyResult Study::run() {
   prepare();
   try {
+    for (const Dataset& d : datasets()) collect(d);
     for (const auto& task : c_.tasks) {
-      collect(task);
-      frequency(task);
+      if (!cells_of(task).empty()) frequency(task);
     }
     // Cells in parallel: each worker takes the next cell; libtorch threads are shared out.
-    std::vector<std::pair<std::string, std::string>> cells;
-    for (const auto& task : c_.tasks) {
-      for (const auto& space : c_.spaces) cells.emplace_back(task, space);
-    }
+    const std::vector<Cell>& cells = cells_;
     const int workers = std::min<int>(c_.workers, static_cast<int>(cells.size()));
     const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers);
     std::atomic<size_t> next{0};
@@ -508,7 +559,7 @@ StudyResult Study::run() {
       pool.emplace_back([&] {
         for (size_t i; !failed && !interrupted && (i = next++) < cells.size();) {
           try {
-            cell(cells[i].first, cells[i].second, threads);
+            cell(cells[i], threads);
           } catch (const Interrupted&) {
             interrupted = true;
           } catch (const std::exception& e) {

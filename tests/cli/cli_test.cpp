@@ -63,7 +63,7 @@ std::string q_json(const robot::Config& q) {
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "bench policy", "mjcf", "collect",
-                          "inspect", "video", "train", "eval", "export", "freq", "study", "demo"}) {
+                          "inspect", "video", "train", "eval", "export", "freq", "visibility", "study", "demo"}) {
     const Invocation r = lookat(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
@@ -483,6 +483,35 @@ TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
   EXPECT_NE(r.err.find("already exists; pass --force"), std::string::npos) << r.err;
   r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --seed 0 --out " + (dir / "x"));
   EXPECT_NE(r.err.find("was used to collect the training data"), std::string::npos) << r.err;
+}
+
+// Explicit cells: an active camera beside a fixed-camera baseline, each with
+// its own demonstrations; a space that does not suit its camera is refused.
+TEST(CliStudy, CellsCompareAnActiveCameraWithAFixedOne) {
+  TempDir dir;
+  const std::string out = dir / "study";
+  const std::string cells = "'cells=[{task: pick_place, space: L_E}, {task: pick_place, space: M_E, camera: static:top}]'";
+  Invocation r = lookat("study --config smoke --out " + out + " " + cells + " overrides=[obs=image]");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json study = json::parse(slurp(out + "/summary.json"));
+  ASSERT_EQ(study.at("cells").size(), 2u);
+  EXPECT_EQ(study.at("cells")[0].at("camera"), "ego");
+  EXPECT_EQ(study.at("cells")[1].at("space"), "M_E");
+  EXPECT_EQ(study.at("cells")[1].at("camera"), "static:top");
+  EXPECT_EQ(study.at("cells")[0].at("viewpoint_ablation").size(), 2u);  // the moving camera is held
+  EXPECT_EQ(study.at("cells")[1].at("viewpoint_ablation").size(), 0u);  // a fixed one has nothing to hold
+  EXPECT_TRUE(study.at("cells")[1].at("visible_fraction").is_number());
+  const json run = json::parse(slurp(out + "/runs/pick_place_M_E_top/run.json"));
+  EXPECT_EQ(run.at("camera"), "static:top");
+  EXPECT_TRUE(fs::exists(out + "/data/pick_place_top.h5"));
+  const json eval = json::parse(slurp(out + "/runs/pick_place_M_E_top/eval/epoch_2/summary.json"));
+  EXPECT_EQ(eval.at("camera"), "static:top");
+  EXPECT_NE(slurp(out + "/REPORT.md").find("| Camera |"), std::string::npos);
+  r = lookat("study --config smoke --out " + (dir / "bad") +
+             " 'cells=[{task: pick_place, space: L_E, camera: static:top}]' overrides=[obs=image]");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("cell {pick_place, L_E, static:top}: space L_E moves the viewpoint arm"), std::string::npos)
+      << r.err;
 }
 
 // A resumed study counts the epochs its interrupted training had finished as

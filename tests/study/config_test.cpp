@@ -85,6 +85,35 @@ TEST(StudyConfig, BadValuesNameTheProblem) {
   }
 }
 
+TEST(StudyConfig, ExplicitCellsNameTheirCameraAndAreChecked) {
+  const StudyConfig occlusion = load_study_config("occlusion");
+  const std::vector<Cell> cells = occlusion.cell_list();
+  ASSERT_EQ(cells.size(), 5u);
+  EXPECT_EQ(cells[0], (Cell{"occluded_pick", "L_E", "ego"}));
+  EXPECT_EQ(cells[2], (Cell{"occluded_pick", "M_E", "static:overview"}));
+  EXPECT_EQ(occlusion.policy_config().obs, policy::ObsMode::image);
+  // Without cells: every task with every space, through the ego camera.
+  const StudyConfig smoke = load_study_config("smoke");
+  ASSERT_EQ(smoke.cell_list().size(), 2u);
+  EXPECT_EQ(smoke.cell_list()[1], (Cell{"pick_place", "C", "ego"}));
+  EXPECT_EQ(to_yaml(smoke).find("cells"), std::string::npos);  // nothing written for the product
+  // camera defaults to ego; a round trip writes it.
+  const StudyConfig c = parse_study_config("tasks: [pick_place]\ncells: [{task: pick_place, space: L_E}]\n", "t");
+  EXPECT_EQ(c.cell_list(), (std::vector<Cell>{{"pick_place", "L_E", "ego"}}));
+  EXPECT_EQ(parse_study_config(to_yaml(c), "round trip").cells, c.cells);
+  EXPECT_NE(error_of("tasks: [pick_place]\ncells: [{task: microwave, space: L_E}]\n").find("its task is not in tasks"),
+            std::string::npos);
+  EXPECT_NE(error_of("cells: [{task: pick_place, space: L_E, camera: fisheye}]\n").find("unknown camera 'fisheye'"),
+            std::string::npos);
+  EXPECT_NE(error_of("cells: [{task: pick_place, space: Q}]\n").find("unknown space 'Q'"), std::string::npos);
+  EXPECT_NE(error_of("cells: [{task: pick_place, spaces: L_E}]\n").find("unknown key 'spaces'"), std::string::npos);
+  EXPECT_NE(error_of("cells: [{task: pick_place}]\n").find("needs a task and a space"), std::string::npos);
+  EXPECT_NE(error_of("cells: [{task: pick_place, space: C}, {task: pick_place, space: C, camera: ego}]\n")
+                .find("listed twice"),
+            std::string::npos);
+  EXPECT_NE(error_of("cells: L_E\n").find("a list of {task, space, camera} maps"), std::string::npos);
+}
+
 TEST(StudyConfig, OverridesApplyOrLeaveTheConfigAsItWas) {
   StudyConfig c = load_study_config("smoke");
   apply_study_override(c, "spaces=[L_E,E_E,C]");
