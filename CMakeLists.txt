@@ -116,6 +116,12 @@ add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src
 target_link_libraries(lookat_analysis PUBLIC lookat_spaces lookat_sim PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
   nlohmann_json::nlohmann_json)
 
+# teleop: demonstrations by a person (the command layer and the session).
+add_library(lookat_teleop src/teleop/command.cpp src/teleop/session.cpp)
+target_include_directories(lookat_teleop PUBLIC src)
+target_link_libraries(lookat_teleop PUBLIC lookat_sim lookat_ik PRIVATE lookat_expert lookat_data lookat_geometry
+  nlohmann_json::nlohmann_json)
+
 # study: the comparative study as one resumable job; its configs are embedded too.
 set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
 lookat_embed_yaml(study ${LOOKAT_STUDY_HEADER} lookat::study kStudyConfigs)
@@ -127,10 +133,10 @@ target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_an
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study
+target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study lookat_teleop
   nlohmann_json::nlohmann_json
   CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")

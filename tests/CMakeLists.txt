@@ -26,6 +26,7 @@ target_include_directories(test_policy PRIVATE ${CMAKE_SOURCE_DIR}/src)
 lookat_test(test_eval SOURCES eval/evaluate_test.cpp LIBS lookat_eval lookat_expert lookat_policy)
 lookat_test(test_analysis SOURCES analysis/analysis_test.cpp analysis/target_view_test.cpp
             LIBS lookat_analysis lookat_data lookat_expert)
+lookat_test(test_teleop SOURCES teleop/teleop_test.cpp LIBS lookat_teleop lookat_data)
 lookat_test(test_study SOURCES study/config_test.cpp LIBS lookat_study lookat_policy_config)
 lookat_test(test_cli SOURCES cli/cli_test.cpp LIBS lookat_cli_lib)
 add_dependencies(test_cli lookat)

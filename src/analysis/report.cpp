@@ -10,6 +10,7 @@
 
 #include "analysis/plot.h"
 #include "data/atomic_file.h"
+#include "robot/mjcf.h"
 
 namespace lookat::analysis {
 namespace fs = std::filesystem;
@@ -103,7 +104,7 @@ bool any_held(const StudyReport& report) {
 bool any_fixed_camera(const StudyReport& report) {
   for (const TaskResult& t : report.tasks) {
     for (const CellResult& c : t.cells) {
-      if (c.camera != "ego") return true;
+      if (c.camera != robot::mjcf::kEgoCamera) return true;
     }
   }
   return false;

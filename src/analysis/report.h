@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "robot/mjcf.h"
+
 namespace lookat::analysis {
 
 struct EvalPoint {
@@ -34,7 +36,7 @@ struct CellResult {
   std::string video;             ///< a rollout video, relative to the report
   std::vector<HeldViewpoint> held;  ///< the viewpoint ablation, ascending hold_after_s
   std::string policy;            ///< the exported policy, relative to the repository (or the report); empty: none
-  std::string camera = "ego";    ///< where its images come from (a sim::view_name())
+  std::string camera{robot::mjcf::kEgoCamera};  ///< where its images come from (a sim::view_name())
 };
 
 struct TaskResult {

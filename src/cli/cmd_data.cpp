@@ -98,7 +98,7 @@ void add_inspect(CLI::App& app, Action& action) {
       const data::DatasetReader reader(*file);
       const data::DatasetInfo& info = reader.info();
       reader.check_finite();
-      int shortest = std::numeric_limits<int>::max(), longest = 0, successes = 0;
+      int shortest = std::numeric_limits<int>::max(), longest = 0, successes = 0, teleoperated = 0;
       Eigen::VectorXd lo = Eigen::VectorXd::Constant(s.dim, std::numeric_limits<double>::infinity());
       Eigen::VectorXd hi = -lo;
       for (int i = 0; i < info.num_demos; ++i) {
@@ -106,6 +106,7 @@ void add_inspect(CLI::App& app, Action& action) {
         shortest = std::min(shortest, e.length());
         longest = std::max(longest, e.length());
         successes += e.success;
+        teleoperated += e.source == "teleop";
         for (const auto* rows : {&e.qpos, &e.actions}) {
           for (const robot::Config& c : *rows) {
             const Eigen::VectorXd x = spaces::encode(s, robot::default_model(), c);
@@ -115,7 +116,7 @@ void add_inspect(CLI::App& app, Action& action) {
         }
       }
       std::cout << *file << "\n  task         " << info.task << "\n  demos        " << info.num_demos
-                << " (" << successes << " successful)\n  steps        " << info.total_steps << " at "
+                << " (" << successes << " successful, " << teleoperated << " teleoperated)\n  steps        " << info.total_steps << " at "
                 << info.control_hz << " Hz; per demo min " << shortest << ", mean " << std::fixed
                 << std::setprecision(1) << static_cast<double>(info.total_steps) / std::max(1, info.num_demos)
                 << ", max " << longest << "\n  image        " << info.image_width << "x" << info.image_height
@@ -153,7 +154,10 @@ void add_video(CLI::App& app, Action& action) {
   cmd->add_option("file", *file, "dataset file")->required();
   cmd->add_option("--demo", *demo, "demo index")->capture_default_str();
   cmd->add_option("--out", *out, "output .mp4 (or .png with --png)")->required();
-  cmd->add_option("--camera", *camera, "ego|overview|both")->capture_default_str()->check(
+  cmd->add_option("--camera", *camera,
+                  "ego (the recorded camera's images: the ego one unless collected with --camera), overview or both")
+      ->capture_default_str()
+      ->check(
       CLI::IsMember({"ego", "overview", "both"}));
   cmd->add_flag("--png", *png, "write one frame (--frame) as PNG instead of a video");
   cmd->add_option("--frame", *frame, "frame for --png")->capture_default_str();
@@ -165,7 +169,7 @@ void add_video(CLI::App& app, Action& action) {
       }
       const data::DatasetReader reader(*file);
       const data::Episode e = reader.episode(*demo, true);
-      if (*camera != "overview" && e.image_width == 0) throw std::runtime_error(*file + " has no ego images");
+      if (*camera != "overview" && e.image_width == 0) throw std::runtime_error(*file + " has no images");
       if (*png && (*frame < 0 || *frame >= e.length())) {
         throw std::out_of_range("--frame " + std::to_string(*frame) + " is not in 0.." + std::to_string(e.length() - 1));
       }
@@ -176,7 +180,8 @@ void add_video(CLI::App& app, Action& action) {
                                                    e.rgb.begin() + (t + 1) * frame_bytes)};
         return image;
       };
-      // The overview is not stored: replay the recorded commands from the same seed.
+      // The overview is not stored: pose the recorded states again (reset
+      // with the demo's seed places the fixtures the object state lacks).
       std::unique_ptr<sim::World> world;
       if (*camera != "ego") {
         world = std::make_unique<sim::World>(reader.info().task);
@@ -184,24 +189,21 @@ void add_video(CLI::App& app, Action& action) {
       }
       const auto compose = [&](int t) {
         sim::Image view;
-        if (world) view = world->render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight);
+        if (world) {
+          world->set_pose(e.qpos[t], e.object[t]);
+          view = world->render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight);
+        }
         if (*camera == "ego") return sim::video_ego(ego(t));
         if (*camera == "overview") return view;
         return sim::video_frame(ego(t), view);
       };
       if (*png) {
-        for (int t = 0; t < *frame; ++t) {
-          if (world) world->step(e.actions[t]);
-        }
         sim::write_png(*out, compose(*frame));
         std::cerr << "wrote " << *out << "\n";
         return 0;
       }
       sim::Mp4Writer video(*out, reader.info().control_hz);
-      for (int t = 0; t < e.length(); ++t) {
-        video.add(sim::pad_to_even(compose(t)));
-        if (world) world->step(e.actions[t]);
-      }
+      for (int t = 0; t < e.length(); ++t) video.add(sim::pad_to_even(compose(t)));
       video.finish();
       std::cerr << "wrote " << *out << " (" << e.length() << " frames, seed " << e.seed << ")\n";
       return 0;

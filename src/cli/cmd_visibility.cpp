@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "data/atomic_file.h"
+#include "robot/mjcf.h"
 
 namespace lookat::cli {
 
@@ -22,7 +23,7 @@ void add_visibility_command(CLI::App& app, Action& action) {
       "image). A frame counts as visible when that share is at least 0.2. 'parked' is the ego camera with\n"
       "the viewpoint arm held where each episode started.");
   auto data = std::make_shared<std::string>();
-  auto camera = std::make_shared<std::string>("ego");
+  auto camera = std::make_shared<std::string>(robot::mjcf::kEgoCamera);
   auto json = std::make_shared<bool>(false);
   auto out = std::make_shared<std::string>();
   auto force = std::make_shared<bool>(false);

@@ -25,6 +25,7 @@ void add_eval_command(CLI::App& app, Action& action);
 void add_export_command(CLI::App& app, Action& action);
 void add_freq_command(CLI::App& app, Action& action);
 void add_visibility_command(CLI::App& app, Action& action);
+void add_teleop_command(CLI::App& app, Action& action);
 void add_study_commands(CLI::App& app, Action& action);  ///< study, demo
 
 /// "all" or a comma-separated list of space names, checked.

@@ -214,6 +214,7 @@ Episode read_demo(hid_t demo, const std::string& where, bool images) {
     if (e.visible.size() != e.qpos.size()) throw std::runtime_error(where + ": obs/visible has the wrong length");
   }
   if (has_attr(demo, "camera")) e.camera = read_string_attr(demo, "camera", where);
+  if (has_attr(demo, "source")) e.source = read_string_attr(demo, "source", where);
   const std::string field = image_field(e.camera);
   if (H5Lexists(demo, field.c_str(), H5P_DEFAULT) > 0) {
     if (images) {
@@ -251,6 +252,7 @@ void write_demo(hid_t parent, const std::string& name, const Episode& e) {
     write_images(obs.get(), image_field(e.camera).substr(4), T, e.image_height, e.image_width, e.rgb.data());
   }
   write_attr(demo.get(), "camera", e.camera);
+  write_attr(demo.get(), "source", e.source);
   write_attr(demo.get(), "seed", static_cast<unsigned long long>(e.seed));
   write_attr(demo.get(), "num_samples", static_cast<long long>(T));
   write_attr(demo.get(), "success", static_cast<long long>(e.success ? 1 : 0));

@@ -10,7 +10,7 @@
 //   /data/demo_N/obs/visible  (T, 4k) float64  that camera's view of k task keypoints
 //                                              (sim/visibility.h), recorded with the images
 //   /data/demo_N/actions      (T, 17) float64   commanded configuration
-//   /data/demo_N              attrs: seed, num_samples, success, camera
+//   /data/demo_N              attrs: seed, num_samples, success, camera, source (expert or teleop)
 //
 // Every state-action space is derived from qpos and actions (spaces::encode);
 // nothing is stored twice. Format 1 is format 2 without obs/visible and
@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "data/episode.h"
+#include "robot/mjcf.h"
 
 namespace lookat::data {
 
@@ -42,7 +43,7 @@ struct DatasetInfo {
   long total_steps = 0;
   int image_width = 0;
   int image_height = 0;
-  std::string camera = "ego";  ///< Episode::camera of every demo
+  std::string camera{robot::mjcf::kEgoCamera};  ///< Episode::camera of every demo
   double control_hz = 0;
   std::vector<std::string> object_labels;
   std::vector<std::string> visible_labels;  ///< empty when obs/visible was not recorded

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "robot/mjcf.h"
 #include "robot/robot_model.h"
 
 namespace lookat::data {
@@ -14,6 +15,7 @@ namespace lookat::data {
 struct Episode {
   std::uint64_t seed = 0;
   bool success = false;
+  std::string source = "expert";  ///< who made it: "expert" (lookat collect) or "teleop" (a person)
   int image_width = 0;   ///< 0 when no images were recorded
   int image_height = 0;
   std::vector<robot::Config> qpos;           ///< obs/qpos, T x 17
@@ -21,7 +23,7 @@ struct Episode {
   std::vector<std::vector<double>> object;   ///< obs/object, T x k
   /// The camera the images and obs/visible come from, as sim::view_name()
   /// gives it: "ego" (the viewpoint arm's), "wrist", "static:overview", ...
-  std::string camera = "ego";
+  std::string camera{robot::mjcf::kEgoCamera};
   std::vector<std::uint8_t> rgb;             ///< obs/<camera>_rgb (image_field), T x H x W x 3
   std::vector<std::vector<double>> visible;  ///< obs/visible, T x 4k, recorded with the images, else empty
 

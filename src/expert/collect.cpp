@@ -77,6 +77,32 @@ void validate(const CollectOptions& o) {
 
 fs::path parts_folder(const fs::path& out) { return fs::path(out.string() + ".parts"); }
 
+data::DatasetInfo dataset_info(const std::string& task, int image_width, int image_height, const std::string& camera,
+                               std::uint64_t seed, int episodes) {
+  data::DatasetInfo info;
+  info.task = task;
+  info.image_width = image_width;
+  info.image_height = image_height;
+  info.camera = camera;
+  info.control_hz = sim::kControlHz;
+  const sim::World labels_of(task);
+  info.object_labels = labels_of.object_labels();
+  info.visible_labels = labels_of.visible_labels();
+  info.env_args = nlohmann::json{{"env_name", task},
+                                 {"type", "lookat"},
+                                 {"env_kwargs",
+                                  {{"image_width", image_width},
+                                   {"image_height", image_height},
+                                   {"camera", camera},
+                                   {"control_hz", sim::kControlHz},
+                                   {"substeps", sim::kSubsteps},
+                                   {"seed", seed},
+                                   {"episodes", episodes}}}}
+                      .dump();
+  info.version = LOOKAT_VERSION;
+  return info;
+}
+
 CollectResult collect(const CollectOptions& o, const std::function<void(const CollectProgress&)>& on_progress,
                       const std::function<bool()>& stop) {
   validate(o);
@@ -201,27 +227,8 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
     if (static_cast<int>(files.size()) == o.episodes) break;
     files.push_back(parts / attempt_name(a, ".h5"));
   }
-  data::DatasetInfo info;
-  info.task = o.task;
-  info.image_width = o.image_width;
-  info.image_height = o.image_height;
-  info.camera = sim::view_name(sim::parse_view(o.camera));
-  info.control_hz = sim::kControlHz;
-  const sim::World labels_of(o.task);
-  info.object_labels = labels_of.object_labels();
-  info.visible_labels = labels_of.visible_labels();
-  info.env_args = nlohmann::json{{"env_name", o.task},
-                                 {"type", "lookat"},
-                                 {"env_kwargs",
-                                  {{"image_width", o.image_width},
-                                   {"image_height", o.image_height},
-                                   {"camera", info.camera},
-                                   {"control_hz", sim::kControlHz},
-                                   {"substeps", sim::kSubsteps},
-                                   {"seed", o.seed},
-                                   {"episodes", o.episodes}}}}
-                      .dump();
-  info.version = LOOKAT_VERSION;
+  const data::DatasetInfo info =
+      dataset_info(o.task, o.image_width, o.image_height, sim::view_name(sim::parse_view(o.camera)), o.seed, o.episodes);
   // The merge writes a temporary file and renames it over any old one.
   data::merge_episode_files(o.out, files, info);
   fs::remove_all(parts);

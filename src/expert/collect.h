@@ -14,6 +14,9 @@
 #include <functional>
 #include <string>
 
+#include "data/dataset.h"
+#include "robot/mjcf.h"
+
 namespace lookat::expert {
 
 struct CollectOptions {
@@ -26,7 +29,7 @@ struct CollectOptions {
   /// The camera whose images (and visible keypoints) are recorded, a
   /// sim::view_name(). Any camera but the ego one is a fixed-camera baseline's:
   /// the expert then keeps the viewpoint arm parked.
-  std::string camera = "ego";
+  std::string camera{robot::mjcf::kEgoCamera};
   int workers = 1;
   bool force = false;   ///< overwrite an existing output, discard an interrupted collection
   bool resume = false;  ///< continue an interrupted collection
@@ -52,6 +55,11 @@ struct CollectResult {
 /// workers finish their episodes and return with interrupted = true.
 CollectResult collect(const CollectOptions& options, const std::function<void(const CollectProgress&)>& on_progress,
                       const std::function<bool()>& stop);
+
+/// \brief The /data attributes of a dataset of `task` with these images;
+/// env_args holds what remakes its episodes (`seed`: the first one's).
+data::DatasetInfo dataset_info(const std::string& task, int image_width, int image_height, const std::string& camera,
+                               std::uint64_t seed, int episodes);
 
 /// The folder of part files of an interrupted collection of `out`.
 std::filesystem::path parts_folder(const std::filesystem::path& out);

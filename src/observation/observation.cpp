@@ -1,4 +1,5 @@
 #include "observation/observation.h"
+#include "robot/mjcf.h"
 
 #include <stdexcept>
 
@@ -10,7 +11,7 @@ bool uses_visible(policy::ObsMode mode) { return mode == policy::ObsMode::visibl
 void check_camera(policy::ObsMode mode, const spaces::Space& space, const std::string& camera) {
   if (!uses_image(mode) && !uses_visible(mode)) return;
   const std::string name(space.name);
-  const bool ego = camera == "ego";  // sim::view_name(sim::View::ego); observation sees no sim
+  const bool ego = camera == robot::mjcf::kEgoCamera;  // sim::view_name(sim::View::ego); observation sees no sim
   if (space.viewpoint_arm && !ego) {
     throw std::invalid_argument("space " + name + " moves the viewpoint arm, but the images come from camera " +
                                 camera + ", which does not ride on it; train M_C or M_E on them, or collect "

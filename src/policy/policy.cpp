@@ -6,14 +6,15 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "data/json_file.h"
 #include "data/atomic_file.h"
+#include "data/json_file.h"
+#include "data/normalizer.h"
 #include "data/provenance.h"
 #include "policy/corpus.h"
-#include "data/normalizer.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
 #include "policy/run_files.h"
+#include "robot/mjcf.h"
 #include "spaces/spaces.h"
 
 namespace lookat::policy {
@@ -81,7 +82,7 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
     s.about = exported ? read_policy_json(dir, weights) : read_json(dir / "run.json");
     s.space = s.about.at("space");
     s.task = s.about.at("task");
-    s.camera = s.about.value("camera", "ego");
+    s.camera = s.about.value("camera", std::string(robot::mjcf::kEgoCamera));
     s.state_norm = data::Normalizer::from_json(s.about.at("state_normalizer").dump());
     s.action_norm = data::Normalizer::from_json(s.about.at("action_normalizer").dump());
     s.shapes = {s.about.at("state_dim"), s.about.at("action_dim"), s.about.at("image_height"), s.about.at("image_width")};

@@ -12,6 +12,7 @@
 
 #include "policy/config.h"
 #include "policy/yaml_settings.h"
+#include "robot/mjcf.h"
 #include "sim/world.h"
 #include "spaces/spaces.h"
 #include "study/configs.h"  // generated: kStudyConfigs {name, yaml}
@@ -173,7 +174,7 @@ std::vector<Cell> StudyConfig::cell_list() const {
   if (!cells.empty()) return cells;
   std::vector<Cell> out;
   for (const auto& t : tasks) {
-    for (const auto& s : spaces) out.push_back({t, s, "ego"});
+    for (const auto& s : spaces) out.push_back({t, s, std::string(robot::mjcf::kEgoCamera)});
   }
   return out;
 }

@@ -9,13 +9,14 @@
 #include <vector>
 
 #include "policy/config.h"
+#include "robot/mjcf.h"
 
 namespace lookat::study {
 
 /// One policy of a study: a task, a space and the camera its images come from
 /// (a sim::view_name(); "ego" rides on the viewpoint arm).
 struct Cell {
-  std::string task, space, camera = "ego";
+  std::string task, space, camera{robot::mjcf::kEgoCamera};
   bool operator==(const Cell&) const = default;
 };
 

@@ -24,6 +24,7 @@
 #include "expert/collect.h"
 #include "observation/observation.h"
 #include "policy/config.h"
+#include "robot/mjcf.h"
 #include "spaces/spaces.h"
 #include "study/child_process.h"
 
@@ -73,10 +74,10 @@ struct Interrupted {};
 // How a camera shows in file and stage names: nothing for the ego camera (so
 // that studies without explicit cells keep their names), "_overview" etc.
 std::string camera_suffix(const std::string& camera) {
-  if (camera == "ego") return "";
+  if (camera == robot::mjcf::kEgoCamera) return "";
   return "_" + (camera.starts_with("static:") ? camera.substr(7) : camera);
 }
-std::string camera_stage(const std::string& camera) { return camera == "ego" ? "" : " @" + camera; }
+std::string camera_stage(const std::string& camera) { return camera == robot::mjcf::kEgoCamera ? "" : " @" + camera; }
 
 analysis::EvalPoint eval_point(const fs::path& file) {
   const nlohmann::json s = data::read_json_file(file, "delete its eval folder and rerun the study");
@@ -161,7 +162,7 @@ class Study {
   /// cell has no viewpoint to hold.
   bool ablation() const { return c_.viewpoint_ablation && policy::through_camera(policy_.obs); }
   std::vector<double> holds(const Cell& cell) const {
-    if (!ablation() || cell.camera != "ego" || !spaces::by_name(cell.space).viewpoint_arm) return {};
+    if (!ablation() || cell.camera != robot::mjcf::kEgoCamera || !spaces::by_name(cell.space).viewpoint_arm) return {};
     const std::string& task = cell.task;
     const auto known = first_view_s_.find(task);
     const double t = known != first_view_s_.end() ? known->second : 2.0;
@@ -311,7 +312,7 @@ void Study::collect(const Dataset& d) {
   const auto note_dataset_steps = [&] {
     const long steps = data::DatasetReader(file).info().total_steps;
     // T of the ablation: from the demonstrations whose camera moves.
-    const bool moving = d.camera == "ego";
+    const bool moving = d.camera == robot::mjcf::kEgoCamera;
     const double first_view = ablation() && moving ? analysis::first_view_time_s(file, robot::default_model()) : 0.0;
     const std::lock_guard lock(mutex_);
     dataset_steps_.emplace(task, steps);  // the first dataset's; the others' differ little

@@ -74,6 +74,7 @@ void expect_same(const Episode& a, const Episode& b) {
   EXPECT_EQ(a.image_width, b.image_width);
   EXPECT_EQ(a.image_height, b.image_height);
   EXPECT_EQ(a.camera, b.camera);
+  EXPECT_EQ(a.source, b.source);
 }
 
 TEST(Dataset, EpisodeAndDatasetRoundTrip) {

@@ -144,6 +144,43 @@ TEST(World, LookAtIkPutsTheVisualTargetInTheImageCentre) {
   EXPECT_FALSE(w.gl_backend().empty());
 }
 
+// A replay (lookat visibility, lookat video) poses recorded states again: the
+// posed world reports the same state and sees what the stepped one saw.
+TEST(World, ARecordedStatePosedAgainIsTheSameState) {
+  for (const std::string& task : task_names()) {
+    World live(task), replay(task);
+    live.reset(7);
+    robot::Config target = live.command();
+    target[robot::kManipRail + 1] += 0.3;  // the gripper arm swings, and may push an object
+    target[robot::kViewRail + 1] -= 1.0;   // the camera turns towards the table
+    for (int i = 0; i < 60; ++i) live.step(target);
+    const robot::Config c = live.configuration();
+    const std::vector<double> objects = live.object_state();
+    replay.reset(7);
+    replay.set_pose(c, objects);
+    EXPECT_LT((replay.configuration() - c).norm(), 1e-12) << task;
+    const std::vector<double> posed = replay.object_state();
+    ASSERT_EQ(posed.size(), objects.size());
+    for (size_t i = 0; i < posed.size(); ++i) EXPECT_NEAR(posed[i], objects[i], 1e-9) << task << " " << i;
+    for (View v : {View::ego, View::overview}) {
+      EXPECT_NEAR(replay.target_visible_fraction(v), live.target_visible_fraction(v), 0.02) << task << " " << view_name(v);
+    }
+  }
+  EXPECT_THROW(World("pick_place").set_pose(robot::default_model().home, {1.0, 2.0}), std::invalid_argument);
+}
+
+TEST(World, CamerasAreNamedAsUsersTypeThem) {
+  EXPECT_EQ(view_names(), (std::vector<std::string>{"ego", "wrist", "static:overview", "static:top"}));
+  EXPECT_EQ(parse_view("overview"), View::overview);  // a fixed camera's bare name too
+  EXPECT_EQ(parse_view("static:top"), View::top);
+  try {
+    parse_view("static:ego");
+    FAIL() << "static:ego accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ego, wrist, static:overview, static:top"), std::string::npos) << e.what();
+  }
+}
+
 TEST(World, OverviewRendersAtAnySize) {
   World w("microwave");
   const Image image = w.render(View::overview, 64, 48);
