@@ -35,6 +35,9 @@ void add_eval_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   cmd->add_flag("--force", o->force, "evaluate again over an existing result");
   cmd->add_flag("--resume", o->resume, "continue an interrupted evaluation");
+  cmd->add_flag("--save-rollouts", o->save_rollouts,
+                "also write rollouts.h5: each rollout's states and commands in the dataset layout (source=policy), "
+                "for lookat video and lookat visibility");
   cmd->callback([&action, o, run, viewpoint] {
     action = [=] {
       o->viewpoint = eval::parse_viewpoint(*viewpoint);

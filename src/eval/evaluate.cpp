@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "data/atomic_file.h"
+#include "data/dataset.h"
 #include "data/kill_point.h"
 #include "data/provenance.h"
 #include "observation/observation.h"
@@ -99,19 +100,55 @@ std::vector<Rollout> read_rollouts(const fs::path& csv) {
   return done;
 }
 
+fs::path rollout_part(const fs::path& out, std::uint64_t seed) {
+  return out / "rollouts.parts" / ("seed_" + std::to_string(seed) + ".h5");
+}
+
+// The finished rollouts' parts merged in seed order into rollouts.h5. A
+// rollout finished by an earlier invocation without --save-rollouts has no
+// part; then the dataset lacks it, and a message says so.
+void save_rollouts_dataset(const fs::path& out, const std::map<std::uint64_t, Rollout>& finished,
+                           const policy::Policy& net, const EvalOptions& o) {
+  std::vector<fs::path> parts;
+  for (const auto& [seed, r] : finished) {
+    if (fs::exists(rollout_part(out, seed))) parts.push_back(rollout_part(out, seed));
+  }
+  if (parts.size() < finished.size()) {
+    throw std::runtime_error(std::to_string(finished.size() - parts.size()) + " finished rollouts in " + out.string() +
+                             " were not saved (run before --save-rollouts); evaluate again with --force "
+                             "--save-rollouts");
+  }
+  data::DatasetInfo info;
+  info.task = net.task();
+  info.camera = net.camera();
+  info.control_hz = sim::kControlHz;
+  info.object_labels = sim::World(net.task()).object_labels();
+  info.env_args = nlohmann::json{{"env_name", net.task()},
+                                 {"type", "lookat-eval"},
+                                 {"env_kwargs", {{"policy", o.run_dir.string()}, {"space", net.space()},
+                                                 {"first_seed", o.first_seed}, {"episodes", o.episodes},
+                                                 {"viewpoint", to_string(o.viewpoint)}}}}
+                      .dump();
+  info.version = data::lookat_commit();
+  data::merge_episode_files(out / "rollouts.h5", parts, info);
+  fs::remove_all(out / "rollouts.parts");
+}
+
 // One rollout in closed loop: observe every `stride` control steps (every
 // step into the video), ask the network when the chunk has run out, reach
 // each action over `stride` steps. Returns nothing when stopped.
 std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& space, const robot::RobotModel& model,
                                    sim::World& world,
                                    ik::Solver& solver, std::uint64_t seed, const Viewpoint& viewpoint,
-                                   sim::Mp4Writer* video, const std::function<bool()>& stop) {
+                                   sim::Mp4Writer* video, const std::function<bool()>& stop,
+                                   data::Episode* record) {
   // The control step from which the viewpoint arm holds its pose.
   const long hold_from = viewpoint.hold ? std::lround(viewpoint.hold_after_s * sim::kControlHz)
                                         : std::numeric_limits<long>::max();
   const policy::ObsMode mode = net.config().obs;
   const bool image_mode = observation::uses_image(mode);
   const sim::View camera = sim::parse_view(net.camera());  // the policy's: ego, or a fixed-camera baseline's
+  const bool sees_through_camera = policy::through_camera(mode);
   const int n_obs = net.config().n_obs_steps;
   const int stride = net.config().frame_stride;
   Rollout rollout{seed, false, 0, 0};
@@ -128,7 +165,8 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
     if ((image_mode && policy_frame) || video) seen = world.render(camera);
     if (video) video->add(sim::video_frame(seen, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
     if (!policy_frame) return;
-    target_fractions.push_back(world.target_visible_fraction(camera));
+    // Only where the policy sees through the camera: privileged rollouts render nothing (and need no GL).
+    if (sees_through_camera) target_fractions.push_back(world.target_visible_fraction(camera));
     const std::vector<double> objects = world.object_state();
     const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state(camera) : std::vector<double>();
     const std::span<const std::uint8_t> image = image_mode ? std::span<const std::uint8_t>(seen.rgb) : std::span<const std::uint8_t>();
@@ -150,12 +188,17 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
       rollout.ik_failures += !m.converged;
       commands.assign(m.commands.begin(), m.commands.end());
     }
+    if (record) {
+      record->qpos.push_back(world.configuration());
+      record->object.push_back(world.object_state());
+      record->actions.push_back(commands.front());
+    }
     world.step(commands.front());
     commands.pop_front();
     ++rollout.steps;
     if (world.success() || rollout.steps >= world.episode_limit()) {
       rollout.success = world.success();
-      rollout.target_in_view = sim::summarise_target_in_view(target_fractions).in_view_share();
+      if (sees_through_camera) rollout.target_in_view = sim::summarise_target_in_view(target_fractions).in_view_share();
       return rollout;
     }
     observe();
@@ -190,6 +233,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
     fs::remove_all(out);
   }
   fs::create_directories(out);
+  if (o.save_rollouts) fs::create_directories(out / "rollouts.parts");
   std::map<std::uint64_t, Rollout> finished;
   {
     // Start from a clean file holding exactly the finished rows.
@@ -241,12 +285,21 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                                    sim::kControlHz);
         }
         const auto stop_now = [&] { return stopped || failed || stop(); };
-        const std::optional<Rollout> r = run_rollout(net, space, robot::default_model(), world, solver, seed, o.viewpoint, video.get(), stop_now);
+        data::Episode record;
+        record.seed = seed;
+        record.source = "policy";
+        record.camera = net.camera();
+        const std::optional<Rollout> r = run_rollout(net, space, robot::default_model(), world, solver, seed, o.viewpoint,
+                                                     video.get(), stop_now, o.save_rollouts ? &record : nullptr);
         if (!r) {
           stopped = true;
           return;
         }
         if (video) video->finish();
+        if (o.save_rollouts) {
+          record.success = r->success;
+          data::write_episode_file(rollout_part(out, seed), record);  // before its row: a kept row has its part
+        }
         const std::lock_guard lock(mutex);
         finished[seed] = *r;
         csv_out << rollout_row(*r) << std::flush;
@@ -282,6 +335,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   for (const auto& [seed, r] : finished) rows += rollout_row(r);
   csv_out.close();
   data::write_file_atomically(csv, rows, /*force=*/true);
+  if (o.save_rollouts) save_rollouts_dataset(out, finished, net, o);
   int successes = 0, early_successes = 0, measured = 0;
   double sum = 0, sum_sq = 0, in_view = 0;
   for (int i = 0; i < o.episodes; ++i) {

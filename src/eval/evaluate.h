@@ -64,6 +64,10 @@ struct EvalOptions {
   int videos = 0;                      ///< MP4s of the first rollouts (ego and overview)
   int workers = 2;                     ///< rollouts in parallel (threads)
   Viewpoint viewpoint;                 ///< follow, or hold after some seconds
+  /// Also keep every rollout's states and commands as a dataset, rollouts.h5
+  /// (the dataset layout, one demo per rollout in seed order, source=policy,
+  /// no images: lookat video and visibility pose the states again).
+  bool save_rollouts = false;
   bool force = false;
   bool resume = false;
 };

@@ -222,6 +222,21 @@ struct World::Impl {
   std::array<int, std::size(kViews)> camera_of{};  // View -> MuJoCo camera id
   robot::Config command = robot::Config::Zero();
   int steps = 0;
+  long pose_version = 0;  // changes whenever the state does (reset, step, set_pose)
+  // The last full segmentation, kept so that visible_state and
+  // target_visible_fraction of the same camera and state render it once.
+  long segmented_version = -1;
+  int segmented_camera = -1;
+  SegmentedView segmented;
+
+  const SegmentedView& segment_now(int camera) {
+    if (segmented_version != pose_version || segmented_camera != camera) {
+      segmented = renderer().segment(model.get(), data.get(), camera, kVisibleViewSize, kVisibleViewSize);
+      segmented_version = pose_version;
+      segmented_camera = camera;
+    }
+    return segmented;
+  }
 
   /// The renderer, made on first use (an image or a segmentation).
   Renderer& renderer() {
@@ -288,6 +303,7 @@ void World::reset(std::uint64_t seed) {
   d->ctrl[s.gripper_actuator] = c[robot::kGripper] / 2;
   s.command = c;
   s.steps = 0;
+  ++s.pose_version;
   mj_forward(m, d);
 }
 
@@ -309,6 +325,7 @@ void World::step(const robot::Config& target) {
   }
   s.command = goal;
   ++s.steps;
+  ++s.pose_version;
 }
 
 robot::Config World::configuration() const {
@@ -332,7 +349,7 @@ std::vector<double> World::visible_state(View seen_from) {
   const mjModel* m = s.model.get();
   mjData* d = s.data.get();
   const int id = s.camera_of[static_cast<int>(seen_from)];
-  const SegmentedView view = s.renderer().segment(m, d, id, kVisibleViewSize, kVisibleViewSize);
+  const SegmentedView& view = s.segment_now(id);
   PinholeCamera camera;
   camera.p_world_cam = Eigen::Map<const Eigen::Vector3d>(d->cam_xpos + 3 * id);
   camera.R_world_cam = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->cam_xmat + 9 * id);
@@ -360,6 +377,7 @@ void World::set_pose(const robot::Config& c, const std::vector<double>& object_s
   d->qpos[s.finger_left_qpos] = d->qpos[s.finger_right_qpos] = c[robot::kGripper] / 2;
   s.task->set_object_state(s.model.get(), d, object_state);
   mj_forward(s.model.get(), d);
+  ++s.pose_version;
 }
 
 double World::target_visible_fraction(View view) {
@@ -374,7 +392,7 @@ double World::target_visible_fraction(View view) {
   };
   const long alone = count(s.renderer().segment(m, d, camera, kVisibleViewSize, kVisibleViewSize, &target));
   if (alone == 0) return 0.0;
-  const long seen = count(s.renderer().segment(m, d, camera, kVisibleViewSize, kVisibleViewSize));
+  const long seen = count(s.segment_now(camera));
   return std::min(1.0, static_cast<double>(seen) / alone);
 }
 

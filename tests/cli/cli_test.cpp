@@ -63,7 +63,7 @@ std::string q_json(const robot::Config& q) {
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "bench policy", "mjcf", "collect",
-                          "inspect", "video", "train", "eval", "export", "freq", "visibility", "study", "demo"}) {
+                          "inspect", "video", "train", "eval", "export", "freq", "visibility", "teleop", "study", "demo"}) {
     const Invocation r = lookat(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
@@ -89,7 +89,8 @@ TEST(Cli, UnknownSubcommandOrOptionFails) {
 TEST(Cli, SpacesPrintsTheTable) {
   const Invocation r = lookat("spaces");
   ASSERT_EQ(r.exit_code, 0);
-  for (const char* line : {"C     17", "E_E   13", "E_Q   15", "E_AA  15", "L_E   10", "L_Q   11", "L_AA  11"}) {
+  for (const char* line : {"C     17", "E_E   13", "E_Q   15", "E_AA  15", "L_E   10", "L_Q   11", "L_AA  11", "M_C   9",
+                           "M_E   7"}) {
     EXPECT_NE(r.out.find(line), std::string::npos) << line;
   }
 }
@@ -266,6 +267,32 @@ class TempDir {
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Teleoperation from an input script lands in the dataset layout; what this
+// build lacks (devices, the window) is refused with the input it has.
+TEST(CliData, TeleopFromAScriptAndVisibilityOfItsDemo) {
+  TempDir dir;
+  {
+    std::ofstream script(dir / "drive.jsonl");
+    script << "{\"t\": 0, \"axis\": \"y\", \"value\": 0.5}\n{\"t\": 0.6, \"action\": \"save\"}\n";
+  }
+  const std::string set = dir / "tele.h5";
+  Invocation r = lookat("teleop --task pick_place --out " + set + " --headless --input-script " + (dir / "drive.jsonl"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 teleoperated demonstration(s)"), std::string::npos) << r.out;
+  r = lookat("inspect " + set);
+  EXPECT_NE(r.out.find("(0 successful, 1 teleoperated)"), std::string::npos) << r.out;
+  r = lookat("visibility " + set + " --camera static:overview --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out).at("frames"), 30);
+  r = lookat("visibility " + set + " --camera fisheye");
+  EXPECT_NE(r.err.find("unknown camera 'fisheye'; choose one of ego, wrist, static:overview, static:top, parked"),
+            std::string::npos) << r.err;
+  r = lookat("teleop --task pick_place --out " + (dir / "x.h5") + " --device gamepad");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--headless --input-script"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x.h5"));
 }
 
 TEST(CliData, CollectInspectVideo) {

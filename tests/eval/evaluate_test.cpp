@@ -207,6 +207,28 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   EXPECT_EQ(slurp(out / "rollouts.csv"), rollouts);
   o.resume = false;
 
+  // With --save-rollouts the rollouts are kept as a dataset: one demo per
+  // rollout, in seed order, as long as rollouts.csv says.
+  o.force = true;
+  o.save_rollouts = true;
+  evaluate(o, quiet, never);
+  EXPECT_EQ(slurp(out / "rollouts.csv"), rollouts);  // recording changes nothing
+  const data::DatasetReader saved(out / "rollouts.h5");
+  ASSERT_EQ(saved.info().num_demos, 3);
+  EXPECT_EQ(saved.info().object_labels, world.object_labels());
+  for (int i = 0; i < 3; ++i) {
+    const data::Episode e = saved.episode(i);
+    EXPECT_EQ(e.seed, 1000u + i);
+    EXPECT_EQ(e.source, "policy");
+    EXPECT_EQ(e.actions.size(), e.qpos.size());
+    const std::string row = "\n" + std::to_string(1000 + i) + "," + (e.success ? "1" : "0") + "," +
+                            std::to_string(e.length()) + ",";
+    EXPECT_NE(rollouts.find(row), std::string::npos) << row;
+  }
+  EXPECT_FALSE(fs::exists(out / "rollouts.parts"));
+  o.save_rollouts = false;
+  o.force = false;
+
   // Seeds used for the training data are refused.
   o.first_seed = 1;
   EXPECT_THROW(evaluate(o, quiet, never), std::invalid_argument);

@@ -41,13 +41,17 @@ class PickPlace final : public Task {
   TaskId id() const override { return screened_ ? TaskId::occluded_pick : TaskId::pick_place; }
 
   robot::mjcf::SceneExtras scene() const override {
+    // The sizes from the constants the success check and keypoints use.
+    std::ostringstream objects;
+    objects << "<body name=\"cube\" pos=\"0 0 " << kCubeHalf << "\"><freejoint name=\"cube\"/>"
+            << "<geom name=\"cube\" type=\"box\" size=\"" << kCubeHalf << " " << kCubeHalf << " " << kCubeHalf
+            << "\" material=\"cube\" mass=\"0.08\" contype=\"1\" conaffinity=\"1\" condim=\"4\" "
+            << "friction=\"1.2 0.02 0.001\"/></body>\n"
+            << "<body name=\"goal\" mocap=\"true\" pos=\"0 0 " << kGoalHalfHeight << "\"><geom type=\"cylinder\" size=\""
+            << kGoalRadius << " " << kGoalHalfHeight << "\" material=\"goal\" contype=\"0\" conaffinity=\"0\"/></body>\n";
     robot::mjcf::SceneExtras extras{
         "<material name=\"cube\" rgba=\"0.15 0.75 0.2 1\"/>\n<material name=\"goal\" rgba=\"0.85 0.1 0.1 1\"/>\n",
-        "<body name=\"cube\" pos=\"0 0 0.025\"><freejoint name=\"cube\"/>"
-        "<geom name=\"cube\" type=\"box\" size=\"0.025 0.025 0.025\" material=\"cube\" mass=\"0.08\" "
-        "contype=\"1\" conaffinity=\"1\" condim=\"4\" friction=\"1.2 0.02 0.001\"/></body>\n"
-        "<body name=\"goal\" mocap=\"true\" pos=\"0 0 0.0005\"><geom type=\"cylinder\" size=\"0.03 0.0005\" "
-        "material=\"goal\" contype=\"0\" conaffinity=\"0\"/></body>\n"};
+        objects.str()};
     if (screened_) {
       std::ostringstream screen;
       screen << "<body name=\"screen\" mocap=\"true\" pos=\"0 0 " << kScreenHalfHeight << "\"><geom name=\"screen\" "
