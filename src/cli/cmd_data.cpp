@@ -31,27 +31,19 @@ std::pair<int, int> parse_image_size(const std::string& text) {
   return {w, h};
 }
 
-std::string tasks_joined() {
-  std::string names;
-  for (const auto& t : sim::task_names()) names += (names.empty() ? "" : "|") + t;
-  return names;
-}
-
 void add_collect(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("collect",
                                  "Record expert demonstrations into an HDF5 dataset (robomimic layout). Stop it at any\n"
                                  "time (Ctrl-C) and continue with --resume: finished episodes are kept.");
   auto o = std::make_shared<expert::CollectOptions>();
   auto image = std::make_shared<std::string>("96x96");
-  cmd->add_option("--task", o->task, "task: " + tasks_joined())->required();
+  cmd->add_option("--task", o->task, "task: " + choices(sim::task_names()))->required();
   cmd->add_option("--episodes", o->episodes, "successful demonstrations to keep")->capture_default_str();
   add_seed_option(cmd, "--seed", o->seed, "seed of the first episode (episode i uses seed + i)");
   cmd->add_option("--out", o->out, "dataset file to write (.h5)")->required();
   cmd->add_option("--image", *image, "image size WxH (the paper used 256x192)")->capture_default_str();
-  std::string cameras;
-  for (const auto& n : sim::view_names()) cameras += (cameras.empty() ? "" : "|") + n;
   cmd->add_option("--camera", o->camera,
-                  "the camera whose images are recorded: " + cameras +
+                  "the camera whose images are recorded: " + choices(sim::view_names()) +
                       "; any but ego is for a fixed-camera baseline, and the expert then keeps the viewpoint arm parked")
       ->capture_default_str();
   cmd->add_option("--workers", o->workers, "episodes simulated in parallel")->capture_default_str();

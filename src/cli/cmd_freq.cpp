@@ -28,6 +28,12 @@ CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64
           help + " (an integer in " + range + ", default " + std::to_string(seed) + ")");
 }
 
+std::string choices(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : "|") + n;
+  return out;
+}
+
 std::vector<std::string> parse_space_list(const std::string& text) {
   std::vector<std::string> names;
   if (text == "all") {

@@ -24,9 +24,7 @@ void add_teleop_command(CLI::App& app, Action& action) {
   auto device = std::make_shared<std::string>();
   auto viewpoint = std::make_shared<std::string>("lookat");
   auto headless = std::make_shared<bool>(false);
-  std::string tasks;
-  for (const auto& t : sim::task_names()) tasks += (tasks.empty() ? "" : "|") + t;
-  cmd->add_option("--task", o->task, "task: " + tasks)->required();
+  cmd->add_option("--task", o->task, "task: " + choices(sim::task_names()))->required();
   cmd->add_option("--out", o->out, "dataset file to write (.h5)")->required();
   add_seed_option(cmd, "--seed", o->seed, "seed of the first episode (each new episode takes the next)");
   cmd->add_option("--input-script", *script, "drive the session from this script (JSON lines)");

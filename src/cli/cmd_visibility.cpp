@@ -13,8 +13,6 @@
 namespace lookat::cli {
 
 void add_visibility_command(CLI::App& app, Action& action) {
-  std::string cameras;
-  for (const auto& n : analysis::replay_camera_names()) cameras += (cameras.empty() ? "" : "|") + n;
   auto* cmd = app.add_subcommand(
       "visibility",
       "How often a camera sees the task's target (the cube, the handle) in a dataset's demonstrations.\n"
@@ -28,7 +26,7 @@ void add_visibility_command(CLI::App& app, Action& action) {
   auto out = std::make_shared<std::string>();
   auto force = std::make_shared<bool>(false);
   cmd->add_option("dataset", *data, "dataset from lookat collect")->required();
-  cmd->add_option("--camera", *camera, cameras)->capture_default_str();
+  cmd->add_option("--camera", *camera, choices(analysis::replay_camera_names()))->capture_default_str();
   cmd->add_flag("--json", *json, "print the summary as JSON (per episode too) instead of a table");
   cmd->add_option("--out", *out, "also write the JSON summary to this file");
   cmd->add_flag("--force", *force, "replace an existing --out file");

@@ -28,6 +28,9 @@ void add_visibility_command(CLI::App& app, Action& action);
 void add_teleop_command(CLI::App& app, Action& action);
 void add_study_commands(CLI::App& app, Action& action);  ///< study, demo
 
+/// \brief Names for a help text: "a|b|c".
+std::string choices(const std::vector<std::string>& names);
+
 /// "all" or a comma-separated list of space names, checked.
 std::vector<std::string> parse_space_list(const std::string& text);
 

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace lookat::data {
 namespace fs = std::filesystem;
@@ -318,10 +319,12 @@ std::vector<std::string> parse_json_list(const std::string& text) {
 
 }  // namespace
 
-std::string image_field(const std::string& camera) {
-  const std::string name = camera.starts_with("static:") ? camera.substr(7) : camera;
-  return "obs/" + name + "_rgb";
+std::string camera_file_name(const std::string& camera) {
+  constexpr std::string_view kStatic = "static:";
+  return camera.starts_with(kStatic) ? camera.substr(kStatic.size()) : camera;
 }
+
+std::string image_field(const std::string& camera) { return "obs/" + camera_file_name(camera) + "_rgb"; }
 
 void write_episode_file(const fs::path& path, const Episode& episode) {
   Handle file = create_file(path);

@@ -32,6 +32,9 @@ namespace lookat::data {
 inline constexpr const char* kFormat = "lookat-dataset-2";
 inline constexpr const char* kFormatWithoutVisible = "lookat-dataset-1";
 
+/// \brief A camera's name in file and field names: "ego", "overview" for
+/// "static:overview" (the prefix dropped).
+std::string camera_file_name(const std::string& camera);
 /// \brief Where a camera's images lie in a demo: "obs/ego_rgb" for "ego",
 /// "obs/overview_rgb" for "static:overview" (robomimic's obs/<name>_rgb).
 std::string image_field(const std::string& camera);

@@ -218,15 +218,21 @@ Config Expert::act(const sim::World&) {
                                                 : solver_.solve(ik::LookAtTarget{w.p_m, w.R_m, w.p_v}, command_);
   ik_failures_ += r.status != ik::Status::converged;
   // Joint speed limit: leaving the parked camera pose is a fast but finite turn.
-  const double max_step = settings_.max_joint_speed / sim::kControlHz;
-  Config next = command_;
-  for (int i = 0; i < robot::kSolveDim; ++i) {
-    const double limit = (i == robot::kManipRail || i == robot::kViewRail) ? 0.25 * max_step : max_step;
-    next[i] += std::clamp(r.q[i] - command_[i], -limit, limit);
-  }
+  Config next = robot::step_towards(command_, r.q, settings_.max_joint_speed / sim::kControlHz);
   next[robot::kGripper] = std::clamp(w.gripper, 0.0, model_->gripper_max_width);
   command_ = next;
   return command_;
+}
+
+void record_observation(sim::World& world, data::Episode& episode) {
+  episode.qpos.push_back(world.configuration());
+  episode.object.push_back(world.object_state());
+  if (episode.image_width > 0) {
+    const sim::View camera = sim::parse_view(episode.camera);
+    const sim::Image image = world.render(camera);
+    episode.rgb.insert(episode.rgb.end(), image.rgb.begin(), image.rgb.end());
+    episode.visible.push_back(world.visible_state(camera));
+  }
 }
 
 data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t seed, bool record_images,
@@ -243,13 +249,7 @@ data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t se
   int success_steps = 0;
   const int tail_steps = static_cast<int>(std::lround(expert.settings().tail_s * sim::kControlHz));
   while (world.step_count() < world.episode_limit() && !expert.finished(world)) {
-    episode.qpos.push_back(world.configuration());
-    episode.object.push_back(world.object_state());
-    if (record_images) {
-      const sim::Image image = world.render(camera);
-      episode.rgb.insert(episode.rgb.end(), image.rgb.begin(), image.rgb.end());
-      episode.visible.push_back(world.visible_state(camera));
-    }
+    record_observation(world, episode);
     const Config action = expert.act(world);
     episode.actions.push_back(action);
     world.step(action);

@@ -107,6 +107,11 @@ class Expert {
   int ik_failures_ = 0;
 };
 
+/// \brief Appends what the world shows now to an episode: the measured
+/// configuration and object state, and, when the episode has an image size,
+/// the image and visible keypoints of its camera (data::Episode::camera).
+void record_observation(sim::World& world, data::Episode& episode);
+
 /// \brief Resets the world with seed and records the expert until the task
 /// succeeds (plus Settings::tail_s), the plan runs out or the episode limit is
 /// reached. Images and the visible keypoints, from `camera`, only when record_images.

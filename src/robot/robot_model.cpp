@@ -1,5 +1,7 @@
 #include "robot/robot_model.h"
 
+#include <algorithm>
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
@@ -76,6 +78,15 @@ std::string_view joint_name(int index) {
     throw std::out_of_range("joint index " + std::to_string(index) + " is not in [0, 17)");
   }
   return names[index];
+}
+
+Config step_towards(const Config& c_now, const Config& target, double max_step) {
+  Config next = c_now;
+  for (int i = 0; i < kSolveDim; ++i) {
+    const double limit = (i == kManipRail || i == kViewRail) ? 0.25 * max_step : max_step;
+    next[i] += std::clamp(target[i] - c_now[i], -limit, limit);
+  }
+  return next;
 }
 
 Config clamp_to_limits(const RobotModel& model, const Config& c) {

@@ -87,6 +87,10 @@ std::string_view joint_name(int index);
 
 /// c clamped into [lower, upper].
 Config clamp_to_limits(const RobotModel& model, const Config& c);
+/// \brief c_now moved towards target by at most max_step (rad) per arm joint
+/// and a quarter of it (m) per rail, as a real arm's speed limit allows in one
+/// control step; the gripper entry is c_now's.
+Config step_towards(const Config& c_now, const Config& target, double max_step);
 /// c with any NaN or infinite entry replaced by the home pose's, then clamped.
 Config finite_within_limits(const RobotModel& model, const Config& c);
 /// True when every entry of c is finite and within the limits (with a tolerance).

@@ -75,7 +75,7 @@ struct Interrupted {};
 // that studies without explicit cells keep their names), "_overview" etc.
 std::string camera_suffix(const std::string& camera) {
   if (camera == robot::mjcf::kEgoCamera) return "";
-  return "_" + (camera.starts_with("static:") ? camera.substr(7) : camera);
+  return "_" + data::camera_file_name(camera);
 }
 std::string camera_stage(const std::string& camera) { return camera == robot::mjcf::kEgoCamera ? "" : " @" + camera; }
 

@@ -5,6 +5,7 @@
 
 #include "data/dataset.h"
 #include "expert/collect.h"
+#include "expert/expert.h"
 #include "geometry/rotation.h"
 #include "robot/kinematics.h"
 
@@ -13,7 +14,6 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr double kDt = 1.0 / sim::kControlHz;
-constexpr double kMaxJointSpeed = 2.0;  // rad/s (rails 0.5 m/s): a real arm's limit, as the expert's
 }  // namespace
 
 Session::Session(sim::World& world, ik::Solver& solver, std::uint64_t seed) : world_(world), solver_(solver) {
@@ -34,12 +34,8 @@ robot::Config Session::step(const Command& c) {
       R_world_tcp_ * geometry::exp_so3(kMaxAngularSpeed * kDt * robot::Vec3(c[Axis::roll], c[Axis::pitch], c[Axis::yaw]));
   width_ = std::clamp(width_ + kMaxGripperSpeed * kDt * c[Axis::gripper], 0.0, model.gripper_max_width);
   const ik::Result r = solver_.solve(ik::LookAtTarget{p_target, R_target, p_target + kCameraOffset}, command_);
-  robot::Config next = command_;
-  const double max_step = kMaxJointSpeed * kDt;
-  for (int i = 0; i < robot::kSolveDim; ++i) {
-    const double limit = (i == robot::kManipRail || i == robot::kViewRail) ? 0.25 * max_step : max_step;
-    next[i] += std::clamp(r.q[i] - command_[i], -limit, limit);
-  }
+  // A real arm's speed limit, the expert's.
+  robot::Config next = robot::step_towards(command_, r.q, expert::Settings{}.max_joint_speed * kDt);
   next[robot::kGripper] = width_;
   command_ = next;
   // The target stays where the arm can follow: past a limit it stops there
@@ -86,11 +82,7 @@ ScriptedResult run_script(const ScriptedOptions& o, const std::vector<ScriptEven
   Command command;
   for (const ScriptEvent& e : events) {
     while (session->time_s() + 1e-9 < e.t) {  // run up to the event's time
-      episode.qpos.push_back(world.configuration());
-      episode.object.push_back(world.object_state());
-      const sim::Image image = world.render(sim::View::ego);
-      episode.rgb.insert(episode.rgb.end(), image.rgb.begin(), image.rgb.end());
-      episode.visible.push_back(world.visible_state());
+      expert::record_observation(world, episode);
       episode.actions.push_back(session->step(command));
       ++result.steps;
     }
