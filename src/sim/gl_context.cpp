@@ -13,6 +13,15 @@
 namespace lookat::sim {
 namespace {
 
+// Contexts are made and destroyed one at a time, process-wide: setenv in
+// create() is not thread-safe against the getenv calls of another thread's EGL
+// or Mesa start-up, and a context's teardown beside another's start-up is not
+// known to be safe either (a study's collect crashed there twice, rarely).
+std::mutex& lifecycle() {
+  static std::mutex m;
+  return m;
+}
+
 class EglContext final : public GlContext {
  public:
   EglContext() {
@@ -43,6 +52,7 @@ class EglContext final : public GlContext {
     make_current();
   }
   ~EglContext() override {
+    const std::lock_guard lock(lifecycle());
     eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(display_, context_);
   }
@@ -66,7 +76,10 @@ class OsmesaContext final : public GlContext {
     if (!context_) throw std::runtime_error("OSMesa could not create a context");
     make_current();
   }
-  ~OsmesaContext() override { OSMesaDestroyContext(context_); }
+  ~OsmesaContext() override {
+    const std::lock_guard lock(lifecycle());
+    OSMesaDestroyContext(context_);
+  }
   void make_current() override {
     // MuJoCo renders into its own framebuffer object; this buffer only backs the context.
     if (!OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, kSize, kSize)) {
@@ -84,11 +97,7 @@ class OsmesaContext final : public GlContext {
 }  // namespace
 
 std::unique_ptr<GlContext> GlContext::create() {
-  // One context is made at a time: setenv below is not thread-safe against the
-  // getenv calls of another thread's EGL or Mesa start-up (collect's workers
-  // create theirs at once; a smoke study crashed there once in CI).
-  static std::mutex creating;
-  const std::lock_guard lock(creating);
+  const std::lock_guard lock(lifecycle());  // see lifecycle()
   // Mesa's software rasteriser splits each frame over worker threads; for
   // images this small the hand-offs cost more than they save (measured: 1.3 ms
   // a 96x96 frame in the calling thread against 2.1 ms with two threads), and
