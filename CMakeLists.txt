@@ -96,10 +96,13 @@ target_link_libraries(lookat_observation PUBLIC lookat_policy_config lookat_spac
 # ... and the networks, the only sources that include libtorch.
 find_package(Torch REQUIRED)
 add_library(lookat_policy src/policy/network.cpp src/policy/diffusion.cpp src/policy/bench.cpp
-  src/policy/corpus.cpp src/policy/batches.cpp src/policy/run_files.cpp src/policy/trainer.cpp src/policy/policy.cpp)
+  src/policy/corpus.cpp src/policy/batches.cpp src/policy/run_files.cpp src/policy/trainer.cpp src/policy/policy.cpp
+  src/policy/ranks.cpp src/policy/data_parallel.cpp)
 target_link_libraries(lookat_policy PUBLIC lookat_policy_config lookat_observation PRIVATE lookat_data ${TORCH_LIBRARIES}
   nlohmann_json::nlohmann_json)
-target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
+# USE_C10D_GLOO: Debian's libtorch is built with Gloo; its c10d headers declare
+# ProcessGroupGloo only with this set (and need libgloo-dev's headers).
+target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}" USE_C10D_GLOO)
 target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
 
 # The viewpoint ablation's names: no libtorch, so the study can use them.

@@ -24,6 +24,7 @@ packages=(
   libfftw3-dev          # the real FFT of the frequency analysis (FFTW)
   ffmpeg                # MP4 videos of demonstrations
   libtorch-dev          # the diffusion policy (libtorch, CPU)
+  libgloo-dev           # headers of Gloo, libtorch's collectives for data-parallel training
   libopenblas0-openmp   # fast BLAS for libtorch (2-6x over the reference BLAS)
   libyaml-cpp-dev       # policy presets and settings (YAML)
   libgtest-dev          # unit tests

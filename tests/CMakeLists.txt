@@ -21,8 +21,11 @@ lookat_test(test_expert SOURCES expert/expert_test.cpp LIBS lookat_expert)
 lookat_test(test_data SOURCES data/dataset_test.cpp data/normalizer_test.cpp LIBS lookat_data lookat_expert ${HDF5_C_LIBRARIES})
 target_include_directories(test_data PRIVATE ${HDF5_C_INCLUDE_DIRS})  # to write a format-1 file as old lookat did
 lookat_test(test_observation SOURCES observation/observation_test.cpp LIBS lookat_observation lookat_sim)
-lookat_test(test_policy SOURCES policy/policy_test.cpp LIBS lookat_policy lookat_data ${TORCH_LIBRARIES})
+lookat_test(test_policy SOURCES policy/policy_test.cpp policy/data_parallel_test.cpp
+            LIBS lookat_policy lookat_data ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(test_policy PRIVATE ${CMAKE_SOURCE_DIR}/src)
+add_dependencies(test_policy lookat)  # the data-parallel tests start ranks of the real binary
+target_compile_definitions(test_policy PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>")
 lookat_test(test_eval SOURCES eval/evaluate_test.cpp LIBS lookat_eval lookat_expert lookat_policy)
 lookat_test(test_analysis SOURCES analysis/analysis_test.cpp analysis/target_view_test.cpp
             LIBS lookat_analysis lookat_data lookat_expert)

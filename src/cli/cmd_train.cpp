@@ -1,4 +1,11 @@
-// `lookat train`: a diffusion policy in one state-action space.
+// `lookat train`: a diffusion policy in one state-action space, in one process
+// or as the ranks of a data-parallel training (--nproc, or a launcher's
+// environment: policy/ranks.h).
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -9,8 +16,55 @@
 #include "cli/progress.h"
 #include "policy/policy.h"
 #include "spaces/spaces.h"
+#include "study/child_process.h"
 
 namespace lookat::cli {
+namespace {
+
+// A port the kernel says is free on the loopback now; rank 0 binds it a moment
+// later (another program taking it in between makes rank 0 say so).
+std::uint16_t free_loopback_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof address;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("cannot find a free port on 127.0.0.1 for the ranks' rendezvous");
+  }
+  ::close(fd);
+  return ntohs(address.sin_port);
+}
+
+// --nproc N: this process starts N ranks of itself on this machine and waits.
+int launch_local_ranks(int nproc, const std::vector<std::string>& rank_args) {
+  if (policy::ranks_from_environment().distributed()) {
+    throw std::invalid_argument("--nproc starts its own ranks; under a launcher that sets WORLD_SIZE or "
+                                "SLURM_NTASKS, leave --nproc out");
+  }
+  const std::string port = std::to_string(free_loopback_port());
+  std::vector<study::ChildSpec> ranks;
+  for (int r = 0; r < nproc; ++r) {
+    ranks.push_back({rank_args,
+                     {"RANK=" + std::to_string(r), "LOCAL_RANK=" + std::to_string(r),
+                      "WORLD_SIZE=" + std::to_string(nproc), "MASTER_ADDR=127.0.0.1", "MASTER_PORT=" + port},
+                     {},
+                     false});
+  }
+  install_interrupt_handler();
+  const std::vector<int> statuses = study::run_children("/proc/self/exe", ranks, interrupt_requested, [] {});
+  for (int s : statuses) {
+    if (s != 0 && s != study::kInterrupted) return s;
+  }
+  for (int s : statuses) {
+    if (s == study::kInterrupted) return s;
+  }
+  return 0;
+}
+
+}  // namespace
 
 void add_train_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
@@ -18,10 +72,15 @@ void add_train_command(CLI::App& app, Action& action) {
       "Train a diffusion policy on a dataset in one state-action space. The run directory gets\n"
       "config.yaml, run.json (space, normalisers, dataset fingerprint), metrics.jsonl and\n"
       "checkpoints/ (every checkpoint_every epochs, and latest.pt). Ctrl-C keeps the last\n"
-      "finished epoch; --resume continues exactly where it stopped.");
+      "finished epoch; --resume continues exactly where it stopped.\n"
+      "Data-parallel: --nproc N trains as N local ranks; under torchrun-style launchers (RANK,\n"
+      "WORLD_SIZE, LOCAL_RANK, MASTER_ADDR, MASTER_PORT) or srun (SLURM_PROCID, SLURM_NTASKS,\n"
+      "SLURM_LOCALID) each process is one rank. batch_size stays the global batch and `threads`\n"
+      "is per rank; any number of ranks trains the same model (README \"Data-parallel training\").");
   auto o = std::make_shared<policy::TrainOptions>();
   auto preset = std::make_shared<std::string>("cpu");
   auto epochs = std::make_shared<int>(0);
+  auto nproc = std::make_shared<int>(1);
   auto out = std::make_shared<std::string>();
   auto overrides = std::make_shared<std::vector<std::string>>();
   cmd->add_option("--data", o->data, "dataset from lookat collect")->required();
@@ -29,10 +88,13 @@ void add_train_command(CLI::App& app, Action& action) {
   cmd->add_option("--preset", *preset, "cpu, paper, tiny or a .yaml file")->capture_default_str();
   cmd->add_option("--epochs", *epochs, "epochs (default: the preset's)");
   cmd->add_option("--out", *out, "run directory (default: runs/<dataset>_<space>_<preset>)");
+  cmd->add_option("--nproc", *nproc, "ranks to start on this machine (data-parallel training)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
   cmd->add_flag("--resume", o->resume, "continue the run in --out from its latest checkpoint");
   cmd->add_flag("--force", o->force, "replace an existing run directory");
   cmd->add_option("overrides", *overrides, "settings as key=value, e.g. batch_size=32 obs=state");
-  cmd->callback([&action, o, preset, epochs, out, overrides] {
+  cmd->callback([&action, o, preset, epochs, nproc, out, overrides] {
     action = [=] {
       spaces::by_name(o->space);  // a clear error before any work
       o->config = policy::load_config(*preset);
@@ -42,6 +104,17 @@ void add_train_command(CLI::App& app, Action& action) {
       const std::string preset_stem = std::filesystem::path(*preset).stem().string();
       o->out = out->empty() ? std::filesystem::path("runs") / (o->data.stem().string() + "_" + o->space + "_" + preset_stem)
                             : std::filesystem::path(*out);
+      if (*nproc > 1) {
+        std::vector<std::string> rank_args{"train", "--data", o->data.string(), "--space", o->space, "--preset", *preset,
+                                           "--out", o->out.string()};
+        if (*epochs > 0) rank_args.insert(rank_args.end(), {"--epochs", std::to_string(*epochs)});
+        if (o->resume) rank_args.push_back("--resume");
+        if (o->force) rank_args.push_back("--force");
+        rank_args.insert(rank_args.end(), overrides->begin(), overrides->end());
+        return launch_local_ranks(*nproc, rank_args);
+      }
+      o->ranks = policy::ranks_from_environment();
+      const bool leader = o->ranks.rank == 0;  // only rank 0 speaks of progress
       install_interrupt_handler();
       // Epochs a resumed run already has: one line each in its metrics.
       long done_before = 0;
@@ -49,10 +122,12 @@ void add_train_command(CLI::App& app, Action& action) {
         std::ifstream metrics(o->out / "metrics.jsonl");
         for (std::string line; std::getline(metrics, line);) done_before += !line.empty();
       }
-      const auto bar = std::make_unique<Progress>("train " + o->space + " (epochs)", o->config.epochs, done_before);
+      std::unique_ptr<Progress> bar;
+      if (leader) bar = std::make_unique<Progress>("train " + o->space + " (epochs)", o->config.epochs, done_before);
       const policy::TrainResult r = policy::train(
           *o,
           [&](const policy::EpochReport& e) {
+            if (!bar) return;
             std::ostringstream note;
             note << "loss " << std::setprecision(4) << e.loss << "  " << std::lround(e.samples_per_s) << " samples/s";
             bar->update(e.epoch, note.str());
@@ -60,12 +135,17 @@ void add_train_command(CLI::App& app, Action& action) {
           },
           interrupt_requested);
       if (r.interrupted) {
-        std::cerr << "\nstopped after epoch " << r.epochs_done << "; its checkpoint is in " << o->out.string()
-                  << "/checkpoints; rerun with --resume --out " << o->out.string() << " to continue\n";
+        if (leader) {
+          std::cerr << "\nstopped after epoch " << r.epochs_done << "; its checkpoint is in " << o->out.string()
+                    << "/checkpoints; rerun with --resume --out " << o->out.string() << " to continue\n";
+        }
         return 130;
       }
-      std::cerr << "trained " << r.epochs_done << " epochs, final loss " << r.final_loss << "; run in "
-                << o->out.string() << "\n";
+      if (leader) {
+        std::cerr << "trained " << r.epochs_done << " epochs, final loss " << r.final_loss << "; run in "
+                  << o->out.string() << (o->ranks.distributed() ? " (" + std::to_string(o->ranks.world_size) + " ranks)" : "")
+                  << "\n";
+      }
       return 0;
     };
   });

@@ -7,6 +7,7 @@
 
 #include "observation/observation.h"
 #include "policy/config.h"
+#include "policy/ranks.h"
 #include "robot/robot_model.h"
 
 namespace lookat::policy {
@@ -55,6 +56,7 @@ struct TrainOptions {
   bool resume = false;            ///< continue the run in `out` from its latest checkpoint
   bool force = false;             ///< replace an existing run directory
   const robot::RobotModel& model = robot::default_model();  ///< the robot the dataset was recorded on
+  Ranks ranks;                    ///< this process's rank of a data-parallel training (one rank: alone)
 };
 
 struct EpochReport {

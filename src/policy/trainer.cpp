@@ -15,6 +15,7 @@
 #include "data/provenance.h"
 #include "policy/batches.h"
 #include "policy/corpus.h"
+#include "policy/data_parallel.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
 #include "policy/run_files.h"
@@ -84,11 +85,30 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   device_of(config);  // no CUDA here: say so before any work
   const spaces::Space& space = spaces::by_name(o.space);
   const fs::path latest = o.out / "checkpoints" / "latest.pt";
-  if (o.resume) {
-    check_resumable(o);
-  } else if (fs::exists(o.out) && !fs::is_empty(o.out)) {
-    if (!o.force) throw std::runtime_error(o.out.string() + " already holds a run; pass --force to replace it or --resume to continue it");
-    fs::remove_all(o.out);
+  if (config.batch_size < o.ranks.world_size) {
+    throw std::invalid_argument("batch_size " + std::to_string(config.batch_size) + " is smaller than the " +
+                                std::to_string(o.ranks.world_size) + " ranks: each rank needs a share of the batch");
+  }
+  DataParallel ranks(o.ranks);
+  // Rank 0 alone prepares the run directory; the others learn whether it could.
+  {
+    std::exception_ptr failed;
+    if (ranks.leader()) {
+      try {
+        if (o.resume) {
+          check_resumable(o);
+        } else if (fs::exists(o.out) && !fs::is_empty(o.out)) {
+          if (!o.force) throw std::runtime_error(o.out.string() + " already holds a run; pass --force to replace it or --resume to continue it");
+          fs::remove_all(o.out);
+        }
+      } catch (...) {
+        failed = std::current_exception();
+      }
+    }
+    if (ranks.any(failed != nullptr)) {
+      if (failed) std::rethrow_exception(failed);
+      throw std::runtime_error("rank 0 could not prepare " + o.out.string() + " (its error says why)");
+    }
   }
 
   configure_runtime(config.threads);
@@ -113,8 +133,8 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   Checkpoint at;
   if (o.resume) {
     at = load_checkpoint(latest, model, &ema, &optimizer);
-    keep_metrics_up_to(o.out / "metrics.jsonl", at.epoch);
-  } else {
+    if (ranks.leader()) keep_metrics_up_to(o.out / "metrics.jsonl", at.epoch);
+  } else if (ranks.leader()) {
     fs::create_directories(o.out / "checkpoints");
     data::write_file_atomically(o.out / "config.yaml", to_yaml(config), true);
     const nlohmann::json run = {{"space", o.space},
@@ -139,6 +159,14 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   const long batch = config.batch_size;
   const long epoch_steps = steps_per_epoch(config, static_cast<long>(windows.size()));
   const long total_steps = epoch_steps * config.epochs;
+  // Every rank starts from rank 0's weights (equal already when seeded alike;
+  // this makes it so whatever the ranks' libtorch builds).
+  ranks.broadcast(model->parameters());
+  ranks.broadcast(ema->parameters());
+  // Rank r trains on its share [share_begin, share_end) of every global batch.
+  const long share_begin = batch * o.ranks.rank / o.ranks.world_size;
+  const long share_end = batch * (o.ranks.rank + 1) / o.ranks.world_size;
+  const double share_weight = static_cast<double>(share_end - share_begin) / batch;
   SampleStream stream(static_cast<long>(windows.size()), config.seed);
   TrainResult result;
   result.epochs_done = at.epoch;
@@ -147,22 +175,24 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
     double loss_sum = 0;
     model->train();
     for (long k = 0; k < epoch_steps; ++k) {
-      if (stop()) {
+      if (ranks.any(stop())) {  // all ranks stop at the same step
         result.interrupted = true;
         return result;
       }
       // Step s takes the stream's samples [s B, (s + 1) B): a resumed run
-      // continues the same sequence.
-      const Batch b = gather(corpus, states_n, actions_n, windows, stream, at.step * batch, batch, config);
+      // continues the same sequence, on any number of ranks.
+      const Batch b = gather(corpus, states_n, actions_n, windows, stream, at.step * batch + share_begin,
+                             share_end - share_begin, config);
       const double lr = learning_rate(config, at.step, total_steps);
       for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
       optimizer.zero_grad();
       const torch::Tensor loss = model->loss(b.images, b.states, b.actions, draw_training(config, shapes, b.keys));
       loss.backward();
+      ranks.reduce_gradients(model->parameters(), share_weight);
       optimizer.step();
       ++at.step;
       averager.update(static_cast<int>(at.step));
-      loss_sum += loss.item<double>();
+      loss_sum += ranks.sum(loss.item<double>() * share_weight);
       data::kill_point("train-step");
     }
     at.epoch = epoch;
@@ -170,17 +200,20 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
     const long samples = epoch_steps * batch;
     EpochReport report{epoch, config.epochs, loss_sum / epoch_steps, learning_rate(config, at.step - 1, total_steps),
                        samples / seconds, samples};
-    {
-      std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
-      metrics << nlohmann::json{{"epoch", epoch}, {"loss", report.loss}, {"lr", report.lr}, {"step", at.step},
-                                {"samples_per_s", std::round(report.samples_per_s)}, {"epoch_s", seconds}}
-                     .dump()
-              << "\n";
+    if (ranks.leader()) {
+      {
+        std::ofstream metrics(o.out / "metrics.jsonl", std::ios::app);
+        metrics << nlohmann::json{{"epoch", epoch}, {"loss", report.loss}, {"lr", report.lr}, {"step", at.step},
+                                  {"samples_per_s", std::round(report.samples_per_s)}, {"epoch_s", seconds},
+                                  {"ranks", o.ranks.world_size}}
+                       .dump()
+                << "\n";
+      }
+      if (epoch % config.checkpoint_every == 0 || epoch == config.epochs) {
+        save_checkpoint(o.out / "checkpoints" / ("epoch_" + std::to_string(epoch) + ".pt"), model, ema, optimizer, at);
+      }
+      save_checkpoint(latest, model, ema, optimizer, at);
     }
-    if (epoch % config.checkpoint_every == 0 || epoch == config.epochs) {
-      save_checkpoint(o.out / "checkpoints" / ("epoch_" + std::to_string(epoch) + ".pt"), model, ema, optimizer, at);
-    }
-    save_checkpoint(latest, model, ema, optimizer, at);
     result.epochs_done = epoch;
     result.final_loss = report.loss;
     on_epoch(report);

@@ -15,23 +15,27 @@
 namespace lookat::study {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+namespace {
 
-int run_child(const fs::path& program, const std::vector<std::string>& args, const fs::path& log, bool passive,
-              const std::function<bool()>& stop, const std::function<void()>& poll) {
+int exit_status(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+pid_t start_child(const fs::path& program, const ChildSpec& spec) {
   std::vector<std::string> argv_text{program.string()};
-  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  argv_text.insert(argv_text.end(), spec.args.begin(), spec.args.end());
   std::vector<char*> argv;
   for (auto& a : argv_text) argv.push_back(a.data());
   argv.push_back(nullptr);
   std::vector<std::string> env_text;
   for (char** e = environ; *e; ++e) env_text.emplace_back(*e);
-  if (passive && !std::getenv("OMP_WAIT_POLICY")) env_text.emplace_back("OMP_WAIT_POLICY=PASSIVE");
+  if (spec.passive && !std::getenv("OMP_WAIT_POLICY")) env_text.emplace_back("OMP_WAIT_POLICY=PASSIVE");
+  env_text.insert(env_text.end(), spec.environment.begin(), spec.environment.end());  // later entries win
   std::vector<char*> envp;
   for (auto& e : env_text) envp.push_back(e.data());
   envp.push_back(nullptr);
-  const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (log_fd < 0) throw std::runtime_error("cannot write the log " + log.string());
-  {
+  int log_fd = -1;
+  if (!spec.log.empty()) {
+    log_fd = ::open(spec.log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (log_fd < 0) throw std::runtime_error("cannot write the log " + spec.log.string());
     std::string header = "$";
     for (const auto& a : argv_text) header += " " + a;
     header += "\n";
@@ -40,37 +44,71 @@ int run_child(const fs::path& program, const std::vector<std::string>& args, con
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
-    ::close(log_fd);
+    if (log_fd >= 0) ::close(log_fd);
     throw std::runtime_error("cannot start " + program.string() + ": fork failed");
   }
   if (pid == 0) {  // child: only async-signal-safe calls until exec
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive a killed study
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive a killed parent
     if (::getppid() != parent) ::_exit(kInterrupted);
-    ::dup2(log_fd, STDOUT_FILENO);
-    ::dup2(log_fd, STDERR_FILENO);
+    // Its own process group: a Ctrl-C at the terminal reaches only the parent,
+    // which forwards it once (a second SIGINT would kill the child at once).
+    ::setpgid(0, 0);
+    if (log_fd >= 0) {
+      ::dup2(log_fd, STDOUT_FILENO);
+      ::dup2(log_fd, STDERR_FILENO);
+    }
     ::execve(argv[0], argv.data(), envp.data());
     ::_exit(127);
   }
-  ::close(log_fd);
-  bool signalled = false;
+  if (log_fd >= 0) ::close(log_fd);
+  return pid;
+}
+
+}  // namespace
+
+std::vector<int> run_children(const fs::path& program, const std::vector<ChildSpec>& children,
+                              const std::function<bool()>& stop, const std::function<void()>& poll) {
+  std::vector<pid_t> pids;
+  for (const ChildSpec& spec : children) pids.push_back(start_child(program, spec));
+  std::vector<int> statuses(pids.size(), -1);
+  size_t running = pids.size();
+  bool stopped = false, failed = false;
+  const auto signal_running = [&](int signal) {
+    for (size_t i = 0; i < pids.size(); ++i) {
+      if (statuses[i] < 0) ::kill(pids[i], signal);
+    }
+  };
   auto last_poll = Clock::now();
-  int status = 0;
-  for (;;) {
-    const pid_t done = ::waitpid(pid, &status, WNOHANG);
-    if (done == pid) break;
-    if (done < 0 && errno != EINTR) throw std::runtime_error("lost the child process " + program.string());
-    if (!signalled && stop()) {
-      ::kill(pid, SIGINT);
-      signalled = true;
+  while (running > 0) {
+    for (size_t i = 0; i < pids.size(); ++i) {
+      if (statuses[i] >= 0) continue;
+      int status = 0;
+      const pid_t done = ::waitpid(pids[i], &status, WNOHANG);
+      if (done < 0 && errno != EINTR) throw std::runtime_error("lost the child process " + program.string());
+      if (done != pids[i]) continue;
+      statuses[i] = exit_status(status);
+      --running;
+      if (statuses[i] != 0 && statuses[i] != kInterrupted && !failed) {
+        failed = true;
+        signal_running(SIGTERM);
+      }
+    }
+    if (!stopped && running > 0 && stop()) {
+      signal_running(SIGINT);
+      stopped = true;
     }
     if (Clock::now() - last_poll > std::chrono::seconds(1)) {
       poll();
       last_poll = Clock::now();
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (running > 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + WTERMSIG(status);
+  return statuses;
+}
+
+int run_child(const fs::path& program, const std::vector<std::string>& args, const fs::path& log, bool passive,
+              const std::function<bool()>& stop, const std::function<void()>& poll) {
+  return run_children(program, {ChildSpec{args, {}, log, passive}}, stop, poll).front();
 }
 
 fs::path freeze_program(const fs::path& program, const fs::path& copy) {

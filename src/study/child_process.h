@@ -23,6 +23,20 @@ int run_child(const std::filesystem::path& program, const std::vector<std::strin
               const std::filesystem::path& log, bool passive, const std::function<bool()>& stop,
               const std::function<void()>& poll);
 
+struct ChildSpec {
+  std::vector<std::string> args;
+  std::vector<std::string> environment;  ///< NAME=value added to this process's environment
+  std::filesystem::path log;             ///< empty: the child writes where this process does
+  bool passive = false;                  ///< as run_child's
+};
+
+/// rief Runs several children of program side by side (the ranks of a
+/// training) and returns their exit statuses in order. A stop is forwarded to
+/// each as SIGINT; when one fails (neither 0 nor kInterrupted) the others get
+/// SIGTERM, so none waits forever for a lost peer.
+std::vector<int> run_children(const std::filesystem::path& program, const std::vector<ChildSpec>& children,
+                              const std::function<bool()>& stop, const std::function<void()>& poll);
+
 /// \brief Copies the running program to `copy` (atomically), so that a long
 /// study's children keep running the binary it started with while the build
 /// tree changes. Returns `copy`.

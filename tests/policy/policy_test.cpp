@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "support/dataset_file.h"
+#include "support/motion_dataset.h"
 #include "support/temp_dir.h"
 #include <unistd.h>
 
@@ -200,24 +201,7 @@ TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) {
 
 using testing::TempDir;
 
-// A small dataset without images: the home pose with smooth motion.
-fs::path make_dataset(const TempDir& dir) {
-  std::vector<data::Episode> episodes(3);
-  for (int e = 0; e < 3; ++e) {
-    episodes[e].seed = e;
-    episodes[e].success = true;
-    for (int t = 0; t < 30; ++t) {
-      robot::Config q = robot::default_model().home;
-      q[2] += 0.2 * std::sin(0.1 * t + e);
-      q[11] += 0.1 * std::cos(0.1 * t);
-      episodes[e].qpos.push_back(q);
-      q[2] += 0.01;
-      episodes[e].actions.push_back(q);
-      episodes[e].object.push_back({0.1 * e, 0.0, 0.025});
-    }
-  }
-  return testing::write_dataset(dir.path(), "tiny", episodes, {"a", "b", "c"});
-}
+fs::path make_dataset(const TempDir& dir) { return testing::write_motion_dataset(dir.path()); }
 
 std::vector<Eigen::VectorXd> act_once(const fs::path& run, const std::string& checkpoint = "latest") {
   Policy policy(run, checkpoint);
