@@ -42,6 +42,8 @@ void save_checkpoint(const fs::path& path, DiffusionPolicy& model, DiffusionPoli
   root.write("optimizer", o);
   root.write("epoch", torch::tensor(static_cast<int64_t>(at.epoch)));
   root.write("step", torch::tensor(static_cast<int64_t>(at.step)));
+  root.write("epoch_loss_sum", torch::tensor(at.epoch_loss_sum, torch::kDouble));
+  root.write("epoch_seconds", torch::tensor(at.epoch_seconds, torch::kDouble));
   write_archive(path, root, "; the checkpoints before it are kept");
 }
 
@@ -83,10 +85,14 @@ Checkpoint load_checkpoint(const fs::path& path, DiffusionPolicy& model, Diffusi
       root.read("optimizer", o);
       optimizer->load(o);
     }
-    torch::Tensor epoch, step;
+    torch::Tensor epoch, step, loss_sum, seconds;
     root.read("epoch", epoch);
     root.read("step", step);
-    return {static_cast<int>(epoch.item<int64_t>()), step.item<int64_t>()};
+    Checkpoint at{static_cast<int>(epoch.item<int64_t>()), step.item<int64_t>()};
+    // Checkpoints written before mid-epoch stops have neither: they are at an epoch's end.
+    if (root.try_read("epoch_loss_sum", loss_sum)) at.epoch_loss_sum = loss_sum.item<double>();
+    if (root.try_read("epoch_seconds", seconds)) at.epoch_seconds = seconds.item<double>();
+    return at;
   } catch (const c10::Error& err) {
     throw std::runtime_error(path.string() + " is not a checkpoint of this run's model (" +
                              std::string(err.what_without_backtrace()).substr(0, 200) + ")");

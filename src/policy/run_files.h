@@ -15,10 +15,14 @@ namespace lookat::policy {
 /// \brief A JSON file; a damaged one is an error that names it.
 nlohmann::json read_json(const std::filesystem::path& path);
 
-/// Where training stands: epochs finished and gradient steps taken.
+/// Where training stands: epochs finished and gradient steps taken. A run
+/// stopped mid-epoch (checkpoints/interrupted.pt) also keeps what the epoch in
+/// progress has summed so far, so that its metrics line is the uninterrupted one's.
 struct Checkpoint {
   int epoch = 0;
   long step = 0;
+  double epoch_loss_sum = 0;  ///< the epoch in progress: its steps' losses, summed
+  double epoch_seconds = 0;   ///< and the time they took
 };
 
 /// \brief Writes model, EMA and optimiser atomically (the previous file stays on failure).

@@ -46,7 +46,7 @@ double learning_rate(const PolicyConfig& c, long step, long total_steps) {
 
 // A resumed run must be the run it continues: same space, same settings.
 void check_resumable(const TrainOptions& o) {
-  if (!fs::exists(o.out / "checkpoints" / "latest.pt")) {
+  if (!fs::exists(o.out / "checkpoints" / "latest.pt") && !fs::exists(o.out / "checkpoints" / "interrupted.pt")) {
     throw std::runtime_error(o.out.string() + " has no checkpoint to resume from");
   }
   const nlohmann::json run = read_json(o.out / "run.json");
@@ -85,6 +85,8 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   device_of(config);  // no CUDA here: say so before any work
   const spaces::Space& space = spaces::by_name(o.space);
   const fs::path latest = o.out / "checkpoints" / "latest.pt";
+  // Written when a stop comes mid-epoch, removed once an epoch ends after it.
+  const fs::path interrupted = o.out / "checkpoints" / "interrupted.pt";
   if (config.batch_size < o.ranks.world_size) {
     throw std::invalid_argument("batch_size " + std::to_string(config.batch_size) + " is smaller than the " +
                                 std::to_string(o.ranks.world_size) + " ranks: each rank needs a share of the batch");
@@ -132,7 +134,16 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   Ema averager(model, ema, config.ema_power, config.ema_max_decay);
   Checkpoint at;
   if (o.resume) {
-    at = load_checkpoint(latest, model, &ema, &optimizer);
+    if (fs::exists(latest)) at = load_checkpoint(latest, model, &ema, &optimizer);
+    if (fs::exists(interrupted)) {
+      // Newer than latest.pt unless a crash came between an epoch's end and its removal.
+      const Checkpoint mid = load_checkpoint(interrupted, model, &ema, &optimizer);
+      if (mid.step > at.step || !fs::exists(latest)) {
+        at = mid;
+      } else {
+        at = load_checkpoint(latest, model, &ema, &optimizer);
+      }
+    }
     if (ranks.leader()) keep_metrics_up_to(o.out / "metrics.jsonl", at.epoch);
   } else if (ranks.leader()) {
     fs::create_directories(o.out / "checkpoints");
@@ -172,10 +183,19 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   result.epochs_done = at.epoch;
   for (int epoch = at.epoch + 1; epoch <= config.epochs; ++epoch) {
     const auto t0 = Clock::now();
-    double loss_sum = 0;
+    // A run resumed mid-epoch continues the epoch's sums where they stopped.
+    const long first_step = at.step - static_cast<long>(epoch - 1) * epoch_steps;
+    double loss_sum = at.epoch_loss_sum;
+    const double earlier_seconds = at.epoch_seconds;
+    at.epoch_loss_sum = at.epoch_seconds = 0;
     model->train();
-    for (long k = 0; k < epoch_steps; ++k) {
+    for (long k = first_step; k < epoch_steps; ++k) {
       if (ranks.any(stop())) {  // all ranks stop at the same step
+        if (ranks.leader() && k > 0) {  // keep the epoch's steps so far
+          Checkpoint mid{epoch - 1, at.step, loss_sum,
+                         earlier_seconds + std::chrono::duration<double>(Clock::now() - t0).count()};
+          save_checkpoint(interrupted, model, ema, optimizer, mid);
+        }
         result.interrupted = true;
         return result;
       }
@@ -196,7 +216,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
       data::kill_point("train-step");
     }
     at.epoch = epoch;
-    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double seconds = earlier_seconds + std::chrono::duration<double>(Clock::now() - t0).count();
     const long samples = epoch_steps * batch;
     EpochReport report{epoch, config.epochs, loss_sum / epoch_steps, learning_rate(config, at.step - 1, total_steps),
                        samples / seconds, samples};
@@ -213,6 +233,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
         save_checkpoint(o.out / "checkpoints" / ("epoch_" + std::to_string(epoch) + ".pt"), model, ema, optimizer, at);
       }
       save_checkpoint(latest, model, ema, optimizer, at);
+      fs::remove(interrupted);
     }
     result.epochs_done = epoch;
     result.final_loss = report.loss;

@@ -396,7 +396,7 @@ void Study::train(const Cell& cell, int threads) {
   std::vector<std::string> args{"train", "--data", dataset(task, cell.camera).string(), "--space", cell.space, "--preset", c_.preset,
                                 "--epochs", std::to_string(epochs), "--out", run.string()};
   double earlier_s = 0;
-  if (fs::exists(run / "checkpoints" / "latest.pt")) {
+  if (fs::exists(run / "checkpoints" / "latest.pt") || fs::exists(run / "checkpoints" / "interrupted.pt")) {
     args.push_back("--resume");
     earlier_s = seconds_trained(run / "metrics.jsonl");
   } else if (fs::exists(run)) {

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <nlohmann/json.hpp>
 
 #include "data/dataset.h"
 #include "data/json_file.h"
@@ -285,6 +286,24 @@ TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
       EXPECT_TRUE(torch::equal(ea[i], eb[i])) << "averaged parameter " << i;
     }
   }
+
+  // Stopped mid-epoch (a preemption's warning), then resumed: the same run,
+  // to the bit, its metrics included.
+  TrainOptions m = o;
+  m.out = dir / "mid_epoch";
+  int polls = 0, epochs_seen = 0;
+  train(m, [&](const EpochReport&) { ++epochs_seen; }, [&] { return epochs_seen >= 2 && ++polls > 1; });  // at step 2 of epoch 3
+  EXPECT_TRUE(fs::exists(m.out / "checkpoints" / "interrupted.pt"));
+  m.resume = true;
+  train(m, [](const EpochReport&) {}, [] { return false; });
+  EXPECT_FALSE(fs::exists(m.out / "checkpoints" / "interrupted.pt"));  // gone once an epoch ends after it
+  EXPECT_EQ(act_once(m.out), a);
+  std::vector<double> straight_losses, resumed_losses;
+  for (const auto& [run, out] : {std::pair{o.out, &straight_losses}, std::pair{m.out, &resumed_losses}}) {
+    std::ifstream metrics(run / "metrics.jsonl");
+    for (std::string line; std::getline(metrics, line);) out->push_back(nlohmann::json::parse(line).at("loss"));
+  }
+  EXPECT_EQ(resumed_losses, straight_losses);
 
   // A run is never replaced or resumed in another space.
   EXPECT_THROW(train(o, [](const EpochReport&) {}, [] { return false; }), std::runtime_error);
