@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's second command (and CI's): install, build, run every test, then
-# run the unit tests of the modules that do not link libtorch once more under
+# run the study through a private Slurm cluster (scripts/test-slurm.sh; in CI, or
+# with LOOKAT_SLURM_TESTS=1), run the unit tests of the modules that do not link libtorch once more under
 # AddressSanitizer and UndefinedBehaviorSanitizer (LOOKAT_SANITIZE_TESTS=0 skips
 # that), then fuzz the IK JSON-lines reader and the config loaders for
 # LOOKAT_FUZZ_SECONDS each (default 60; 0 skips).
@@ -11,6 +12,11 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "${LOOKAT_BUILD_DIR:-$root/build}"
 # Tests run one per core at a time, and each uses one thread.
 ctest --output-on-failure --timeout 900 -j "${LOOKAT_JOBS:-$(nproc)}"
+
+# The study through a real (private, one-node) Slurm: in CI, or when asked.
+if [ -n "${CI:-}" ] || [ "${LOOKAT_SLURM_TESTS:-0}" = 1 ]; then
+  "$root/scripts/test-slurm.sh" "${LOOKAT_BUILD_DIR:-$root/build}/lookat"
+fi
 
 if [ "${LOOKAT_SANITIZE_TESTS:-1}" = 1 ]; then
   asan="${LOOKAT_ASAN_BUILD_DIR:-$root/build-asan}"

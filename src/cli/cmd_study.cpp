@@ -1,10 +1,13 @@
 // `lookat study` (the comparative study from a config) and `lookat demo` (a
 // small study on the embedded default, the first thing a new user runs).
+#include <csignal>
+#include <cstdlib>
 #include <iostream>
 
 #include "cli/commands.h"
 #include "cli/interrupt.h"
 #include "cli/progress.h"
+#include "study/slurm.h"
 #include "study/study.h"
 
 namespace lookat::cli {
@@ -15,9 +18,12 @@ struct StudyArgs {
   std::vector<std::string> overrides;
   int workers = 0;  // 0: the config's
   bool force = false;
+  int cell = -1;    // --cell
+  bool report = false, slurm = false;
+  study::SlurmOptions slurm_options;
 };
 
-int run(const StudyArgs& a, const std::string& what) {
+study::StudyOptions study_options(const StudyArgs& a) {
   study::StudyOptions o;
   o.config = study::load_study_config(a.config);
   for (const auto& s : a.overrides) study::apply_study_override(o.config, s);
@@ -25,6 +31,41 @@ int run(const StudyArgs& a, const std::string& what) {
   if (a.workers > 0) o.config.workers = a.workers;
   o.out = a.out;
   o.force = a.force;
+  if ((a.cell >= 0) + a.report + a.slurm > 1) throw std::invalid_argument("choose one of --cell, --report and --slurm");
+  const study::SlurmOptions& so = a.slurm_options;
+  if (!a.slurm && (!so.partition.empty() || !so.time_limit.empty() || so.max_parallel != 0 || so.gpus_per_cell != 0 ||
+                   so.cpus_per_cell != study::SlurmOptions{}.cpus_per_cell || so.dry_run)) {
+    throw std::invalid_argument("--partition, --time, --max-parallel, --gpus-per-cell, --cpus-per-cell and --dry-run "
+                                "go with --slurm");
+  }
+  if (a.cell >= 0) {
+    o.part = study::StudyPart::cell;
+    o.cell = a.cell;
+    if (const char* cpus = std::getenv("SLURM_CPUS_PER_TASK")) o.threads = std::max(1, std::atoi(cpus));
+  }
+  if (a.report) o.part = study::StudyPart::report;
+  return o;
+}
+
+int submit(const StudyArgs& a) {
+  const study::SlurmSubmission s = study::submit_to_slurm(study_options(a), a.slurm_options);
+  std::cout << "wrote " << s.cells_script.string() << " (" << s.cells << " array tasks, one per cell) and "
+            << s.report_script.string() << "\n";
+  if (a.slurm_options.dry_run) {
+    std::cout << "not submitted (--dry-run); submit with:\n  jobid=$(sbatch --parsable " << s.cells_script.string()
+              << ")\n  sbatch --dependency=afterok:$jobid " << s.report_script.string() << "\n";
+  } else {
+    std::cout << "submitted: cells job " << s.cells_job << ", report job " << s.report_job
+              << " (after every cell succeeds)\n  squeue -j " << s.cells_job << "," << s.report_job
+              << "      logs: " << (s.cells_script.parent_path() / "logs").string()
+              << "\n  the report by hand, any time: bash " << s.report_script.string() << "\n";
+  }
+  return 0;
+}
+
+int run(const StudyArgs& a, const std::string& what) {
+  if (a.slurm) return submit(a);
+  const study::StudyOptions o = study_options(a);
   install_interrupt_handler();
   std::unique_ptr<Progress> bar;
   int last_done = 0;
@@ -54,7 +95,17 @@ int run(const StudyArgs& a, const std::string& what) {
   if (r.interrupted) {
     std::cerr << "stopped; every finished stage is kept in " << o.out.string()
               << "; run the same command again to continue\n";
+    // Slurm's warning or a preemption: this array task goes back in the queue.
+    const int signal = interrupt_signal();
+    if (o.part == study::StudyPart::cell && (signal == SIGUSR1 || signal == SIGTERM)) {
+      const std::string requeued = study::requeue_this_array_task();
+      if (!requeued.empty()) std::cerr << requeued << "\n";
+    }
     return 130;
+  }
+  if (o.part == study::StudyPart::cell) {
+    std::cout << "cell " << o.cell << " done; the report job (or lookat study ... --report) writes REPORT.md\n";
+    return 0;
   }
   std::cout << "\n" << r.table << "\nReport: " << r.report.string() << " (" << r.stages_run << " stages run, "
             << r.stages_reused << " reused)\n";
@@ -83,6 +134,17 @@ void add_study_commands(CLI::App& app, Action& action) {
   cmd->add_option("--config", a->config, "embedded config (" + names + ") or a .yaml file")->capture_default_str();
   cmd->add_option("--out", a->out, "study folder (default: study-<config>)");
   add_common(cmd, *a);
+  cmd->add_option("--cell", a->cell, "run only cell I of the config's cells (0-based), as a cluster's array task does")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_flag("--report", a->report, "only write REPORT.md of what is finished (and export finished tasks' best policies)");
+  cmd->add_flag("--slurm", a->slurm, "write slurm/ in the study folder and submit it: one array task per cell, then the report");
+  auto& so = a->slurm_options;
+  cmd->add_option("--partition", so.partition, "with --slurm: the partition");
+  cmd->add_option("--time", so.time_limit, "with --slurm: each array task's time limit (HH:MM:SS or D-HH:MM:SS)");
+  cmd->add_option("--max-parallel", so.max_parallel, "with --slurm: array tasks at once (0: no limit)")->capture_default_str();
+  cmd->add_option("--gpus-per-cell", so.gpus_per_cell, "with --slurm: GPUs per array task")->capture_default_str();
+  cmd->add_option("--cpus-per-cell", so.cpus_per_cell, "with --slurm: CPU cores per array task")->capture_default_str();
+  cmd->add_flag("--dry-run", so.dry_run, "with --slurm: write the scripts, submit nothing");
   cmd->callback([&action, a] {
     action = [a] {
       StudyArgs args = *a;

@@ -136,8 +136,10 @@ void add_train_command(CLI::App& app, Action& action) {
           interrupt_requested);
       if (r.interrupted) {
         if (leader) {
-          std::cerr << "\nstopped after epoch " << r.epochs_done << "; its checkpoint is in " << o->out.string()
-                    << "/checkpoints; rerun with --resume --out " << o->out.string() << " to continue\n";
+          std::cerr << "\nstopped " << (r.mid_epoch ? "in epoch " + std::to_string(r.epochs_done + 1) + ", its steps so far kept in "
+                                                   : "after epoch " + std::to_string(r.epochs_done) + ", kept in ")
+                    << (o->out / "checkpoints" / (r.mid_epoch ? "interrupted.pt" : "latest.pt")).string()
+                    << "; rerun with --resume --out " << o->out.string() << " to continue\n";
         }
         return 130;
       }

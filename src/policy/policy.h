@@ -72,6 +72,7 @@ struct EpochReport {
 
 struct TrainResult {
   bool interrupted = false;
+  bool mid_epoch = false;  ///< interrupted with steps of the next epoch kept (checkpoints/interrupted.pt)
   int epochs_done = 0;
   double final_loss = 0;
 };

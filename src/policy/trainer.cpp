@@ -196,6 +196,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                          earlier_seconds + std::chrono::duration<double>(Clock::now() - t0).count()};
           save_checkpoint(interrupted, model, ema, optimizer, mid);
         }
+        result.mid_epoch = k > 0;
         result.interrupted = true;
         return result;
       }

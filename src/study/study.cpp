@@ -27,6 +27,7 @@
 #include "robot/mjcf.h"
 #include "spaces/spaces.h"
 #include "study/child_process.h"
+#include "study/stage_lock.h"
 
 namespace lookat::study {
 namespace fs = std::filesystem;
@@ -210,6 +211,9 @@ class Study {
   analysis::StudyReport gather() const;
   analysis::StudyReport write_report() {
     const std::lock_guard lock(report_mutex_);  // cells finish in parallel; one writer at a time
+    // One cell of a cluster's study leaves the report to the report job:
+    // runners on several hosts would overwrite each other's plots.
+    if (o_.part == StudyPart::cell) return {};
     analysis::StudyReport report = gather();
     analysis::write_report(o_.out, report);
     return report;
@@ -240,15 +244,51 @@ class Study {
       work_done_ += cost;
       if (reused) work_reused_ += cost;
       (reused ? result_.stages_reused : result_.stages_run) += 1;
-      if (!reused) {
-        timings_[stage] = seconds;
-        data::write_file_atomically(o_.out / "timings.json", timings_.dump(2) + "\n", true);
-      }
+      if (!reused) record_timing(stage, seconds);
     }
     event(stage + (reused ? " (done before)" : " done"));
     if (!reused) data::kill_point("study-stage");
   }
   bool stopping() const { return stop_(); }
+
+  /// Runs `work` holding the stage's lock (study/stage_lock.h): what another
+  /// runner finished meanwhile is then found on disk and reused.
+  void locked(const std::string& name, const std::function<void()>& work) {
+    const auto lock = StageLock::acquire(o_.out / "locks" / (name + ".lock"), stop_, [&](const std::string& holder) {
+      event(name + ": waiting for " + holder + ", who runs it");
+    });
+    if (!lock) throw Interrupted{};
+    work();
+  }
+  /// timings.json merged with what other runners of the study wrote (callers hold mutex_).
+  void record_timing(const std::string& stage, double seconds) {
+    const fs::path file = o_.out / "timings.json";
+    const auto lock = StageLock::acquire(o_.out / "locks" / "timings.lock", [] { return false; }, [](const std::string&) {});
+    if (fs::exists(file)) {
+      const auto stored = data::read_json_file<nlohmann::ordered_json>(file, "delete it to rerun the study's timings from here on");
+      for (const auto& [name, value] : stored.items()) {
+        if (!timings_.contains(name)) timings_[name] = value;
+      }
+    }
+    timings_[stage] = seconds;
+    data::write_file_atomically(file, timings_.dump(2) + "\n", true);
+  }
+  /// The datasets a cell needs: its own, and the one of its task's spectra.
+  std::vector<Dataset> datasets_of(const Cell& c) const {
+    std::vector<Dataset> out{{c.task, c.camera}};
+    const std::string& spectra = cells_of(c.task).front().camera;
+    if (spectra != c.camera) out.push_back({c.task, spectra});
+    return out;
+  }
+  static std::string dataset_name(const Dataset& d) { return d.task + camera_suffix(d.camera); }
+  /// Whether every evaluation of a task's cells is done.
+  bool task_finished(const analysis::TaskResult& t) const {
+    for (const analysis::CellResult& c : t.cells) {
+      if (c.evals.size() != c_.eval_epochs(t.task).size()) return false;
+    }
+    return !t.cells.empty();
+  }
+  void run_all();
 
   const StudyOptions& o_;
   const StudyConfig& c_;
@@ -291,6 +331,18 @@ void Study::prepare() {
       return std::string();  // damaged or from an unknown version: another configuration
     }
   };
+  if (o_.part == StudyPart::cell || o_.part == StudyPart::report) {
+    // The parts of a cluster's study run on the folder its prepare step made.
+    if (!fs::exists(config)) {
+      throw std::runtime_error(o_.out.string() + " holds no study.yaml: prepare the study first (lookat study --slurm, "
+                               "or a local lookat study run)");
+    }
+    if (o_.force) throw std::invalid_argument("--force cannot be used with --cell or --report");
+  }
+  if (o_.part == StudyPart::cell && (o_.cell < 0 || o_.cell >= static_cast<int>(cells_.size()))) {
+    throw std::invalid_argument("--cell " + std::to_string(o_.cell) + " is out of range: this study has " +
+                                std::to_string(cells_.size()) + " cells, numbered 0 to " + std::to_string(cells_.size() - 1));
+  }
   if (fs::exists(config) && stored_yaml() != yaml) {
     if (!o_.force) {
       throw std::runtime_error(o_.out.string() + " holds a study with another configuration (see its study.yaml); "
@@ -302,7 +354,11 @@ void Study::prepare() {
   for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
   data::write_file_atomically(config, yaml, true);
   if (fs::exists(o_.out / "timings.json")) timings_ = data::read_json_file<nlohmann::ordered_json>(o_.out / "timings.json", "delete it to rerun the study's timings from here on");
-  program_ = freeze_program(o_.program, o_.out / "bin" / "lookat");
+  // The parts run the copy the prepare step froze (copying it again while
+  // other parts run it would race); a whole study freezes its own.
+  const fs::path frozen = o_.out / "bin" / "lookat";
+  const bool part_of_many = o_.part == StudyPart::cell || o_.part == StudyPart::report;
+  program_ = part_of_many && fs::exists(frozen) ? frozen : freeze_program(o_.program, frozen);
 }
 
 void Study::collect(const Dataset& d) {
@@ -541,39 +597,66 @@ analysis::StudyReport Study::gather() const {
   return r;
 }
 
+void Study::run_all() {
+  for (const Dataset& d : datasets()) locked("collect_" + dataset_name(d), [&] { collect(d); });
+  for (const auto& task : c_.tasks) {
+    if (!cells_of(task).empty()) locked("freq_" + task, [&] { frequency(task); });
+  }
+  // Cells in parallel: each worker takes the next cell; libtorch threads are shared out.
+  const std::vector<Cell>& cells = cells_;
+  const int workers = std::min<int>(c_.workers, static_cast<int>(cells.size()));
+  const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers);
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false}, interrupted{false};
+  std::string error;
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) {
+    pool.emplace_back([&] {
+      for (size_t i; !failed && !interrupted && (i = next++) < cells.size();) {
+        try {
+          locked("cell_" + cell_name(cells[i]), [&] { cell(cells[i], threads); });
+        } catch (const Interrupted&) {
+          interrupted = true;
+        } catch (const std::exception& e) {
+          const std::lock_guard lock(mutex_);
+          if (!failed.exchange(true)) error = e.what();
+        }
+      }
+    });
+  }
+  for (auto& t : pool) t.join();
+  if (failed) throw std::runtime_error(error);
+  if (interrupted) throw Interrupted{};
+  for (const analysis::TaskResult& t : gather().tasks) locked("export_" + t.task, [&] { export_best(t); });
+}
+
 StudyResult Study::run() {
   prepare();
+  if (o_.part == StudyPart::prepare) return result_;
   try {
-    for (const Dataset& d : datasets()) collect(d);
-    for (const auto& task : c_.tasks) {
-      if (!cells_of(task).empty()) frequency(task);
-    }
-    // Cells in parallel: each worker takes the next cell; libtorch threads are shared out.
-    const std::vector<Cell>& cells = cells_;
-    const int workers = std::min<int>(c_.workers, static_cast<int>(cells.size()));
-    const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers);
-    std::atomic<size_t> next{0};
-    std::atomic<bool> failed{false}, interrupted{false};
-    std::string error;
-    std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) {
-      pool.emplace_back([&] {
-        for (size_t i; !failed && !interrupted && (i = next++) < cells.size();) {
-          try {
-            cell(cells[i], threads);
-          } catch (const Interrupted&) {
-            interrupted = true;
-          } catch (const std::exception& e) {
-            const std::lock_guard lock(mutex_);
-            if (!failed.exchange(true)) error = e.what();
-          }
+    switch (o_.part) {
+      case StudyPart::all:
+      case StudyPart::prepare:
+        run_all();
+        break;
+      case StudyPart::cell: {
+        const Cell& c = cells_.at(static_cast<size_t>(o_.cell));
+        for (const Dataset& d : datasets_of(c)) locked("collect_" + dataset_name(d), [&] { collect(d); });
+        locked("freq_" + c.task, [&] { frequency(c.task); });
+        const int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        locked("cell_" + cell_name(c), [&] { cell(c, threads); });
+        break;
+      }
+      case StudyPart::report:
+        // T of the ablation is read from the data, as a run of the whole study does.
+        for (const Dataset& d : datasets()) {
+          if (fs::exists(dataset(d.task, d.camera))) locked("collect_" + dataset_name(d), [&] { collect(d); });
         }
-      });
+        for (const analysis::TaskResult& t : gather().tasks) {
+          if (task_finished(t)) locked("export_" + t.task, [&] { export_best(t); });
+        }
+        break;
     }
-    for (auto& t : pool) t.join();
-    if (failed) throw std::runtime_error(error);
-    if (interrupted) throw Interrupted{};
-    for (const analysis::TaskResult& t : gather().tasks) export_best(t);
   } catch (const Interrupted&) {
     result_.interrupted = true;
   }

@@ -15,6 +15,7 @@
 //   <out>/freq/<task>/                 spectrum.csv, hfc.json, heatmap.png
 //   <out>/runs/<task>_<space>/         training run; eval/<epoch>/summary.json
 //   <out>/logs/                        one log per child process
+//   <out>/locks/                       a lock per stage while it runs (study/stage_lock.h)
 //   <out>/timings.json                 wall time of every finished stage
 //   <out>/success_<task>.png           success versus epochs (Fig. 3)
 //   <out>/REPORT.md                    rewritten after every evaluation (marked partial until the end)
@@ -28,11 +29,23 @@
 
 namespace lookat::study {
 
+/// What of a study one invocation does: all of it, or the parts a cluster's
+/// jobs share out (study/slurm.h).
+enum class StudyPart {
+  all,      ///< every stage, cells side by side in `workers`
+  prepare,  ///< check and fix the configuration, freeze the binary; no stage
+  cell,     ///< one cell: its datasets and spectra if missing, its training and evaluations
+  report,   ///< the report of what is finished, and the best policies of finished tasks
+};
+
 struct StudyOptions {
   std::filesystem::path out;
   StudyConfig config;
   std::filesystem::path program = "/proc/self/exe";  ///< the lookat binary the children run
   bool force = false;  ///< start again over an existing study with another configuration
+  StudyPart part = StudyPart::all;
+  int cell = -1;       ///< with StudyPart::cell: its index in the config's cell list
+  int threads = 0;     ///< with StudyPart::cell: libtorch threads (0: every core)
 };
 
 struct StudyEvent {
