@@ -28,9 +28,44 @@ if(LOOKAT_FUZZ)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(NLopt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+
+# policy: the settings (no libtorch) ...
+find_package(yaml-cpp REQUIRED)
+# Embeds configs/<folder>/*.yaml in a generated header, so the binary needs no files at run time.
+function(lookat_embed_yaml folder header namespace array)
+  file(GLOB files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/${folder}/*.yaml)
+  add_custom_command(OUTPUT ${header}
+    COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_SOURCE_DIR}/configs/${folder} -DOUT=${header}
+            -DNAMESPACE=${namespace} -DARRAY=${array} -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
+    DEPENDS ${files} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
+    COMMENT "Embedding configs/${folder}")
+endfunction()
+set(LOOKAT_PRESETS_HEADER ${CMAKE_BINARY_DIR}/generated/policy/presets.h)
+lookat_embed_yaml(policy ${LOOKAT_PRESETS_HEADER} lookat::policy kPresets)
+add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp src/policy/yaml_settings.cpp
+  ${LOOKAT_PRESETS_HEADER})
+target_include_directories(lookat_policy_config PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
+
+# The networks, the only sources that include libtorch besides the rest of
+# policy below; with the settings, all a GPU machine needs (LOOKAT_POLICY_ONLY).
+# A CUDA libtorch: -DTorch_DIR=.../share/cmake/Torch (scripts/build.sh: LOOKAT_TORCH_DIR).
+find_package(Torch REQUIRED)
+add_library(lookat_policy_core src/policy/network.cpp src/policy/diffusion.cpp src/policy/bench.cpp src/policy/gpu_check.cpp)
+target_link_libraries(lookat_policy_core PUBLIC lookat_policy_config ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
+target_compile_options(lookat_policy_core PRIVATE -Wno-unused-parameter)
+add_executable(lookat-gpu-check src/cli/gpu_check_main.cpp)
+target_link_libraries(lookat-gpu-check PRIVATE lookat_policy_core CLI11::CLI11)
+set_target_properties(lookat-gpu-check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+option(LOOKAT_POLICY_ONLY "Build only the policy's networks and lookat-gpu-check: no simulator, IK or datasets" OFF)
+if(LOOKAT_POLICY_ONLY)
+  return()
+endif()
+
+find_package(NLopt REQUIRED)
 
 # Each module is one library that links only the modules it uses; the graph has no cycles.
 add_library(lookat_geometry src/geometry/rotation.cpp)
@@ -71,34 +106,14 @@ add_library(lookat_expert src/expert/expert.cpp src/expert/collect.cpp)
 target_link_libraries(lookat_expert PUBLIC lookat_sim lookat_ik lookat_data PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(lookat_expert PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
 
-# policy: the settings (no libtorch) ...
-find_package(yaml-cpp REQUIRED)
-# Embeds configs/<folder>/*.yaml in a generated header, so the binary needs no files at run time.
-function(lookat_embed_yaml folder header namespace array)
-  file(GLOB files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/${folder}/*.yaml)
-  add_custom_command(OUTPUT ${header}
-    COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_SOURCE_DIR}/configs/${folder} -DOUT=${header}
-            -DNAMESPACE=${namespace} -DARRAY=${array} -P ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
-    DEPENDS ${files} ${CMAKE_SOURCE_DIR}/cmake/embed_presets.cmake
-    COMMENT "Embedding configs/${folder}")
-endfunction()
-set(LOOKAT_PRESETS_HEADER ${CMAKE_BINARY_DIR}/generated/policy/presets.h)
-lookat_embed_yaml(policy ${LOOKAT_PRESETS_HEADER} lookat::policy kPresets)
-add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp src/policy/yaml_settings.cpp
-  ${LOOKAT_PRESETS_HEADER})
-target_include_directories(lookat_policy_config PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
-
 # observation: what the policy sees in each mode, from a dataset frame or a live world.
 add_library(lookat_observation src/observation/observation.cpp)
 target_link_libraries(lookat_observation PUBLIC lookat_policy_config lookat_spaces)
 
-# ... and the networks, the only sources that include libtorch.
-find_package(Torch REQUIRED)
-add_library(lookat_policy src/policy/network.cpp src/policy/diffusion.cpp src/policy/bench.cpp
-  src/policy/corpus.cpp src/policy/batches.cpp src/policy/run_files.cpp src/policy/trainer.cpp src/policy/policy.cpp
-  src/policy/ranks.cpp src/policy/data_parallel.cpp)
-target_link_libraries(lookat_policy PUBLIC lookat_policy_config lookat_observation PRIVATE lookat_data ${TORCH_LIBRARIES}
+# ... training on datasets, data-parallel ranks and the inference policy.
+add_library(lookat_policy src/policy/corpus.cpp src/policy/batches.cpp src/policy/run_files.cpp
+  src/policy/trainer.cpp src/policy/policy.cpp src/policy/ranks.cpp src/policy/data_parallel.cpp)
+target_link_libraries(lookat_policy PUBLIC lookat_policy_core lookat_observation PRIVATE lookat_data ${TORCH_LIBRARIES}
   nlohmann_json::nlohmann_json)
 # USE_C10D_GLOO: Debian's libtorch is built with Gloo; its c10d headers declare
 # ProcessGroupGloo only with this set (and need libgloo-dev's headers).

@@ -36,6 +36,11 @@ add_dependencies(test_cli lookat)
 # The CLI tests drive the real binary.
 target_compile_definitions(test_cli PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>")
 
+# The GPU check's own path, run on the CPU (on a CUDA machine: scripts/gpu-check.sh).
+add_test(NAME Policy.GpuCheckPassesOnTheCpu
+         COMMAND $<TARGET_FILE:lookat-gpu-check> --preset tiny --obs image --image 32 --batch 8 --allow-cpu)
+set_tests_properties(Policy.GpuCheckPassesOnTheCpu PROPERTIES PASS_REGULAR_EXPRESSION "\"passed\":true")
+
 # The dataset as h5py (and so robomimic) users read it.
 add_test(NAME Data.H5pyReadsTheDataset
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/h5py_reads_dataset.py $<TARGET_FILE:lookat>)

@@ -31,16 +31,7 @@ void add_bench_policy_command(CLI::App& bench, Action& action) {
       if (!obs->empty()) config.obs = policy::parse_obs_mode(*obs);
       for (const auto& o : *overrides) policy::apply_override(config, o);
       const policy::BenchResult r = policy::bench(config, *preset, *batch, 10, *image);
-      const nlohmann::json j = {{"preset", r.preset},
-                                {"obs", r.obs},
-                                {"params", r.params},
-                                {"train_samples_per_s", std::round(r.train_samples_per_s * 10) / 10},
-                                {"infer_ms_ddim", std::round(r.infer_ms_ddim * 100) / 100},
-                                {"ddim_steps", r.ddim_steps},
-                                {"infer_ms_ddpm", std::round(r.infer_ms_ddpm * 100) / 100},
-                                {"batch", r.batch},
-                                {"image_size", r.image_size},
-                                {"threads", r.threads}};
+      const nlohmann::json j = nlohmann::json::parse(policy::to_json(r));
       if (*json_out) {
         std::cout << j.dump() << std::endl;
       } else {

@@ -1,4 +1,6 @@
 #include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "policy/diffusion.h"
 #include "policy/policy.h"
@@ -66,15 +68,32 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   model->eval();
   const torch::Tensor one_image = images.defined() ? images.slice(0, 0, 1) : torch::Tensor();
   const torch::Tensor one_state = states.slice(0, 0, 1);
-  model->sample(one_image, one_state, true, c.ddim_steps);
+  // .cpu(): on a GPU, a chunk is done when it is back on the host (a no-op on the CPU).
+  (void)model->sample(one_image, one_state, true, c.ddim_steps).cpu();
   const int repeats = 10;
   t0 = Clock::now();
-  for (int i = 0; i < repeats; ++i) model->sample(one_image, one_state, true, c.ddim_steps);
+  for (int i = 0; i < repeats; ++i) (void)model->sample(one_image, one_state, true, c.ddim_steps).cpu();
   r.infer_ms_ddim = ms_since(t0) / repeats;
   t0 = Clock::now();
-  model->sample(one_image, one_state, false, c.ddim_steps);
+  (void)model->sample(one_image, one_state, false, c.ddim_steps).cpu();
   r.infer_ms_ddpm = ms_since(t0);
+  r.device = to_string(c.device);
   return r;
+}
+
+std::string to_json(const BenchResult& r) {
+  return nlohmann::json{{"preset", r.preset},
+                        {"obs", r.obs},
+                        {"params", r.params},
+                        {"train_samples_per_s", std::round(r.train_samples_per_s * 10) / 10},
+                        {"infer_ms_ddim", std::round(r.infer_ms_ddim * 100) / 100},
+                        {"ddim_steps", r.ddim_steps},
+                        {"infer_ms_ddpm", std::round(r.infer_ms_ddpm * 100) / 100},
+                        {"batch", r.batch},
+                        {"image_size", r.image_size},
+                        {"threads", r.threads},
+                        {"device", r.device}}
+      .dump();
 }
 
 }  // namespace lookat::policy

@@ -23,11 +23,31 @@ struct BenchResult {
   int batch = 0;
   int threads = 0;
   int image_size = 0;            ///< 0 without images
+  std::string device = "cpu";
 };
 
 /// \brief Trains and samples on synthetic data of the right shapes: robot state
 /// and actions of `dim` (10: L_E), image_size x image_size images in image mode.
 BenchResult bench(const PolicyConfig& config, const std::string& preset_name, int batch, int dim, int image_size);
+
+/// \brief The result as one JSON object (bench policy --json; the GPU check):
+/// rates to 0.1 samples/s, times to 0.01 ms.
+std::string to_json(const BenchResult& result);
+
+/// What scripts/gpu-check.sh asks of a CUDA machine (lookat-gpu-check).
+struct GpuCheckOptions {
+  std::string preset = "paper";
+  std::string obs = "image";
+  int image_size = 96;
+  int batch = 64;
+  int train_steps = 20;  ///< short training on the GPU, on one synthetic batch
+  bool allow_cpu = false;  ///< without CUDA, run the same checks on the CPU (a test of the check itself)
+};
+/// \brief On the first CUDA device: one batch's loss and gradients against
+/// the CPU's from the same weights and draws, a short training whose loss
+/// must fall, and the benchmark. Returns the JSON report; throws naming the
+/// problem when there is no CUDA (unless allow_cpu) or a check fails.
+std::string gpu_check(const GpuCheckOptions& options);
 
 /// \brief Parameters of the model a configuration builds (for the given dims).
 long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, int image_size);
