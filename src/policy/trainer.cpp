@@ -123,7 +123,11 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   const Shapes shapes{static_cast<int>(corpus.states.cols()), static_cast<int>(corpus.actions.cols()),
                       corpus.image_height, corpus.image_width};
 
-  DiffusionPolicy model(config, shapes), ema(config, shapes);
+  // Ranks on CUDA without a device index each take their machine's
+  // LOCAL_RANK-th GPU (the run's settings keep "cuda").
+  PolicyConfig placed = config;
+  if (placed.device.cuda && placed.device.index < 0 && o.ranks.distributed()) placed.device.index = o.ranks.local_rank;
+  DiffusionPolicy model(placed, shapes), ema(placed, shapes);
   torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));
   {
     torch::NoGradGuard no_grad;
