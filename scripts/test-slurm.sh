@@ -89,7 +89,7 @@ export SLURM_CONF="$work/slurm.conf"
 slurmctld -c
 for _ in $(seq 50); do [ -s "$work/slurmctld.pid" ] && break; sleep 0.2; done
 pids+=("$(cat "$work/slurmctld.pid")")
-slurmd
+slurmd -N localhost  # the node of slurm.conf, whatever this host is called
 for _ in $(seq 50); do [ -s "$work/slurmd.pid" ] && break; sleep 0.2; done
 pids+=("$(cat "$work/slurmd.pid")")
 for _ in $(seq 60); do sinfo -h -o %t 2>/dev/null | grep -q idle && break; sleep 1; done
