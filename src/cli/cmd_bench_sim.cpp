@@ -39,10 +39,16 @@ void add_bench_sim_command(CLI::App& bench, Action& action) {
       t0 = Clock::now();
       for (int i = 0; i < kFrames; ++i) world.render(sim::View::ego, 96, 96);
       const double render_ms = 1e3 * seconds_since(t0) / kFrames;
-      // The visible observation: a segmentation pass and the keypoints' features.
+      // The visible observation: a segmentation pass and the keypoints'
+      // features. The world caches its segmentation per state, so each frame
+      // follows a control step, whose time (measured above) is taken off.
       t0 = Clock::now();
-      for (int i = 0; i < kFrames; ++i) world.visible_state();
-      const double visible_ms = 1e3 * seconds_since(t0) / kFrames;
+      for (int i = 0; i < kFrames; ++i) {
+        world.step(hold);
+        world.visible_state();
+      }
+      const double step_ms = 1e3 * sim::kSubsteps / physics_per_s;
+      const double visible_ms = 1e3 * seconds_since(t0) / kFrames - step_ms;
       // Full control steps: the expert's Look-At IK, 10 substeps, one ego render.
       expert::Expert expert(world.model());
       long steps = 0;
