@@ -98,8 +98,15 @@ int run(const StudyArgs& a, const std::string& what) {
     // Slurm's warning or a preemption: this array task goes back in the queue.
     const int signal = interrupt_signal();
     if (o.part == study::StudyPart::cell && (signal == SIGUSR1 || signal == SIGTERM)) {
-      const std::string requeued = study::requeue_this_array_task();
-      if (!requeued.empty()) std::cerr << requeued << "\n";
+      // A preemption may already have requeued it: then scontrol refuses, and
+      // that is not this stop's failure.
+      try {
+        const std::string requeued = study::requeue_this_array_task();
+        if (!requeued.empty()) std::cerr << requeued << "\n";
+      } catch (const std::exception& e) {
+        std::cerr << "could not requeue this array task (" << e.what() << "); if it is not pending again, "
+                  << "resubmit it with scontrol requeue <array>_<task>\n";
+      }
     }
     return 130;
   }
