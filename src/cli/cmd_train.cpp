@@ -38,6 +38,22 @@ std::uint16_t free_loopback_port() {
   return ntohs(address.sin_port);
 }
 
+// What each local rank runs: this command line as given, less --nproc.
+std::vector<std::string> command_line_without_nproc() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::vector<std::string> given;
+  for (std::string arg; std::getline(in, arg, '\0');) given.push_back(arg);
+  std::vector<std::string> args;
+  for (size_t i = 1; i < given.size(); ++i) {  // [0] is the program
+    if (given[i] == "--nproc") {
+      ++i;  // and its value
+    } else if (given[i].rfind("--nproc=", 0) != 0) {
+      args.push_back(given[i]);
+    }
+  }
+  return args;
+}
+
 // --nproc N: this process starts N ranks of itself on this machine and waits.
 int launch_local_ranks(int nproc, const std::vector<std::string>& rank_args) {
   if (policy::ranks_from_environment().distributed()) {
@@ -104,15 +120,7 @@ void add_train_command(CLI::App& app, Action& action) {
       const std::string preset_stem = std::filesystem::path(*preset).stem().string();
       o->out = out->empty() ? std::filesystem::path("runs") / (o->data.stem().string() + "_" + o->space + "_" + preset_stem)
                             : std::filesystem::path(*out);
-      if (*nproc > 1) {
-        std::vector<std::string> rank_args{"train", "--data", o->data.string(), "--space", o->space, "--preset", *preset,
-                                           "--out", o->out.string()};
-        if (*epochs > 0) rank_args.insert(rank_args.end(), {"--epochs", std::to_string(*epochs)});
-        if (o->resume) rank_args.push_back("--resume");
-        if (o->force) rank_args.push_back("--force");
-        rank_args.insert(rank_args.end(), overrides->begin(), overrides->end());
-        return launch_local_ranks(*nproc, rank_args);
-      }
+      if (*nproc > 1) return launch_local_ranks(*nproc, command_line_without_nproc());
       o->ranks = policy::ranks_from_environment();
       const bool leader = o->ranks.rank == 0;  // only rank 0 speaks of progress
       install_interrupt_handler();
@@ -138,7 +146,7 @@ void add_train_command(CLI::App& app, Action& action) {
         if (leader) {
           std::cerr << "\nstopped " << (r.mid_epoch ? "in epoch " + std::to_string(r.epochs_done + 1) + ", its steps so far kept in "
                                                    : "after epoch " + std::to_string(r.epochs_done) + ", kept in ")
-                    << (o->out / "checkpoints" / (r.mid_epoch ? "interrupted.pt" : "latest.pt")).string()
+                    << (r.mid_epoch ? policy::interrupted_checkpoint(o->out) : policy::latest_checkpoint(o->out)).string()
                     << "; rerun with --resume --out " << o->out.string() << " to continue\n";
         }
         return 130;

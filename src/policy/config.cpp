@@ -263,6 +263,17 @@ long steps_per_epoch(const PolicyConfig& config, long windows) {
   return (windows + config.batch_size - 1) / config.batch_size;
 }
 
+std::filesystem::path epoch_checkpoint(const std::filesystem::path& run_dir, int epoch) {
+  return run_dir / "checkpoints" / ("epoch_" + std::to_string(epoch) + ".pt");
+}
+std::filesystem::path latest_checkpoint(const std::filesystem::path& run_dir) { return run_dir / "checkpoints" / "latest.pt"; }
+std::filesystem::path interrupted_checkpoint(const std::filesystem::path& run_dir) {
+  return run_dir / "checkpoints" / "interrupted.pt";
+}
+bool can_resume(const std::filesystem::path& run_dir) {
+  return std::filesystem::exists(latest_checkpoint(run_dir)) || std::filesystem::exists(interrupted_checkpoint(run_dir));
+}
+
 std::string to_yaml(const PolicyConfig& c) {
   YAML::Emitter out;
   out << YAML::BeginMap;

@@ -4,6 +4,7 @@
 // out-of-range values are errors that name the key.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -86,5 +87,14 @@ void validate(const PolicyConfig& config);
 long steps_per_epoch(const PolicyConfig& config, long windows);
 /// \brief The resolved configuration as YAML (what a run directory stores).
 std::string to_yaml(const PolicyConfig& config);
+
+/// A run directory's checkpoints: every checkpoint_every-th epoch's
+/// (epoch_N.pt), the last finished epoch's (latest.pt), and, after a stop
+/// mid-epoch, the epoch so far (interrupted.pt).
+std::filesystem::path epoch_checkpoint(const std::filesystem::path& run_dir, int epoch);
+std::filesystem::path latest_checkpoint(const std::filesystem::path& run_dir);
+std::filesystem::path interrupted_checkpoint(const std::filesystem::path& run_dir);
+/// \brief Whether `train --resume` has a checkpoint of the run to continue from.
+bool can_resume(const std::filesystem::path& run_dir);
 
 }  // namespace lookat::policy

@@ -3,6 +3,7 @@
 // chunks out; and the export that writes such a policy.
 #include <unistd.h>
 
+#include <charconv>
 #include <stdexcept>
 #include <string_view>
 
@@ -105,7 +106,13 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
     }
     s.epoch = load_weights(weights, (dir / s.about.at("weights").at("file").get<std::string>()).string(), s.model);
   } else {
-    const fs::path file = dir / "checkpoints" / (checkpoint == "latest" ? "latest.pt" : "epoch_" + checkpoint + ".pt");
+    int epoch = 0;
+    const bool numbered = std::from_chars(checkpoint.data(), checkpoint.data() + checkpoint.size(), epoch).ptr ==
+                          checkpoint.data() + checkpoint.size();
+    if (checkpoint != "latest" && (!numbered || epoch < 1)) {
+      throw std::invalid_argument("checkpoint '" + checkpoint + "' is neither latest nor an epoch number");
+    }
+    const fs::path file = checkpoint == "latest" ? latest_checkpoint(dir) : epoch_checkpoint(dir, epoch);
     if (!fs::exists(file)) throw std::runtime_error("no checkpoint " + file.string());
     DiffusionPolicy trained(s.config, s.shapes);
     s.epoch = load_checkpoint(file, trained, &s.model, nullptr).epoch;

@@ -46,7 +46,7 @@ double learning_rate(const PolicyConfig& c, long step, long total_steps) {
 
 // A resumed run must be the run it continues: same space, same settings.
 void check_resumable(const TrainOptions& o) {
-  if (!fs::exists(o.out / "checkpoints" / "latest.pt") && !fs::exists(o.out / "checkpoints" / "interrupted.pt")) {
+  if (!can_resume(o.out)) {
     throw std::runtime_error(o.out.string() + " has no checkpoint to resume from");
   }
   const nlohmann::json run = read_json(o.out / "run.json");
@@ -84,9 +84,9 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   validate(config);
   device_of(config);  // no CUDA here: say so before any work
   const spaces::Space& space = spaces::by_name(o.space);
-  const fs::path latest = o.out / "checkpoints" / "latest.pt";
+  const fs::path latest = latest_checkpoint(o.out);
   // Written when a stop comes mid-epoch, removed once an epoch ends after it.
-  const fs::path interrupted = o.out / "checkpoints" / "interrupted.pt";
+  const fs::path interrupted = interrupted_checkpoint(o.out);
   if (config.batch_size < o.ranks.world_size) {
     throw std::invalid_argument("batch_size " + std::to_string(config.batch_size) + " is smaller than the " +
                                 std::to_string(o.ranks.world_size) + " ranks: each rank needs a share of the batch");
@@ -235,7 +235,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                 << "\n";
       }
       if (epoch % config.checkpoint_every == 0 || epoch == config.epochs) {
-        save_checkpoint(o.out / "checkpoints" / ("epoch_" + std::to_string(epoch) + ".pt"), model, ema, optimizer, at);
+        save_checkpoint(epoch_checkpoint(o.out, epoch), model, ema, optimizer, at);
       }
       save_checkpoint(latest, model, ema, optimizer, at);
       fs::remove(interrupted);

@@ -1,6 +1,8 @@
 #include "study/slurm.h"
 
+#include <charconv>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <regex>
 #include <sstream>
@@ -118,6 +120,19 @@ SlurmSubmission submit_to_slurm(const StudyOptions& study, const SlurmOptions& s
       command_output("sbatch --parsable --dependency=afterok:" + r.cells_job + " " + quoted(r.report_script.string())));
   data::write_file_atomically(dir / "jobs.txt", "cells " + r.cells_job + "\nreport " + r.report_job + "\n", true);
   return r;
+}
+
+int slurm_cpus_per_task() {
+  const char* text = std::getenv("SLURM_CPUS_PER_TASK");
+  if (!text) return 0;
+  int value = 0;
+  const char* end = text + std::strlen(text);
+  const auto [stop, error] = std::from_chars(text, end, value);
+  if (error != std::errc() || stop != end || value < 1 || value > 4096) {
+    throw std::invalid_argument(std::string("the environment variable SLURM_CPUS_PER_TASK=") + text +
+                                " must be a count of CPUs in [1, 4096]");
+  }
+  return value;
 }
 
 std::string requeue_this_array_task() {

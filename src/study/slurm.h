@@ -38,4 +38,8 @@ SlurmSubmission submit_to_slurm(const StudyOptions& study, const SlurmOptions& s
 /// empty string outside an array task.
 std::string requeue_this_array_task();
 
+/// \brief The CPUs Slurm gave this task (SLURM_CPUS_PER_TASK), 0 outside
+/// Slurm. Throws naming the variable when it is not a count in [1, 4096].
+int slurm_cpus_per_task();
+
 }  // namespace lookat::study
