@@ -41,7 +41,7 @@ study::StudyOptions study_options(const StudyArgs& a) {
   if (a.cell >= 0) {
     o.part = study::StudyPart::cell;
     o.cell = a.cell;
-    if (const char* cpus = std::getenv("SLURM_CPUS_PER_TASK")) o.threads = std::max(1, std::atoi(cpus));
+    o.threads = study::slurm_cpus_per_task();  // 0 outside Slurm: all of the machine's
   }
   if (a.report) o.part = study::StudyPart::report;
   return o;
@@ -92,6 +92,7 @@ int run(const StudyArgs& a, const std::string& what) {
       },
       interrupt_requested);
   std::cerr << "\n";
+  for (const std::string& w : r.warnings) std::cerr << "warning: " << w << "\n";
   if (r.interrupted) {
     std::cerr << "stopped; every finished stage is kept in " << o.out.string()
               << "; run the same command again to continue\n";

@@ -51,6 +51,7 @@ void for_each_key(Config& c, Visit&& visit) {
   visit("spaces", c.spaces);
   visit("cells", c.cells);
   visit("demos", c.demos);
+  visit("datasets", c.datasets);
   visit("collect_seed", c.collect_seed);
   visit("image_size", c.image_size);
   visit("preset", c.preset);
@@ -66,6 +67,10 @@ void for_each_key(Config& c, Visit&& visit) {
 
 void read_value(const StudyConfig& c, std::map<std::string, int>& field, const YAML::Node& v, const std::string& at) {
   field = per_task(c, v, at, "number");
+}
+void read_value(const StudyConfig&, std::map<std::string, std::string>& field, const YAML::Node& v,
+                const std::string& at) {
+  field = as<std::map<std::string, std::string>>(v, at, "a map task: dataset file");
 }
 void read_value(const StudyConfig&, std::vector<std::string>& field, const YAML::Node& v, const std::string& at) {
   field = as<std::vector<std::string>>(v, at, "a list of names");
@@ -122,6 +127,11 @@ void validate(const StudyConfig& c, const std::string& where) {
     require(c.demos.at(t) >= 1, at + "demos for " + t + " must be at least 1");
     require(c.collect_seed >= 0 && static_cast<std::uint64_t>(c.collect_seed) + c.demos.at(t) <= sim::kMaxSeed,
             at + "collect_seed must be in [0, " + std::to_string(sim::kMaxSeed) + "] (with demos)");
+  }
+  for (const auto& [task, file] : c.datasets) {
+    require(std::find(c.tasks.begin(), c.tasks.end(), task) != c.tasks.end(),
+            at + "datasets: task '" + task + "' is not in tasks");
+    require(!file.empty(), at + "datasets: the file for " + task + " is empty");
   }
   require(!c.spaces.empty(), at + "spaces must not be empty");
   for (const auto& s : c.spaces) {
@@ -251,6 +261,9 @@ std::string to_yaml(const StudyConfig& c) {
       } else {
         out << YAML::Flow << field;
       }
+    } else if constexpr (std::is_same_v<Field, std::map<std::string, std::string>>) {
+      if (field.empty()) return;  // the expert's demonstrations: nothing to write
+      out << YAML::Key << name << YAML::Value << YAML::Flow << field;
     } else if constexpr (std::is_same_v<Field, std::vector<std::string>>) {
       out << YAML::Key << name << YAML::Value << YAML::Flow << field;
     } else {

@@ -28,6 +28,11 @@ struct StudyConfig {
   /// listed in `tasks` (which decide demos and epochs).
   std::vector<Cell> cells;
   std::map<std::string, int> demos{{"pick_place", 100}, {"microwave", 100}};  ///< demonstrations per task
+  /// Tasks whose demonstrations are a dataset of one's own (teleoperated,
+  /// converted) instead of the expert's: task -> file, used as it is (all its
+  /// demonstrations; `demos` does not apply). A relative path is from the
+  /// directory the study runs in.
+  std::map<std::string, std::string> datasets;
   std::int64_t collect_seed = 0;
   int image_size = 96;                       ///< ego image width and height
   std::string preset = "cpu";                ///< policy preset (configs/policy)

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -56,6 +57,17 @@ double seconds_trained(const fs::path& metrics) {
     if (m.is_object() && m.contains("epoch_s") && m["epoch_s"].is_number()) seconds += m["epoch_s"].get<double>();
   }
   return seconds;
+}
+
+/// The loss of each epoch a run's metrics.jsonl records.
+std::vector<double> epoch_losses(const fs::path& metrics) {
+  std::ifstream in(metrics);
+  std::vector<double> losses;
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json m = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (m.is_object() && m.contains("loss") && m["loss"].is_number()) losses.push_back(m["loss"].get<double>());
+  }
+  return losses;
 }
 
 std::string last_line(const fs::path& path) {
@@ -111,6 +123,10 @@ constexpr double kImageSampleFactor = 3.3;         // an image sample (encoder, 
 constexpr double kEvalSecondsPerRollout = 0.6;     // one closed-loop rollout in privileged state
 constexpr double kImageRolloutFactor = 4.0;        // an image rollout (ego renders, encoder) against that
 constexpr long kEstimatedStepsPerDemo = 300;       // before the dataset exists
+// How far a retrained cell's epoch losses may stray from the recorded ones,
+// relative: the same binary on the same CPU reproduces them to the bit; more
+// than this is another run.
+constexpr double kRetrainLossTolerance = 1e-6;
 
 class Study {
  public:
@@ -125,8 +141,10 @@ class Study {
     std::string task, camera;
   };
   fs::path dataset(const std::string& task, const std::string& camera) const {
+    if (given_dataset(task)) return c_.datasets.at(task);
     return o_.out / "data" / (task + camera_suffix(camera) + ".h5");
   }
+  bool given_dataset(const std::string& task) const { return c_.datasets.count(task) > 0; }
   /// The datasets the cells need, in the cells' order.
   std::vector<Dataset> datasets() const {
     std::vector<Dataset> out;
@@ -172,7 +190,9 @@ class Study {
   // What a stage costs, in rough seconds (see the constants above), so that
   // progress and its ETA weigh a training and a rollout as they are, not as
   // one stage each.
-  double collect_cost(const std::string& task) const { return kCollectSecondsPerDemo * c_.demos_for(task); }
+  double collect_cost(const std::string& task) const {
+    return given_dataset(task) ? 0.0 : kCollectSecondsPerDemo * c_.demos_for(task);
+  }
   double train_cost(const std::string& task) const {
     const double per_sample = kTrainSecondsPerSample * (image_mode() ? kImageSampleFactor : 1.0);
     return per_sample * training_samples(task);
@@ -188,7 +208,7 @@ class Study {
   }
   bool image_mode() const { return policy_.obs == policy::ObsMode::image; }
   double work_total() const {
-    double w = 0;
+    double w = extra_work_;
     for (const Dataset& d : datasets()) w += collect_cost(d.task);
     for (const Cell& c : cells_) {
       w += train_cost(c.task) + eval_cost() * (c_.eval_epochs(c.task).size() + holds(c).size());
@@ -203,6 +223,26 @@ class Study {
   void train(const Cell& c, int threads);
   void evaluate(const Cell& c, int epoch, int threads, const eval::Viewpoint& viewpoint = {});
   void export_best(const analysis::TaskResult& task);
+  void train_into(const Cell& c, const fs::path& run, const std::string& stage, int threads);
+  fs::path retrain(const Cell& c);
+  fs::path final_checkpoint(const fs::path& run, const std::string& task) const {
+    return policy::epoch_checkpoint(run, c_.epochs_for(task));
+  }
+  /// Whether every evaluation of a cell (each evaluated epoch, each held viewpoint) is done.
+  bool evaluated(const Cell& c) const {
+    for (int epoch : c_.eval_epochs(c.task)) {
+      if (!fs::exists(summary(c, epoch))) return false;
+    }
+    for (double t : holds(c)) {
+      if (!fs::exists(summary(c, c_.epochs_for(c.task), {true, t}))) return false;
+    }
+    return true;
+  }
+  /// libtorch threads of a cell when the study's workers share the machine.
+  int cell_threads() const {
+    const int workers = std::max(1, std::min<int>(c_.workers, static_cast<int>(cells_.size())));
+    return std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers);
+  }
   /// status: what the child has done, as text and as a fraction of the stage
   /// earlier_s: the time an interrupted run of this stage spent before, so
   /// that its wall time counts every invocation
@@ -251,14 +291,15 @@ class Study {
   }
   bool stopping() const { return stop_(); }
 
-  /// Runs `work` holding the stage's lock (study/stage_lock.h): what another
-  /// runner finished meanwhile is then found on disk and reused.
-  void locked(const std::string& name, const std::function<void()>& work) {
-    const auto lock = StageLock::acquire(o_.out / "locks" / (name + ".lock"), stop_, [&](const std::string& holder) {
+  /// Holds the stage's lock (study/stage_lock.h) while the returned object
+  /// lives: what another runner finished meanwhile is then found on disk and
+  /// reused. Each stage takes its own, first thing.
+  std::unique_ptr<StageLock> lock_stage(const std::string& name) {
+    auto lock = StageLock::acquire(o_.out / "locks" / (name + ".lock"), stop_, [&](const std::string& holder) {
       event(name + ": waiting for " + holder + ", who runs it");
     });
     if (!lock) throw Interrupted{};
-    work();
+    return lock;
   }
   /// timings.json merged with what other runners of the study wrote (callers hold mutex_).
   void record_timing(const std::string& stage, double seconds) {
@@ -298,6 +339,8 @@ class Study {
   std::mutex report_mutex_;
   int done_ = 0;
   double work_done_ = 0, work_reused_ = 0;  // in the units of work_total()
+  double extra_work_ = 0;                     // retraining found to be needed (callers hold mutex_)
+  std::set<std::string> exported_;            // tasks whose export this run has seen to
   std::map<std::string, double> running_;     // stage -> work its child has done so far
   // task -> its dataset's steps; written only while the datasets are collected,
   // before cells run in parallel
@@ -362,6 +405,7 @@ void Study::prepare() {
 }
 
 void Study::collect(const Dataset& d) {
+  const auto lock = lock_stage("collect_" + dataset_name(d));
   const std::string& task = d.task;
   const std::string stage = task + camera_stage(d.camera) + " collect";
   const fs::path file = dataset(task, d.camera);
@@ -374,6 +418,24 @@ void Study::collect(const Dataset& d) {
     dataset_steps_.emplace(task, steps);  // the first dataset's; the others' differ little
     if (moving) first_view_s_[task] = first_view;
   };
+  if (given_dataset(task)) {  // one's own: checked, never collected
+    if (!fs::exists(file)) {
+      throw std::runtime_error("datasets: " + file.string() + " (the demonstrations of " + task +
+                               ") does not exist; record it (lookat teleop, lookat collect) or fix the path");
+    }
+    const data::DatasetInfo info = data::DatasetReader(file).info();
+    const auto refuse = [&](const std::string& what) {
+      throw std::runtime_error("datasets: " + file.string() + " " + what);
+    };
+    if (info.task != task) refuse("holds task " + info.task + ", not " + task);
+    if (info.camera != d.camera) refuse("has " + info.camera + " images, and a cell of " + task + " needs " + d.camera);
+    if (policy::through_camera(policy_.obs) && (info.image_width != c_.image_size || info.image_height != c_.image_size)) {
+      refuse("has " + std::to_string(info.image_width) + "x" + std::to_string(info.image_height) +
+             " images, and the study's image_size is " + std::to_string(c_.image_size));
+    }
+    note_dataset_steps();
+    return finished(stage, 0, true, 0);
+  }
   if (fs::exists(file)) {
     note_dataset_steps();
     return finished(stage, 0, true, collect_cost(task));
@@ -402,6 +464,7 @@ void Study::collect(const Dataset& d) {
 }
 
 void Study::frequency(const std::string& task) {
+  const auto lock = lock_stage("freq_" + task);
   const std::string stage = task + " freq";
   if (fs::exists(analysis::frequency_files(freq_dir(task)).json)) return finished(stage, 0, true, 0);
   event(stage);
@@ -442,17 +505,22 @@ void Study::child(const std::string& stage, double cost, const std::vector<std::
 }
 
 void Study::train(const Cell& cell, int threads) {
-  const std::string& task = cell.task;
   const std::string stage = cell_stage(cell) + " train";
-  const fs::path run = run_dir(cell);
-  const int epochs = c_.epochs_for(task);
-  if (fs::exists(run / "checkpoints" / ("epoch_" + std::to_string(epochs) + ".pt"))) {
-    return finished(stage, 0, true, train_cost(task));
+  // A cell evaluated at every point needs no training, even where its
+  // checkpoints are gone (a clone of a study holds its light outputs only).
+  if (fs::exists(final_checkpoint(run_dir(cell), cell.task)) || evaluated(cell)) {
+    return finished(stage, 0, true, train_cost(cell.task));
   }
+  train_into(cell, run_dir(cell), stage, threads);
+}
+
+void Study::train_into(const Cell& cell, const fs::path& run, const std::string& stage, int threads) {
+  const std::string& task = cell.task;
+  const int epochs = c_.epochs_for(task);
   std::vector<std::string> args{"train", "--data", dataset(task, cell.camera).string(), "--space", cell.space, "--preset", c_.preset,
                                 "--epochs", std::to_string(epochs), "--out", run.string()};
   double earlier_s = 0;
-  if (fs::exists(run / "checkpoints" / "latest.pt") || fs::exists(run / "checkpoints" / "interrupted.pt")) {
+  if (policy::can_resume(run)) {
     args.push_back("--resume");
     earlier_s = seconds_trained(run / "metrics.jsonl");
   } else if (fs::exists(run)) {
@@ -491,6 +559,7 @@ void Study::evaluate(const Cell& cell, int epoch, int threads, const eval::Viewp
 }
 
 void Study::cell(const Cell& c, int threads) {
+  const auto lock = lock_stage("cell_" + cell_name(c));
   train(c, threads);
   for (int epoch : c_.eval_epochs(c.task)) evaluate(c, epoch, threads);
   for (double t : holds(c)) evaluate(c, c_.epochs_for(c.task), threads, {true, t});
@@ -502,13 +571,65 @@ void Study::export_best(const analysis::TaskResult& t) {
   const std::string stage = t.task + " export";
   const analysis::CellResult* best = analysis::best_cell(t);
   if (!best || best->evals.empty()) return;
+  const auto lock = lock_stage("export_" + t.task);
+  {
+    const std::lock_guard lock(mutex_);
+    if (!exported_.insert(t.task).second) return;  // by a worker before
+  }
   const Cell cell{t.task, best->space, best->camera};
   const fs::path dir = policy_dir(cell);
   if (fs::exists(dir / "policy.json")) return finished(stage, 0, true, 0);
+  fs::path run = run_dir(cell);
+  if (!fs::exists(final_checkpoint(run, t.task))) {
+    run = retrain(cell);
+    if (run.empty()) return finished(stage, 0, false, 0);
+  }
   for (const Cell& other : cells_of(t.task)) fs::remove_all(policy_dir(other));  // another best before: not kept
-  const std::vector<std::string> args{"export", run_dir(cell).string(), "--checkpoint",
+  const std::vector<std::string> args{"export", run.string(), "--checkpoint",
                                       std::to_string(t.epochs), "--out", dir.string(), "--force"};
   child(stage, 0, args, o_.out / "logs" / (t.task + "_export.log"), [] { return std::pair{std::string(), 0.0}; });
+}
+
+// Where the best cell's checkpoints are gone (a clone of a study), its policy
+// is trained again beside the study, in retrain/, and exported only if the
+// retraining reproduces the losses the study recorded: the same seed and
+// settings give the same run, so a difference means another binary or CPU,
+// whose policy is not the one the report evaluated. Returns the run to export
+// from, or nothing (with a warning) when it differs.
+fs::path Study::retrain(const Cell& cell) {
+  const std::string stage = cell_stage(cell) + " retrain";
+  const fs::path out = o_.out / "retrain" / cell_name(cell);
+  if (!fs::exists(final_checkpoint(out, cell.task))) {
+    {
+      const std::lock_guard lock(mutex_);
+      extra_work_ += train_cost(cell.task);
+    }
+    // As many threads as the cell had: the same arithmetic, the same run.
+    train_into(cell, out, stage, cell_threads());
+  }
+  const std::vector<double> recorded = epoch_losses(run_dir(cell) / "metrics.jsonl");
+  const std::vector<double> again = epoch_losses(out / "metrics.jsonl");
+  std::string difference;
+  if (recorded.size() != again.size()) {
+    difference = std::to_string(again.size()) + " epochs against the study's " + std::to_string(recorded.size());
+  }
+  for (size_t e = 0; difference.empty() && e < recorded.size(); ++e) {
+    if (std::abs(again[e] - recorded[e]) > kRetrainLossTolerance * std::abs(recorded[e])) {
+      difference = "epoch " + std::to_string(e + 1) + " loss " + std::to_string(again[e]) + " against the study's " +
+                   std::to_string(recorded[e]);
+    }
+  }
+  if (!difference.empty()) {
+    const std::string warning = stage + " does not reproduce the study's run (" + difference +
+                                "), so its policy is not the one evaluated and is not exported (" + out.string() + ")";
+    {
+      const std::lock_guard lock(mutex_);
+      result_.warnings.push_back(warning);
+    }
+    event("warning: " + warning);
+    return {};
+  }
+  return out;
 }
 
 analysis::StudyReport Study::gather() const {
@@ -524,12 +645,16 @@ analysis::StudyReport Study::gather() const {
     epoch_size = "an epoch is " + std::to_string(policy_.steps_per_epoch) + " gradient steps of batch " +
                  std::to_string(policy_.batch_size);
   }
-  std::string demos;
+  std::string demos, own;
   for (const auto& task : c_.tasks) {
-    demos += (demos.empty() ? "" : ", ") + std::to_string(c_.demos_for(task)) + " (" + task + ")";
+    if (given_dataset(task)) {
+      own += (own.empty() ? "" : ", ") + task + " from `" + c_.datasets.at(task) + "`";
+    } else {
+      demos += (demos.empty() ? "" : ", ") + std::to_string(c_.demos_for(task)) + " (" + task + ")";
+    }
   }
-  r.setup = "Expert demonstrations: " + demos + ", seeds from " +
-            std::to_string(c_.collect_seed) + "; policy preset `" + c_.preset + "`" +
+  r.setup = (demos.empty() ? "" : "Expert demonstrations: " + demos + ", seeds from " + std::to_string(c_.collect_seed) + "; ") +
+            (own.empty() ? "" : "demonstrations of one's own: " + own + "; ") + "policy preset `" + c_.preset + "`" +
             (overrides.empty() ? "" : " with `" + overrides + "`") + "; observation: " +
             policy::describe(policy_.obs) + "; " + epoch_size + "; " + std::to_string(c_.rollouts) +
             " rollouts per evaluation on held-out seeds from " + std::to_string(c_.eval_seed) + ", every " +
@@ -598,23 +723,35 @@ analysis::StudyReport Study::gather() const {
 }
 
 void Study::run_all() {
-  for (const Dataset& d : datasets()) locked("collect_" + dataset_name(d), [&] { collect(d); });
+  for (const Dataset& d : datasets()) collect(d);
   for (const auto& task : c_.tasks) {
-    if (!cells_of(task).empty()) locked("freq_" + task, [&] { frequency(task); });
+    if (!cells_of(task).empty()) frequency(task);
   }
-  // Cells in parallel: each worker takes the next cell; libtorch threads are shared out.
+  // Cells in parallel: each worker takes the next cell; libtorch threads are
+  // shared out. After the cells come the tasks' exports, so that a worker whose
+  // cells are done exports (and, in a clone, retrains) a finished task's best
+  // beside the last cells; a task whose cells still run is exported after them.
   const std::vector<Cell>& cells = cells_;
+  const size_t items = cells.size() + c_.tasks.size();
   const int workers = std::min<int>(c_.workers, static_cast<int>(cells.size()));
-  const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers);
+  const int threads = cell_threads();
   std::atomic<size_t> next{0};
   std::atomic<bool> failed{false}, interrupted{false};
   std::string error;
   std::vector<std::thread> pool;
   for (int w = 0; w < workers; ++w) {
     pool.emplace_back([&] {
-      for (size_t i; !failed && !interrupted && (i = next++) < cells.size();) {
+      for (size_t i; !failed && !interrupted && (i = next++) < items;) {
         try {
-          locked("cell_" + cell_name(cells[i]), [&] { cell(cells[i], threads); });
+          if (i < cells.size()) {
+            cell(cells[i], threads);
+            continue;
+          }
+          for (const analysis::TaskResult& t : gather().tasks) {
+            if (t.task == c_.tasks[i - cells.size()] && task_finished(t)) {
+              export_best(t);
+            }
+          }
         } catch (const Interrupted&) {
           interrupted = true;
         } catch (const std::exception& e) {
@@ -627,7 +764,7 @@ void Study::run_all() {
   for (auto& t : pool) t.join();
   if (failed) throw std::runtime_error(error);
   if (interrupted) throw Interrupted{};
-  for (const analysis::TaskResult& t : gather().tasks) locked("export_" + t.task, [&] { export_best(t); });
+  for (const analysis::TaskResult& t : gather().tasks) export_best(t);  // the rest
 }
 
 StudyResult Study::run() {
@@ -641,19 +778,19 @@ StudyResult Study::run() {
         break;
       case StudyPart::cell: {
         const Cell& c = cells_.at(static_cast<size_t>(o_.cell));
-        for (const Dataset& d : datasets_of(c)) locked("collect_" + dataset_name(d), [&] { collect(d); });
-        locked("freq_" + c.task, [&] { frequency(c.task); });
+        for (const Dataset& d : datasets_of(c)) collect(d);
+        frequency(c.task);
         const int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-        locked("cell_" + cell_name(c), [&] { cell(c, threads); });
+        cell(c, threads);
         break;
       }
       case StudyPart::report:
         // T of the ablation is read from the data, as a run of the whole study does.
         for (const Dataset& d : datasets()) {
-          if (fs::exists(dataset(d.task, d.camera))) locked("collect_" + dataset_name(d), [&] { collect(d); });
+          if (fs::exists(dataset(d.task, d.camera))) collect(d);
         }
         for (const analysis::TaskResult& t : gather().tasks) {
-          if (task_finished(t)) locked("export_" + t.task, [&] { export_best(t); });
+          if (task_finished(t)) export_best(t);
         }
         break;
     }

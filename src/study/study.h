@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "study/config.h"
 
@@ -64,6 +65,7 @@ struct StudyResult {
   int stages_reused = 0;    ///< stages found finished on disk
   std::filesystem::path report;
   std::string table;        ///< Table I as plain text, for the terminal
+  std::vector<std::string> warnings;  ///< what the study did not do, and why (a policy not exported)
 };
 
 /// \brief Runs (or resumes) the study. `stop` is polled; on a stop the running

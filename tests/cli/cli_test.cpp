@@ -477,6 +477,79 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("holds a study with another configuration"), std::string::npos) << r.err;
   EXPECT_EQ(fs::last_write_time(kept[0]), times[0]);
+
+  // A clone of the study holds what .gitignore lets into results/: no data,
+  // checkpoints or exported policy. Rerun there, it trains no cell again (their
+  // evaluations are done) and derives the best policy anew, which the same
+  // seed makes the very weights the study exported.
+  std::string best;
+  for (const json& cell : study.at("cells")) {
+    if (!cell.at("policy").is_null()) best = cell.at("policy").get<std::string>();
+  }
+  const json exported_policy = json::parse(slurp(out + "/" + best + "/policy.json"));
+  const std::string clone = dir / "clone";
+  fs::copy(out, clone, fs::copy_options::recursive);
+  for (const char* gone : {"data", "bin", "logs", "locks", "policies", "runs/pick_place_C/checkpoints",
+                           "runs/pick_place_L_E/checkpoints"}) {
+    fs::remove_all(clone + "/" + gone);
+  }
+  const fs::path eval_summary = clone + "/runs/pick_place_C/eval/epoch_2/summary.json";
+  const auto evaluated_at = fs::last_write_time(eval_summary);
+  r = lookat("study --config smoke --out " + clone);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(clone + "/runs/pick_place_C/checkpoints"));
+  EXPECT_FALSE(fs::exists(clone + "/runs/pick_place_L_E/checkpoints"));
+  EXPECT_EQ(fs::last_write_time(eval_summary), evaluated_at);
+  EXPECT_NE(r.err.find("retrain done"), std::string::npos) << r.err;
+  const json derived = json::parse(slurp(clone + "/" + best + "/policy.json"));
+  EXPECT_EQ(derived.at("weights"), exported_policy.at("weights"));
+  // A retraining that does not reproduce the recorded losses is not exported.
+  const std::string other = dir / "other";
+  fs::copy(clone, other, fs::copy_options::recursive);
+  fs::remove_all(other + "/policies");
+  fs::remove_all(other + "/retrain");
+  const std::string metrics = other + "/runs/" + fs::path(best).filename().string() + "/metrics.jsonl";
+  std::string lines = slurp(metrics);
+  const size_t loss = lines.find("\"loss\":");
+  ASSERT_NE(loss, std::string::npos);
+  lines.insert(loss + 7, "9");  // a recorded loss ten-odd times the real one
+  std::ofstream(metrics) << lines;
+  r = lookat("study --config smoke --out " + other);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: pick_place " + fs::path(best).filename().string().substr(11) +
+                      " retrain does not reproduce the study's run (epoch 1 loss"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(other + "/" + best + "/policy.json"));
+}
+
+// A dataset of one's own (here teleoperated, by a script) stands in for the
+// expert's demonstrations: not collected, checked, and named in the report.
+TEST(CliStudy, ADatasetOfOnesOwnReplacesTheExpertDemonstrations) {
+  TempDir dir;
+  {
+    std::ofstream script(dir / "drive.jsonl");
+    script << "{\"t\": 0, \"axis\": \"y\", \"value\": 0.5}\n{\"t\": 0.4, \"axis\": \"z\", \"value\": -0.3}\n"
+              "{\"t\": 0.8, \"action\": \"save\"}\n";
+  }
+  const std::string own = dir / "tele.h5";
+  ASSERT_EQ(lookat("teleop --task pick_place --out " + own + " --headless --input-script " + (dir / "drive.jsonl")).exit_code, 0);
+  const std::string out = dir / "study";
+  Invocation r = lookat("study --config smoke --out " + out + " spaces=[L_E] 'datasets={pick_place: " + own + "}'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/data/pick_place.h5"));
+  EXPECT_EQ(json::parse(slurp(out + "/runs/pick_place_L_E/run.json")).at("dataset"), own);
+  EXPECT_TRUE(fs::exists(out + "/freq/pick_place/hfc.json"));
+  EXPECT_NE(slurp(out + "/REPORT.md").find("demonstrations of one's own: pick_place from `" + own + "`"), std::string::npos);
+  EXPECT_NE(slurp(out + "/study.yaml").find("datasets: {pick_place: " + own + "}"), std::string::npos);
+
+  r = lookat("study --config smoke --out " + (dir / "b") + " 'datasets={pick_place: " + (dir / "none.h5") + "}'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("none.h5 (the demonstrations of pick_place) does not exist"), std::string::npos) << r.err;
+  r = lookat("study --config smoke --out " + (dir / "c") + " 'datasets={microwave: " + own + "}'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("datasets: task 'microwave' is not in tasks"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "c"));
 }
 
 // In image mode each cell's last checkpoint is also evaluated with the
