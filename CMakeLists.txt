@@ -94,11 +94,14 @@ add_custom_target(lookat_commit_header
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/lookat_commit.h
           -P ${CMAKE_SOURCE_DIR}/cmake/write_commit.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/lookat_commit.h)
+# c-blosc: the compressor of zarr stores (lookat convert --to zarr).
+find_path(BLOSC_INCLUDE_DIR blosc.h REQUIRED)
+find_library(BLOSC_LIBRARY blosc REQUIRED)
 add_library(lookat_data src/data/dataset.cpp src/data/atomic_file.cpp src/data/normalizer.cpp src/data/provenance.cpp
-  src/data/kill_point.cpp)
+  src/data/kill_point.cpp src/data/zarr.cpp)
 add_dependencies(lookat_data lookat_commit_header)
-target_include_directories(lookat_data PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
+target_include_directories(lookat_data PRIVATE ${CMAKE_BINARY_DIR}/generated ${BLOSC_INCLUDE_DIR})
+target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES} ${BLOSC_LIBRARY} nlohmann_json::nlohmann_json)
 target_include_directories(lookat_data PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(lookat_data PRIVATE ${HDF5_C_DEFINITIONS})
 

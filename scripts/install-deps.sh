@@ -30,7 +30,9 @@ packages=(
   libgtest-dev          # unit tests
   clang                 # libFuzzer targets (scripts/fuzz.sh)
   libclang-rt-14-dev    # libFuzzer and the sanitizer runtimes for clang
+  libblosc-dev          # Blosc, the compressor of zarr stores (lookat convert)
   python3-h5py          # a test reads the datasets the way h5py users will
+  python3-zarr          # a test reads lookat convert's zarr stores the way diffusion_policy users will
 )
 
 missing=()

@@ -41,6 +41,13 @@ add_test(NAME Policy.GpuCheckPassesOnTheCpu
          COMMAND $<TARGET_FILE:lookat-gpu-check> --preset tiny --obs image --image 32 --batch 8 --allow-cpu)
 set_tests_properties(Policy.GpuCheckPassesOnTheCpu PROPERTIES PASS_REGULAR_EXPRESSION "\"passed\":true")
 
+# lookat convert's zarr store as Python's zarr (and so diffusion_policy) reads
+# it, and the store converted back to the same bytes.
+add_test(NAME Data.ZarrStoreReadsInPythonAndConvertsBackExactly
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/zarr_round_trip.py $<TARGET_FILE:lookat>)
+set_tests_properties(Data.ZarrStoreReadsInPythonAndConvertsBackExactly PROPERTIES
+                     PASS_REGULAR_EXPRESSION "converts back to the same dataset")
+
 # The dataset as h5py (and so robomimic) users read it.
 add_test(NAME Data.H5pyReadsTheDataset
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/h5py_reads_dataset.py $<TARGET_FILE:lookat>)

@@ -1,4 +1,4 @@
-// Datasets: `lookat collect`, `lookat inspect`, `lookat video`.
+// Datasets: `lookat collect`, `lookat inspect`, `lookat video`, `lookat convert`.
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -10,6 +10,7 @@
 #include "cli/interrupt.h"
 #include "cli/progress.h"
 #include "data/dataset.h"
+#include "data/zarr.h"
 #include "expert/collect.h"
 #include "sim/media.h"
 #include "sim/world.h"
@@ -203,12 +204,50 @@ void add_video(CLI::App& app, Action& action) {
   });
 }
 
+void add_convert(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand(
+      "convert",
+      "Convert a dataset to diffusion_policy's replay buffer, a zarr store (data/qpos, data/action in C-space,\n"
+      "data/state in --space, data/object, data/visible, data/img, meta/episode_ends; Blosc chunks), or such a\n"
+      "store back to a dataset (.h5), exactly (README \"Interop\").");
+  auto in = std::make_shared<std::string>();
+  auto to = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto space = std::make_shared<std::string>("L_E");
+  auto force = std::make_shared<bool>(false);
+  cmd->add_option("input", *in, "a dataset (.h5) or a zarr store of lookat convert")->required();
+  cmd->add_option("--to", *to, "zarr or hdf5")->required();
+  cmd->add_option("--out", *out, "the store (a folder) or the dataset (.h5) to write")->required();
+  cmd->add_option("--space", *space, "the space of data/state: " + spaces::names_joined())->capture_default_str();
+  cmd->add_flag("--force", *force, "replace an existing output");
+  cmd->callback([&action, in, to, out, space, force] {
+    action = [=] {
+      if (!std::filesystem::exists(*in)) throw std::invalid_argument(*in + " does not exist");
+      if (*to == "zarr") {
+        const spaces::Space& s = spaces::by_name(*space);
+        const robot::RobotModel& model = robot::default_model();
+        data::write_zarr(*in, *out, std::string(s.name), [&](const robot::Config& q) {
+          const Eigen::VectorXd v = spaces::encode(s, model, q);
+          return std::vector<double>(v.data(), v.data() + v.size());
+        }, *force);
+      } else if (*to == "hdf5") {
+        data::read_zarr(*in, *out, *force);
+      } else {
+        throw std::invalid_argument("--to must be zarr or hdf5, got '" + *to + "'");
+      }
+      std::cout << "wrote " << *out << "\n";
+      return 0;
+    };
+  });
+}
+
 }  // namespace
 
 void add_data_commands(CLI::App& app, Action& action) {
   add_collect(app, action);
   add_inspect(app, action);
   add_video(app, action);
+  add_convert(app, action);
 }
 
 }  // namespace lookat::cli
