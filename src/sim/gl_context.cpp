@@ -13,15 +13,6 @@
 namespace lookat::sim {
 namespace {
 
-// Contexts are made and destroyed one at a time, process-wide: setenv in
-// create() is not thread-safe against the getenv calls of another thread's EGL
-// or Mesa start-up, and a context's teardown beside another's start-up is not
-// known to be safe either (a study's collect crashed there twice, rarely).
-std::mutex& lifecycle() {
-  static std::mutex m;
-  return m;
-}
-
 class EglContext final : public GlContext {
  public:
   EglContext() {
@@ -52,7 +43,6 @@ class EglContext final : public GlContext {
     make_current();
   }
   ~EglContext() override {
-    const std::lock_guard lock(lifecycle());
     eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(display_, context_);
   }
@@ -77,7 +67,6 @@ class OsmesaContext final : public GlContext {
     make_current();
   }
   ~OsmesaContext() override {
-    const std::lock_guard lock(lifecycle());
     OSMesaDestroyContext(context_);
   }
   void make_current() override {
@@ -96,8 +85,12 @@ class OsmesaContext final : public GlContext {
 
 }  // namespace
 
+std::unique_lock<std::mutex> lock_gl() {
+  static std::mutex m;
+  return std::unique_lock(m);
+}
+
 std::unique_ptr<GlContext> GlContext::create() {
-  const std::lock_guard lock(lifecycle());  // see lifecycle()
   // Mesa's software rasteriser splits each frame over worker threads; for
   // images this small the hand-offs cost more than they save (measured: 1.3 ms
   // a 96x96 frame in the calling thread against 2.1 ms with two threads), and

@@ -45,10 +45,13 @@ mjModel* compile(const std::string& xml) {
   return m;
 }
 
-// MuJoCo's visualisation state and GPU context for one world.
+// MuJoCo's visualisation state and GPU context for one world. Every GL call
+// holds lock_gl() (sim/gl_context.h).
 class Renderer {
  public:
-  Renderer(const mjModel* m, bool shadows) : gl_(GlContext::create()) {
+  Renderer(const mjModel* m, bool shadows) {
+    const auto lock = lock_gl();
+    gl_ = GlContext::create();
     mjv_defaultScene(&scene_);
     mjv_defaultOption(&option_);
     mjv_defaultCamera(&camera_);
@@ -57,7 +60,11 @@ class Renderer {
     mjr_makeContext(m, &context_, mjFONTSCALE_100);
     mjr_setBuffer(mjFB_OFFSCREEN, &context_);
     if (context_.currentBuffer != mjFB_OFFSCREEN) {
-      throw std::runtime_error("OpenGL (" + std::string(gl_->backend()) + ") has no offscreen framebuffer");
+      const std::string backend(gl_->backend());
+      mjr_freeContext(&context_);
+      mjv_freeScene(&scene_);
+      gl_.reset();  // here, holding the lock
+      throw std::runtime_error("OpenGL (" + backend + ") has no offscreen framebuffer");
     }
     scene_.flags[mjRND_SHADOW] = shadows ? 1 : 0;
     // Effects the scene does not use; each costs a pass on a software rasteriser.
@@ -66,16 +73,17 @@ class Renderer {
     scene_.flags[mjRND_REFLECTION] = 0;
   }
   ~Renderer() {
+    const auto lock = lock_gl();
     gl_->make_current();
     mjr_freeContext(&context_);
     mjv_freeScene(&scene_);
+    gl_.reset();
   }
   Image render(const mjModel* m, mjData* d, int camera_id, int width, int height) {
-    draw(m, d, camera_id, width, height);
-    const mjrRect viewport = {0, 0, width, height};
+    update_scene(m, d, camera_id, width, height);
     Image image{width, height, std::vector<std::uint8_t>(static_cast<size_t>(width) * height * 3)};
     flipped_.resize(image.rgb.size());
-    mjr_readPixels(flipped_.data(), nullptr, viewport, &context_);
+    draw_and_read(width, height, nullptr);
     const size_t row = static_cast<size_t>(width) * 3;
     for (int r = 0; r < height; ++r) {  // OpenGL's rows run bottom to top
       std::memcpy(image.rgb.data() + r * row, flipped_.data() + (height - 1 - r) * row, row);
@@ -86,14 +94,13 @@ class Renderer {
   /// with `only`, as if the scene held nothing but those geoms.
   SegmentedView segment(const mjModel* m, mjData* d, int camera_id, int width, int height,
                         const std::vector<int>* only = nullptr) {
-    scene_.flags[mjRND_SEGMENT] = scene_.flags[mjRND_IDCOLOR] = 1;  // colour = segid + 1, 0 for none
-    draw(m, d, camera_id, width, height, only);
-    scene_.flags[mjRND_SEGMENT] = scene_.flags[mjRND_IDCOLOR] = 0;
-    const mjrRect viewport = {0, 0, width, height};
     const size_t pixels = static_cast<size_t>(width) * height;
+    update_scene(m, d, camera_id, width, height, only);
     flipped_.resize(pixels * 3);
     depth_.resize(pixels);
-    mjr_readPixels(flipped_.data(), depth_.data(), viewport, &context_);
+    scene_.flags[mjRND_SEGMENT] = scene_.flags[mjRND_IDCOLOR] = 1;  // colour = segid + 1, 0 for none
+    draw_and_read(width, height, depth_.data());
+    scene_.flags[mjRND_SEGMENT] = scene_.flags[mjRND_IDCOLOR] = 0;
     std::vector<int> geom_of_segment(static_cast<size_t>(scene_.maxgeom) + 1, -1);
     for (int i = 0; i < scene_.ngeom; ++i) {
       const mjvGeom& g = scene_.geoms[i];
@@ -117,13 +124,13 @@ class Renderer {
   std::string_view backend() const { return gl_->backend(); }
 
  private:
-  void draw(const mjModel* m, mjData* d, int camera_id, int width, int height, const std::vector<int>* only = nullptr) {
+  void update_scene(const mjModel* m, mjData* d, int camera_id, int width, int height,
+                    const std::vector<int>* only = nullptr) {
     if (width > context_.offWidth || height > context_.offHeight) {
       throw std::invalid_argument("image " + std::to_string(width) + "x" + std::to_string(height) +
                                   " is larger than the offscreen buffer " + std::to_string(context_.offWidth) + "x" +
                                   std::to_string(context_.offHeight));
     }
-    gl_->make_current();
     camera_.type = mjCAMERA_FIXED;
     camera_.fixedcamid = camera_id;
     mjv_updateScene(m, d, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
@@ -137,7 +144,15 @@ class Renderer {
       }
       scene_.ngeom = kept;
     }
-    mjr_render({0, 0, width, height}, &scene_, &context_);
+  }
+  /// Draws the scene and reads its colours into flipped_ (and its depth into
+  /// `depth`), the one GL work of a frame.
+  void draw_and_read(int width, int height, float* depth) {
+    const auto lock = lock_gl();
+    gl_->make_current();
+    const mjrRect viewport = {0, 0, width, height};
+    mjr_render(viewport, &scene_, &context_);
+    mjr_readPixels(flipped_.data(), depth, viewport, &context_);
   }
 
   std::unique_ptr<GlContext> gl_;
