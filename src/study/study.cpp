@@ -523,8 +523,10 @@ void Study::train_into(const Cell& cell, const fs::path& run, const std::string&
   if (policy::can_resume(run)) {
     args.push_back("--resume");
     earlier_s = seconds_trained(run / "metrics.jsonl");
-  } else if (fs::exists(run)) {
-    args.push_back("--force");  // stopped before its first epoch: nothing to keep
+  } else {
+    // Stopped before its first epoch, or its checkpoints are gone (a clone):
+    // nothing to continue, and its old metrics must not count as work done.
+    fs::remove_all(run);
   }
   args.insert(args.end(), c_.overrides.begin(), c_.overrides.end());
   args.push_back("checkpoint_every=" + std::to_string(c_.eval_every));
