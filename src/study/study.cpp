@@ -573,9 +573,9 @@ void Study::export_best(const analysis::TaskResult& t) {
   const std::string stage = t.task + " export";
   const analysis::CellResult* best = analysis::best_cell(t);
   if (!best || best->evals.empty()) return;
-  const auto lock = lock_stage("export_" + t.task);
+  const auto stage_lock = lock_stage("export_" + t.task);
   {
-    const std::lock_guard lock(mutex_);
+    const std::lock_guard guard(mutex_);
     if (!exported_.insert(t.task).second) return;  // by a worker before
   }
   const Cell cell{t.task, best->space, best->camera};
