@@ -12,11 +12,10 @@ namespace lookat::sim {
 
 /// \brief The process-wide lock that every OpenGL call holds, from a context's
 /// creation to its destruction, drawing and reading pixels included. All
-/// contexts of a process share one Mesa screen (EGL gives one display), and
-/// llvmpipe's screen-wide state (its rasteriser, the list of contexts that
-/// mapping a buffer flushes) is not safe against two threads drawing at once:
-/// a study's collect crashed there, rarely, with both workers in
-/// mjr_readPixels (a core dump, 2026-12-17). setenv in create() also races the
+/// contexts of a process share one Mesa screen (EGL gives one display), whose
+/// llvmpipe state spans them (one rasteriser, one list of contexts), and two
+/// threads drawing at once crashed it, rarely: a study's collect, both workers
+/// in mjr_readPixels (a core dump, 2026-12-17). setenv in create() also races the
 /// getenv of another thread's EGL start-up. Workers still overlap the rest of
 /// a control step (physics, IK, the policy); frames are drawn one at a time.
 std::unique_lock<std::mutex> lock_gl();
