@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <numeric>
 #include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -48,26 +49,22 @@ long count_lines(const fs::path& path) {
   return std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
 }
 
-/// The training time of the epochs a run's metrics.jsonl records (0 without one).
-double seconds_trained(const fs::path& metrics) {
+/// One field of each epoch a run's metrics.jsonl records (none without the
+/// file; a torn last line is skipped).
+std::vector<double> per_epoch(const fs::path& metrics, const std::string& field) {
   std::ifstream in(metrics);
-  double seconds = 0;
-  for (std::string line; std::getline(in, line);) {
-    const nlohmann::json m = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);  // a torn last line
-    if (m.is_object() && m.contains("epoch_s") && m["epoch_s"].is_number()) seconds += m["epoch_s"].get<double>();
-  }
-  return seconds;
-}
-
-/// The loss of each epoch a run's metrics.jsonl records.
-std::vector<double> epoch_losses(const fs::path& metrics) {
-  std::ifstream in(metrics);
-  std::vector<double> losses;
+  std::vector<double> values;
   for (std::string line; std::getline(in, line);) {
     const nlohmann::json m = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (m.is_object() && m.contains("loss") && m["loss"].is_number()) losses.push_back(m["loss"].get<double>());
+    if (m.is_object() && m.contains(field) && m[field].is_number()) values.push_back(m[field].get<double>());
   }
-  return losses;
+  return values;
+}
+
+/// The training time of the epochs a run's metrics.jsonl records (0 without one).
+double seconds_trained(const fs::path& metrics) {
+  const std::vector<double> seconds = per_epoch(metrics, "epoch_s");
+  return std::accumulate(seconds.begin(), seconds.end(), 0.0);
 }
 
 std::string last_line(const fs::path& path) {
@@ -239,10 +236,9 @@ class Study {
     return true;
   }
   /// libtorch threads of a cell when the study's workers share the machine.
-  int cell_threads() const {
-    const int workers = std::max(1, std::min<int>(c_.workers, static_cast<int>(cells_.size())));
-    return std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers);
-  }
+  int cell_threads() const { return std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers()); }
+  /// Cells run at once: the config's workers, no more than there are cells.
+  int workers() const { return std::max(1, std::min<int>(c_.workers, static_cast<int>(cells_.size()))); }
   /// status: what the child has done, as text and as a fraction of the stage
   /// earlier_s: the time an interrupted run of this stage spent before, so
   /// that its wall time counts every invocation
@@ -609,8 +605,8 @@ fs::path Study::retrain(const Cell& cell) {
     // As many threads as the cell had: the same arithmetic, the same run.
     train_into(cell, out, stage, cell_threads());
   }
-  const std::vector<double> recorded = epoch_losses(run_dir(cell) / "metrics.jsonl");
-  const std::vector<double> again = epoch_losses(out / "metrics.jsonl");
+  const std::vector<double> recorded = per_epoch(run_dir(cell) / "metrics.jsonl", "loss");
+  const std::vector<double> again = per_epoch(out / "metrics.jsonl", "loss");
   std::string difference;
   if (recorded.size() != again.size()) {
     difference = std::to_string(again.size()) + " epochs against the study's " + std::to_string(recorded.size());
@@ -735,13 +731,12 @@ void Study::run_all() {
   // beside the last cells; a task whose cells still run is exported after them.
   const std::vector<Cell>& cells = cells_;
   const size_t items = cells.size() + c_.tasks.size();
-  const int workers = std::min<int>(c_.workers, static_cast<int>(cells.size()));
   const int threads = cell_threads();
   std::atomic<size_t> next{0};
   std::atomic<bool> failed{false}, interrupted{false};
   std::string error;
   std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) {
+  for (int w = 0; w < workers(); ++w) {
     pool.emplace_back([&] {
       for (size_t i; !failed && !interrupted && (i = next++) < items;) {
         try {
