@@ -334,11 +334,10 @@ void read_zarr(const fs::path& store, const fs::path& out, bool force) {
                                json(expected).dump() + " (episode_ends and the attributes)");
     }
   };
-  const auto columns = [](const ArrayData& a) { return a.shape.size() == 2 ? a.shape[1] : -1; };
   check_rows(qpos, "data/qpos", {robot::kConfigDim});
   check_rows(action, "data/action", {robot::kConfigDim});
   check_rows(object, "data/object", {static_cast<long>(info.object_labels.size())});
-  if (has_visible) check_rows(visible, "data/visible", {std::max(0L, columns(visible))});
+  if (has_visible) check_rows(visible, "data/visible", {static_cast<long>(info.visible_labels.size())});
   if (images) check_rows(img, "data/img", {info.image_height, info.image_width, 3});
 
   const fs::path parts = out.string() + ".zarr-parts";
