@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -79,6 +80,15 @@ void write_doubles(hid_t loc, const std::string& name, hsize_t rows, hsize_t col
   if (rows * cols > 0) {
     check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values), "HDF5: cannot write " + name);
   }
+}
+
+void write_array(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
+                 const void* values) {
+  Handle space = check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, "HDF5: dataspace");
+  Handle dcpl = timeless(H5P_DATASET_CREATE);
+  Handle set = check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                     H5Dclose, "HDF5: cannot create " + name);
+  check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values), "HDF5: cannot write " + name);
 }
 
 void write_images(hid_t loc, const std::string& name, hsize_t frames, hsize_t height, hsize_t width,
@@ -200,6 +210,26 @@ void write_rows(hid_t loc, const std::string& name, const std::vector<std::vecto
   write_doubles(loc, name, rows.size(), k, values.data());
 }
 
+PredictedChunks read_chunks(hid_t demo, const std::string& where, int length) {
+  Handle group = check(H5Gopen2(demo, "policy", H5P_DEFAULT), H5Gclose, where + ": cannot open it");
+  PredictedChunks c;
+  c.space = read_string_attr(group.get(), "space", where);
+  std::vector<std::uint8_t> bytes;
+  const auto n = read_dataset(group.get(), "chunk_step", H5T_NATIVE_LLONG, bytes, sizeof(long long), 1, where)[0];
+  c.steps.resize(n);
+  std::memcpy(c.steps.data(), bytes.data(), n * sizeof(long long));
+  const auto dims = read_dataset(group.get(), "chunk", H5T_NATIVE_DOUBLE, bytes, sizeof(double), 3, where);
+  if (dims[0] != n) throw std::runtime_error(where + ": chunk and chunk_step differ in length");
+  for (long long step : c.steps) {
+    if (step < 0 || step >= length) throw std::runtime_error(where + "/chunk_step holds a step outside the episode");
+  }
+  c.horizon = static_cast<int>(dims[1]);
+  c.dim = static_cast<int>(dims[2]);
+  c.actions.resize(bytes.size() / sizeof(double));
+  std::memcpy(c.actions.data(), bytes.data(), bytes.size());
+  return c;
+}
+
 Episode read_demo(hid_t demo, const std::string& where, bool images) {
   Episode e;
   e.seed = static_cast<std::uint64_t>(read_number_attr(demo, "seed", where));
@@ -214,6 +244,7 @@ Episode read_demo(hid_t demo, const std::string& where, bool images) {
     e.visible = read_rows(demo, "obs/visible", where);
     if (e.visible.size() != e.qpos.size()) throw std::runtime_error(where + ": obs/visible has the wrong length");
   }
+  if (H5Lexists(demo, "policy", H5P_DEFAULT) > 0) e.chunks = read_chunks(demo, where + "/policy", e.length());
   if (has_attr(demo, "camera")) e.camera = read_string_attr(demo, "camera", where);
   if (has_attr(demo, "source")) e.source = read_string_attr(demo, "source", where);
   const std::string field = image_field(e.camera);
@@ -251,6 +282,16 @@ void write_demo(hid_t parent, const std::string& name, const Episode& e) {
       throw std::invalid_argument("episode images do not match its length and image size");
     }
     write_images(obs.get(), image_field(e.camera).substr(4), T, e.image_height, e.image_width, e.rgb.data());
+  }
+  if (!e.chunks.empty()) {
+    const PredictedChunks& c = e.chunks;
+    const hsize_t n = c.steps.size();
+    if (c.actions.size() != n * c.horizon * c.dim) throw std::invalid_argument("predicted chunks of the wrong size");
+    Handle policy = make_group(demo.get(), "policy");
+    write_attr(policy.get(), "space", c.space);
+    write_array(policy.get(), "chunk_step", H5T_STD_I64LE, H5T_NATIVE_LLONG, {n}, c.steps.data());
+    write_array(policy.get(), "chunk", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                {n, static_cast<hsize_t>(c.horizon), static_cast<hsize_t>(c.dim)}, c.actions.data());
   }
   write_attr(demo.get(), "camera", e.camera);
   write_attr(demo.get(), "source", e.source);

@@ -10,7 +10,10 @@
 //   /data/demo_N/obs/visible  (T, 4k) float64  that camera's view of k task keypoints
 //                                              (sim/visibility.h), recorded with the images
 //   /data/demo_N/actions      (T, 17) float64   commanded configuration
-//   /data/demo_N              attrs: seed, num_samples, success, camera, source (expert or teleop)
+//   /data/demo_N              attrs: seed, num_samples, success, camera, source (expert, teleop or policy)
+//   /data/demo_N/policy/chunk_step  (N,) int64            rollouts only: the control step at which
+//   /data/demo_N/policy/chunk       (N, H, D) float64     the policy predicted each chunk of H actions
+//                                                        in its space (attr space), as it predicted them
 //
 // Every state-action space is derived from qpos and actions (spaces::encode);
 // nothing is stored twice. Format 1 is format 2 without obs/visible and

@@ -12,6 +12,18 @@
 
 namespace lookat::data {
 
+/// The action chunks a policy predicted during a rollout, in its space's
+/// coordinates: chunk i was predicted at control step steps[i] and holds
+/// `horizon` actions of `dim` numbers, actions[(i * horizon + j) * dim + k].
+struct PredictedChunks {
+  std::string space;  ///< spaces::Space::name
+  int horizon = 0, dim = 0;
+  std::vector<long long> steps;
+  std::vector<double> actions;
+
+  bool empty() const { return steps.empty(); }
+};
+
 struct Episode {
   std::uint64_t seed = 0;
   bool success = false;
@@ -26,6 +38,7 @@ struct Episode {
   std::string camera{robot::mjcf::kEgoCamera};
   std::vector<std::uint8_t> rgb;             ///< obs/<camera>_rgb (image_field), T x H x W x 3
   std::vector<std::vector<double>> visible;  ///< obs/visible, T x 4k, recorded with the images, else empty
+  PredictedChunks chunks;                    ///< policy/*, rollouts of lookat eval only
 
   int length() const { return static_cast<int>(qpos.size()); }
 };

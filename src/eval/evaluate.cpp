@@ -134,6 +134,18 @@ void save_rollouts_dataset(const fs::path& out, const std::map<std::uint64_t, Ro
   fs::remove_all(out / "rollouts.parts");
 }
 
+// A rollout's record keeps each chunk as the policy predicted it.
+void keep_chunk(data::PredictedChunks& kept, const spaces::Space& space, long step,
+                const std::vector<Eigen::VectorXd>& chunk) {
+  if (kept.empty()) {
+    kept.space = std::string(space.name);
+    kept.horizon = static_cast<int>(chunk.size());
+    kept.dim = chunk.empty() ? 0 : static_cast<int>(chunk.front().size());
+  }
+  kept.steps.push_back(step);
+  for (const Eigen::VectorXd& action : chunk) kept.actions.insert(kept.actions.end(), action.begin(), action.end());
+}
+
 // One rollout in closed loop: observe every `stride` control steps (every
 // step into the video), ask the network when the chunk has run out, reach
 // each action over `stride` steps. Returns nothing when stopped.
@@ -181,6 +193,7 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
       const std::uint64_t noise_seed = seed * 1000003ULL + static_cast<std::uint64_t>(chunk++);
       const auto chunks = net.act({std::vector<policy::Observation>(history.begin(), history.end())}, {noise_seed});
       queued.assign(chunks[0].begin(), chunks[0].end());
+      if (record) keep_chunk(record->chunks, space, rollout.steps, chunks[0]);
     }
     if (commands.empty()) {
       const Move m = plan_move(space, solver, queued.front(), world.command(), stride, rollout.steps >= hold_from);

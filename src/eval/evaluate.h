@@ -66,7 +66,8 @@ struct EvalOptions {
   Viewpoint viewpoint;                 ///< follow, or hold after some seconds
   /// Also keep every rollout's states and commands as a dataset, rollouts.h5
   /// (the dataset layout, one demo per rollout in seed order, source=policy,
-  /// no images: lookat video and visibility pose the states again).
+  /// with the action chunks the policy predicted; no images: lookat view,
+  /// video and visibility pose the states again).
   bool save_rollouts = false;
   bool force = false;
   bool resume = false;

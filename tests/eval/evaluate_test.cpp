@@ -221,6 +221,17 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
     EXPECT_EQ(e.seed, 1000u + i);
     EXPECT_EQ(e.source, "policy");
     EXPECT_EQ(e.actions.size(), e.qpos.size());
+    // The chunks the policy predicted: the first at step 0, then one each
+    // time the last ran out, each of the network's horizon in L_E's numbers.
+    ASSERT_FALSE(e.chunks.empty());
+    EXPECT_EQ(e.chunks.space, "L_E");
+    EXPECT_EQ(e.chunks.dim, static_cast<int>(spaces::labels(spaces::by_name("L_E")).size()));
+    EXPECT_EQ(e.chunks.horizon, t.config.n_action_steps);
+    EXPECT_EQ(e.chunks.steps.front(), 0);
+    for (size_t k = 1; k < e.chunks.steps.size(); ++k) {
+      EXPECT_EQ(e.chunks.steps[k] - e.chunks.steps[k - 1], t.config.n_action_steps * t.config.frame_stride);
+    }
+    EXPECT_EQ(e.chunks.actions.size(), e.chunks.steps.size() * e.chunks.horizon * e.chunks.dim);
     const std::string row = "\n" + std::to_string(1000 + i) + "," + (e.success ? "1" : "0") + "," +
                             std::to_string(e.length()) + ",";
     EXPECT_NE(rollouts.find(row), std::string::npos) << row;
