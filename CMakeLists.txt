@@ -88,6 +88,12 @@ add_library(lookat_sim src/sim/world.cpp src/sim/gl_context.cpp src/sim/media.cp
   src/sim/tasks/common.cpp src/sim/tasks/pick_place.cpp src/sim/tasks/microwave.cpp)
 target_link_libraries(lookat_sim PUBLIC lookat_robot PRIVATE mujoco::mujoco OpenGL::EGL ${OSMESA_LIBRARY} stb)
 
+# The viewer window onto a world (GLFW on EGL), part of sim; only the window's users link it.
+find_package(glfw3 3.3 REQUIRED)
+add_library(lookat_viewer src/sim/viewer.cpp)
+target_include_directories(lookat_viewer PUBLIC src)
+target_link_libraries(lookat_viewer PUBLIC lookat_sim PRIVATE mujoco::mujoco glfw)
+
 find_package(HDF5 REQUIRED COMPONENTS C)
 # The commit the binary is built from, checked at every build.
 add_custom_target(lookat_commit_header
@@ -137,11 +143,18 @@ add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src
 target_link_libraries(lookat_analysis PUBLIC lookat_spaces lookat_sim PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
   nlohmann_json::nlohmann_json)
 
-# teleop: demonstrations by a person (the command layer and the session).
-add_library(lookat_teleop src/teleop/command.cpp src/teleop/session.cpp)
+# teleop: demonstrations by a person (the command layer, the session, the devices, the window).
+pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
+find_library(SPNAV_LIBRARY spnav REQUIRED)
+add_library(lookat_teleop src/teleop/command.cpp src/teleop/session.cpp src/teleop/devices.cpp src/teleop/live.cpp)
 target_include_directories(lookat_teleop PUBLIC src)
-target_link_libraries(lookat_teleop PUBLIC lookat_sim lookat_ik PRIVATE lookat_expert lookat_data lookat_geometry
-  nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_teleop PUBLIC lookat_sim lookat_viewer lookat_ik PRIVATE lookat_expert lookat_data lookat_geometry
+  nlohmann_json::nlohmann_json PkgConfig::SDL2 ${SPNAV_LIBRARY})
+
+# view: playing back datasets and rollouts in the viewer.
+add_library(lookat_view src/view/playback.cpp)
+target_include_directories(lookat_view PUBLIC src)
+target_link_libraries(lookat_view PUBLIC lookat_viewer PRIVATE lookat_data lookat_spaces lookat_ik)
 
 # study: the comparative study as one resumable job; its configs are embedded too.
 set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
@@ -155,10 +168,10 @@ target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_an
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_view.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study lookat_teleop
+target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study lookat_teleop lookat_view
   nlohmann_json::nlohmann_json
   CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")

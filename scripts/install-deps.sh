@@ -31,6 +31,12 @@ packages=(
   clang                 # libFuzzer targets (scripts/fuzz.sh)
   libclang-rt-14-dev    # libFuzzer and the sanitizer runtimes for clang
   libblosc-dev          # Blosc, the compressor of zarr stores (lookat convert)
+  libglfw3-dev          # the window of lookat teleop and lookat view (GLFW)
+  libsdl2-dev           # gamepads for lookat teleop (SDL2's game-controller API)
+  libspnav-dev          # SpaceMice for lookat teleop (libspnav, through spacenavd)
+  xvfb                  # a virtual display, so the window's tests run without a screen
+  xauth                 # xvfb-run's display authorisation
+  xdotool               # a test presses keys in the teleoperation window (XTest)
   python3-h5py          # a test reads the datasets the way h5py users will
   python3-zarr          # a test reads lookat convert's zarr stores the way diffusion_policy users will
 )

@@ -31,7 +31,7 @@ lookat_test(test_analysis SOURCES analysis/analysis_test.cpp analysis/target_vie
             LIBS lookat_analysis lookat_data lookat_expert)
 lookat_test(test_teleop SOURCES teleop/teleop_test.cpp LIBS lookat_teleop lookat_data)
 lookat_test(test_study SOURCES study/config_test.cpp study/stage_lock_test.cpp LIBS lookat_study lookat_policy_config)
-lookat_test(test_cli SOURCES cli/cli_test.cpp LIBS lookat_cli_lib)
+lookat_test(test_cli SOURCES cli/cli_test.cpp LIBS lookat_cli_lib stb)
 add_dependencies(test_cli lookat)
 # The CLI tests drive the real binary.
 target_compile_definitions(test_cli PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>")
@@ -51,3 +51,10 @@ set_tests_properties(Data.ZarrStoreReadsInPythonAndConvertsBackExactly PROPERTIE
 # The dataset as h5py (and so robomimic) users read it.
 add_test(NAME Data.H5pyReadsTheDataset
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/h5py_reads_dataset.py $<TARGET_FILE:lookat>)
+
+# The keyboard device through real X key events on a virtual display.
+add_test(NAME Teleop.TheKeyboardDrivesTheGripperThroughTheWindow
+         COMMAND xvfb-run -a -s "-screen 0 1400x900x24" ${CMAKE_CURRENT_SOURCE_DIR}/teleop/keyboard_under_xvfb.sh
+                 $<TARGET_FILE:lookat>)
+set_tests_properties(Teleop.TheKeyboardDrivesTheGripperThroughTheWindow PROPERTIES
+                     PASS_REGULAR_EXPRESSION "the keyboard drove the gripper along" TIMEOUT 120)

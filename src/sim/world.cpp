@@ -13,6 +13,7 @@
 #include "sim/gl_context.h"
 #include "sim/task.h"
 #include "sim/visibility.h"
+#include "sim/world_internals.h"
 
 namespace lookat::sim {
 namespace {
@@ -412,5 +413,9 @@ double World::target_visible_fraction(View view) {
 }
 
 std::string_view World::gl_backend() const { return impl_->gl ? impl_->gl->backend() : ""; }
+
+const mjModel* WorldInternals::model(const World& world) { return world.impl_->model.get(); }
+mjData* WorldInternals::data(World& world) { return world.impl_->data.get(); }
+int WorldInternals::camera_id(const World& world, View view) { return world.impl_->camera_of[static_cast<int>(view)]; }
 
 }  // namespace lookat::sim

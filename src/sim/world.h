@@ -126,6 +126,7 @@ class World {
   const std::string& scene_xml() const;
 
  private:
+  friend struct WorldInternals;  // sim/world_internals.h: the viewer draws the same model
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -8,7 +8,8 @@
 namespace lookat::teleop {
 namespace {
 
-constexpr std::array<std::string_view, kAxes> kAxisNames = {"x", "y", "z", "roll", "pitch", "yaw", "gripper"};
+constexpr std::array<std::string_view, kAxes> kAxisNames = {"x",     "y",     "z",     "roll",    "pitch",   "yaw",
+                                                            "gripper", "cam_x", "cam_y", "cam_z", "cam_pan", "cam_tilt"};
 constexpr std::array<std::string_view, 4> kActionNames = {"save", "discard", "reset", "quit"};
 
 template <std::size_t N>
@@ -19,6 +20,19 @@ std::string joined(const std::array<std::string_view, N>& names) {
 }
 
 }  // namespace
+
+std::string_view axis_name(Axis axis) { return kAxisNames[static_cast<int>(axis)]; }
+
+std::string axis_names() { return joined(kAxisNames); }
+
+std::optional<Action> ScriptInput::poll(double t_s, Command& command) {
+  while (next_ < events_.size() && events_[next_].t <= t_s + 1e-9) {
+    const ScriptEvent& e = events_[next_++];
+    if (!e.axis) return e.action;
+    command[*e.axis] = e.value;
+  }
+  return std::nullopt;
+}
 
 Axis parse_axis(std::string_view name) {
   for (int i = 0; i < kAxes; ++i) {

@@ -16,12 +16,21 @@ namespace {
 constexpr double kDt = 1.0 / sim::kControlHz;
 }  // namespace
 
-Session::Session(sim::World& world, ik::Solver& solver, std::uint64_t seed) : world_(world), solver_(solver) {
+Viewpoint parse_viewpoint(std::string_view name) {
+  if (name == "lookat") return Viewpoint::lookat;
+  if (name == "manual") return Viewpoint::manual;
+  throw std::invalid_argument("unknown viewpoint '" + std::string(name) + "'; choose lookat or manual");
+}
+
+Session::Session(sim::World& world, ik::Solver& solver, std::uint64_t seed, Viewpoint viewpoint)
+    : world_(world), solver_(solver), viewpoint_(viewpoint) {
   world_.reset(seed);
   command_ = world_.command();
   const robot::Kinematics k = robot::forward_kinematics(world_.model(), command_);
   p_world_tcp_ = k.tcp.p_world;
   R_world_tcp_ = k.tcp.R_world;
+  p_world_cam_ = k.camera.p_world;
+  R_world_cam_ = k.camera.R_world;
   width_ = command_[robot::kGripper];
 }
 
@@ -33,37 +42,91 @@ robot::Config Session::step(const Command& c) {
   const robot::Mat3 R_target =
       R_world_tcp_ * geometry::exp_so3(kMaxAngularSpeed * kDt * robot::Vec3(c[Axis::roll], c[Axis::pitch], c[Axis::yaw]));
   width_ = std::clamp(width_ + kMaxGripperSpeed * kDt * c[Axis::gripper], 0.0, model.gripper_max_width);
-  const ik::Result r = solver_.solve(ik::LookAtTarget{p_target, R_target, p_target + kCameraOffset}, command_);
+  const robot::Vec3 camera_move = kMaxLinearSpeed * kDt * robot::Vec3(c[Axis::cam_x], c[Axis::cam_y], c[Axis::cam_z]);
+  ik::Result r;
+  robot::Vec3 p_cam_target = p_world_cam_;
+  robot::Mat3 R_cam_target = R_world_cam_;
+  if (viewpoint_ == Viewpoint::lookat) {
+    // Within the arms' reach of each other: past it the IK only strains.
+    offset_ = (offset_ + camera_move).cwiseMax(robot::Vec3::Constant(-0.6)).cwiseMin(robot::Vec3::Constant(0.6));
+    r = solver_.solve(ik::LookAtTarget{p_target, R_target, p_target + offset_}, command_);
+  } else {
+    // Pan about the world's z, tilt about the camera's own image-right (y) axis.
+    p_cam_target += camera_move;
+    R_cam_target = geometry::exp_so3(robot::Vec3(0, 0, kMaxAngularSpeed * kDt * c[Axis::cam_pan])) * R_world_cam_ *
+                   geometry::exp_so3(robot::Vec3(0, kMaxAngularSpeed * kDt * c[Axis::cam_tilt], 0));
+    r = solver_.solve(ik::EeTarget{p_target, R_target, p_cam_target, R_cam_target}, command_);
+  }
   // A real arm's speed limit, the expert's.
   robot::Config next = robot::step_towards(command_, r.q, expert::Settings{}.max_joint_speed * kDt);
   next[robot::kGripper] = width_;
   command_ = next;
-  // The target stays where the arm can follow: past a limit it stops there
-  // rather than running away from the gripper.
+  // The targets stay where the arms can follow: past a limit they stop there
+  // rather than running away from the arms.
   if (r.status != ik::Status::converged) {
     const robot::Kinematics k = robot::forward_kinematics(model, r.q);
     p_world_tcp_ = k.tcp.p_world;
     R_world_tcp_ = k.tcp.R_world;
+    p_world_cam_ = k.camera.p_world;
+    R_world_cam_ = k.camera.R_world;
   } else {
     p_world_tcp_ = p_target;
     R_world_tcp_ = R_target;
+    p_world_cam_ = p_cam_target;
+    R_world_cam_ = R_cam_target;
   }
   world_.step(command_);
   return command_;
 }
 
-ScriptedResult run_script(const ScriptedOptions& o, const std::vector<ScriptEvent>& events,
-                          const std::function<void(const ScriptedResult&)>& on_episode) {
+fs::path parts_folder(const fs::path& out) { return fs::path(out.string() + ".teleop-parts"); }
+
+namespace {
+
+// The saved episodes of a recording, in the order they were saved.
+std::vector<fs::path> saved_parts(const fs::path& parts) {
+  std::vector<std::pair<int, fs::path>> found;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(parts, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("episode_", 0) == 0 && entry.path().extension() == ".h5") {
+      found.emplace_back(std::stoi(name.substr(8)), entry.path());
+    }
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<fs::path> out;
+  for (auto& [index, path] : found) out.push_back(path);
+  return out;
+}
+
+void merge(const RecordOptions& o, const std::vector<fs::path>& saved, std::uint64_t first_seed) {
+  const data::DatasetInfo info = expert::dataset_info(o.task, o.image_width, o.image_height,
+                                                      sim::view_name(sim::View::ego), first_seed,
+                                                      static_cast<int>(saved.size()));
+  data::merge_episode_files(o.out, saved, info);
+  fs::remove_all(parts_folder(o.out));
+}
+
+}  // namespace
+
+RecordProgress record(sim::World& world, const RecordOptions& o, Input& input,
+                      const std::function<bool(const RecordProgress&)>& after_step,
+                      const std::function<void(const RecordProgress&)>& on_episode) {
   if (fs::exists(o.out) && !o.force) throw std::runtime_error(o.out.string() + " already exists; pass --force to overwrite it");
-  const fs::path parts = fs::path(o.out.string() + ".teleop-parts");
+  const fs::path parts = parts_folder(o.out);
+  if (const auto left = saved_parts(parts); !left.empty()) {
+    throw std::runtime_error(parts.string() + " holds " + std::to_string(left.size()) +
+                             " saved episode(s) of a recording that did not finish; merge them into " +
+                             o.out.string() + " with lookat teleop --task " + o.task + " --out " + o.out.string() +
+                             " --recover, or delete the folder to drop them");
+  }
   fs::remove_all(parts);
   fs::create_directories(parts);
-  sim::World world(o.task, sim::WorldSettings{o.image_width, o.image_height, false});
   ik::Solver solver(world.model());
-  ScriptedResult result;
+  RecordProgress progress;
   std::vector<fs::path> saved;
   std::uint64_t seed = o.seed;
-  auto session = std::make_unique<Session>(world, solver, seed);
+  auto session = std::make_unique<Session>(world, solver, seed, o.viewpoint);
   data::Episode episode;
   const auto begin_episode = [&] {
     episode = data::Episode{};
@@ -71,46 +134,67 @@ ScriptedResult run_script(const ScriptedOptions& o, const std::vector<ScriptEven
     episode.source = "teleop";
     episode.image_width = o.image_width;
     episode.image_height = o.image_height;
-  };
-  const auto next_episode = [&] {
-    ++seed;
-    session = std::make_unique<Session>(world, solver, seed);
-    begin_episode();
-    if (on_episode) on_episode(result);
+    progress.episode_steps = 0;
+    progress.t_s = 0;
   };
   begin_episode();
   Command command;
-  for (const ScriptEvent& e : events) {
-    while (session->time_s() + 1e-9 < e.t) {  // run up to the event's time
-      expert::record_observation(world, episode);
-      episode.actions.push_back(session->step(command));
-      ++result.steps;
-    }
-    if (e.axis) {
-      command[*e.axis] = e.value;
+  while (!input.finished()) {
+    if (const std::optional<Action> action = input.poll(session->time_s(), command)) {
+      if (*action == Action::quit) break;
+      if (*action == Action::save && episode.length() > 0) {
+        episode.success = world.success();
+        saved.push_back(parts / ("episode_" + std::to_string(saved.size()) + ".h5"));
+        data::write_episode_file(saved.back(), episode);
+        ++progress.saved;
+      } else {
+        ++progress.discarded;
+      }
+      command = Command{};  // a new episode starts at rest
+      ++seed;
+      session = std::make_unique<Session>(world, solver, seed, o.viewpoint);
+      begin_episode();
+      if (on_episode) on_episode(progress);
       continue;
     }
-    if (*e.action == Action::quit) break;
-    if (*e.action == Action::save && episode.length() > 0) {
-      episode.success = world.success();
-      saved.push_back(parts / ("episode_" + std::to_string(saved.size()) + ".h5"));
-      data::write_episode_file(saved.back(), episode);
-      ++result.saved;
-    } else {
-      ++result.discarded;
-    }
-    command = Command{};  // a new episode starts at rest
-    next_episode();
+    if (input.finished()) break;  // a script's last events set axes no step uses
+    expert::record_observation(world, episode);
+    episode.actions.push_back(session->step(command));
+    ++progress.steps;
+    ++progress.episode_steps;
+    progress.t_s = session->time_s();
+    progress.success = world.success();
+    progress.camera_offset = session->camera_offset();
+    if (after_step && !after_step(progress)) break;
   }
   if (saved.empty()) {
     fs::remove_all(parts);
-    throw std::runtime_error("the input script saved no episode (it needs {\"t\": ..., \"action\": \"save\"})");
+    throw std::runtime_error("the recording saved no episode, so nothing was written (save one with the save action: "
+                             "{\"t\": ..., \"action\": \"save\"} in a script, Enter on the keyboard)");
   }
-  const data::DatasetInfo info = expert::dataset_info(o.task, o.image_width, o.image_height,
-                                                      sim::view_name(sim::View::ego), o.seed, result.saved);
-  data::merge_episode_files(o.out, saved, info);
-  fs::remove_all(parts);
-  return result;
+  merge(o, saved, o.seed);
+  return progress;
+}
+
+ScriptedResult run_script(const ScriptedOptions& o, const std::vector<ScriptEvent>& events,
+                          const std::function<void(const ScriptedResult&)>& on_episode) {
+  sim::World world(o.task, sim::WorldSettings{o.image_width, o.image_height, false});
+  ScriptInput input(events);
+  return record(world, o, input, {}, on_episode);
+}
+
+int recover(const RecordOptions& options) {
+  if (fs::exists(options.out) && !options.force) {
+    throw std::runtime_error(options.out.string() + " already exists; pass --force to overwrite it");
+  }
+  const std::vector<fs::path> saved = saved_parts(parts_folder(options.out));
+  if (saved.empty()) throw std::runtime_error(parts_folder(options.out).string() + " holds no saved episode to recover");
+  const data::Episode first = data::read_episode_file(saved.front());
+  RecordOptions o = options;
+  o.image_width = first.image_width;
+  o.image_height = first.image_height;
+  merge(o, saved, first.seed);
+  return static_cast<int>(saved.size());
 }
 
 }  // namespace lookat::teleop

@@ -16,7 +16,12 @@
 #include <sstream>
 #include <string>
 
+#include <stb/stb_image.h>
+
+#include <set>
+
 #include "cli/json_lines.h"
+#include "data/dataset.h"
 #include "study/study.h"
 #include "robot/kinematics.h"
 #include "geometry/rotation.h"
@@ -269,8 +274,8 @@ std::string slurp(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-// Teleoperation from an input script lands in the dataset layout; what this
-// build lacks (devices, the window) is refused with the input it has.
+// Teleoperation from an input script lands in the dataset layout; a device
+// without the window it is read through is refused.
 TEST(CliData, TeleopFromAScriptAndVisibilityOfItsDemo) {
   TempDir dir;
   {
@@ -289,10 +294,87 @@ TEST(CliData, TeleopFromAScriptAndVisibilityOfItsDemo) {
   r = lookat("visibility " + set + " --camera fisheye");
   EXPECT_NE(r.err.find("unknown camera 'fisheye'; choose one of ego, wrist, static:overview, static:top, parked"),
             std::string::npos) << r.err;
-  r = lookat("teleop --task pick_place --out " + (dir / "x.h5") + " --device gamepad");
+  r = lookat("teleop --task pick_place --out " + (dir / "x.h5") + " --device gamepad --headless");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("--headless --input-script"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--headless needs --input-script FILE"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "x.h5"));
+}
+
+// The window, on a virtual display (Xvfb): a scripted recording through it
+// equals the headless one and follows the script; lookat view plays it and
+// stops on Ctrl-C; its screenshot shows the scene; a missing gamepad is named.
+TEST(CliWindow, ARecordingInTheWindowFollowsTheScriptAndViewShowsIt) {
+  ASSERT_EQ(std::system("command -v xvfb-run >/dev/null"), 0) << "needs xvfb-run: run scripts/install-deps.sh";
+  const std::string xvfb = "xvfb-run -a -s '-screen 0 1400x900x24' ";
+  TempDir dir;
+  {
+    std::ofstream script(dir / "drive.jsonl");
+    script << "{\"t\": 0, \"axis\": \"x\", \"value\": 0.6}\n{\"t\": 0.8, \"axis\": \"x\", \"value\": 0}\n"
+              "{\"t\": 0.8, \"axis\": \"z\", \"value\": -0.5}\n{\"t\": 1.6, \"action\": \"save\"}\n";
+  }
+  const std::string drive = " --input-script " + (dir / "drive.jsonl");
+  Invocation r = lookat("teleop --task pick_place --out " + (dir / "headless.h5") + " --headless" + drive);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_shell(xvfb + LOOKAT_BIN + " teleop --task pick_place --out " + (dir / "window.h5") + drive);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const data::DatasetReader headless(dir / "headless.h5"), window(dir / "window.h5");
+  const data::Episode a = headless.episode(0), b = window.episode(0);
+  EXPECT_EQ(b.source, "teleop");
+  EXPECT_EQ(a.qpos, b.qpos);
+  EXPECT_EQ(a.actions, b.actions);
+  EXPECT_EQ(a.rgb, b.rgb);
+  ASSERT_EQ(b.length(), 80);
+  const auto tcp = [&](int t) { return robot::forward_kinematics(robot::default_model(), b.qpos[t]).tcp.p_world; };
+  const robot::Vec3 first_leg = tcp(40) - tcp(0), second_leg = tcp(79) - tcp(40);
+  EXPECT_GT(first_leg.x(), 0.6 * 0.15 * 0.8 * 0.7);  // commanded 0.072 m, the servos lag a little
+  EXPECT_LT(std::abs(first_leg.z()), 0.01);
+  EXPECT_LT(second_leg.z(), -0.5 * 0.15 * 0.8 * 0.6);
+  EXPECT_LT(std::abs(first_leg.y()) + std::abs(second_leg.y()), 0.01);
+
+  // Played in the window until Ctrl-C.
+  r = run_shell(xvfb + "timeout --preserve-status -s INT 4 " + LOOKAT_BIN + " view " + (dir / "window.h5"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  // One frame headless: the scene, not a blank picture.
+  r = lookat("view " + (dir / "window.h5") + " --frame 40 --width 320 --height 200 --screenshot " + (dir / "f.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  int w = 0, h = 0, channels = 0;
+  unsigned char* pixels = stbi_load((dir / "f.png").c_str(), &w, &h, &channels, 3);
+  ASSERT_NE(pixels, nullptr);
+  EXPECT_EQ(w, 320);
+  EXPECT_EQ(h, 200);
+  double sum = 0, sum_sq = 0;
+  std::set<int> colours;
+  for (int i = 0; i < w * h; ++i) {
+    const double luma = 0.3 * pixels[3 * i] + 0.6 * pixels[3 * i + 1] + 0.1 * pixels[3 * i + 2];
+    sum += luma;
+    sum_sq += luma * luma;
+    colours.insert(pixels[3 * i] << 16 | pixels[3 * i + 1] << 8 | pixels[3 * i + 2]);
+  }
+  stbi_image_free(pixels);
+  const double mean = sum / (w * h);
+  EXPECT_GT(std::sqrt(sum_sq / (w * h) - mean * mean), 20.0);
+  EXPECT_GT(colours.size(), 500u);
+  r = lookat("view " + (dir / "window.h5") + " --frame 40 --screenshot " + (dir / "f.png"));
+  EXPECT_NE(r.err.find("already exists; pass --force"), std::string::npos) << r.err;
+  r = lookat("view " + (dir / "window.h5") + " --frame 80 --screenshot " + (dir / "g.png"));
+  EXPECT_NE(r.err.find("--frame 80 is not in the episode: its frames are 0 to 79"), std::string::npos) << r.err;
+  r = lookat("view " + (dir / "window.h5") + " --rollout 7 --screenshot " + (dir / "g.png"));
+  EXPECT_NE(r.err.find("no episode of seed 7"), std::string::npos) << r.err;
+  r = lookat("view " + (dir / "") + " --screenshot " + (dir / "g.png"));
+  EXPECT_NE(r.err.find("holds no saved rollouts (rollouts.h5): evaluate with lookat eval"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "g.png"));
+
+  // No game controller on this machine (if one is plugged in, its name is listed instead).
+  r = run_shell(xvfb + LOOKAT_BIN + " teleop --task pick_place --device gamepad --out " + (dir / "pad.h5"));
+  EXPECT_NE(r.exit_code, 0);
+  if (r.err.find("no gamepad") != std::string::npos) {
+    EXPECT_NE(r.err.find("available here: keyboard"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "pad.h5"));
+  // Without a display the window is refused with what to do.
+  r = run_shell("env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(LOOKAT_BIN) + " view " + (dir / "window.h5"));
+  EXPECT_NE(r.err.find("cannot open a window"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("xvfb-run -a"), std::string::npos) << r.err;
 }
 
 TEST(CliData, CollectInspectVideo) {
