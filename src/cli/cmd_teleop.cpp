@@ -59,16 +59,8 @@ void add_teleop_command(CLI::App& app, Action& action) {
       const auto on_episode = [](const teleop::RecordProgress& so_far) {
         std::cerr << "teleop: " << so_far.saved << " saved, " << so_far.discarded << " discarded\n";
       };
-      teleop::RecordProgress r;
-      if (*headless) {
-        sim::World world(o->record.task,
-                         sim::WorldSettings{o->record.image_width, o->record.image_height, false});
-        teleop::ScriptInput input(o->script);
-        r = teleop::record(world, o->record, input, [](const teleop::RecordProgress&) { return !interrupt_requested(); },
-                           on_episode);
-      } else {
-        r = teleop::record_in_window(*o, on_episode);
-      }
+      const teleop::RecordProgress r = *headless ? teleop::run_script(o->record, o->script, on_episode, interrupt_requested)
+                                                 : teleop::record_in_window(*o, on_episode);
       std::cout << "wrote " << o->record.out.string() << ": " << r.saved << " teleoperated demonstration(s), "
                 << r.discarded << " discarded, " << r.steps << " control steps\n";
       return 0;

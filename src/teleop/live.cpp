@@ -38,7 +38,7 @@ RecordProgress record_in_window(const LiveOptions& o, const std::function<void(c
   const KeyHelp keys = keyboard_help();
   frame.help_keys = (o.script.empty() ? keys.keys : std::string("input script")) + "\n" + kMouseKeys;
   frame.help_actions = (o.script.empty() ? keys.actions : std::string("drives the session")) + "\n" + kMouseActions;
-  frame.status_names = "task\ninput\nviewpoint\nepisode\ntime\nsuccess\nsaved\ndiscarded";
+  frame.status_names = "task\ninput\nviewpoint\nepisode\nsteps\ntime\nsuccess\nsaved\ndiscarded";
   const std::string viewpoint = o.record.viewpoint == Viewpoint::lookat ? "look-at" : "manual";
   using Clock = std::chrono::steady_clock;
   Clock::time_point start = Clock::now(), last_draw{};
@@ -56,7 +56,8 @@ RecordProgress record_in_window(const LiveOptions& o, const std::function<void(c
       const double wall_s = std::chrono::duration<double>(now - start).count();
       const std::string pace = real_time && wall_s > 0.5 ? "  (x" + fixed(std::min(1.0, p.t_s / wall_s), 2) + " real time)" : "";
       frame.status_values = o.record.task + "\n" + input->name() + "\n" + viewpoint + "\n" +
-                            std::to_string(p.saved + p.discarded + 1) + " (recording)\n" + fixed(p.t_s, 2) + " s" +
+                            std::to_string(p.saved + p.discarded + 1) + " (recording)\n" +
+                            std::to_string(p.episode_steps) + "\n" + fixed(p.t_s, 2) + " s" +
                             pace + "\n" + (p.success ? "yes" : "no") + "\n" + std::to_string(p.saved) + "\n" +
                             std::to_string(p.discarded);
       window.draw(frame);

@@ -176,11 +176,13 @@ RecordProgress record(sim::World& world, const RecordOptions& o, Input& input,
   return progress;
 }
 
-ScriptedResult run_script(const ScriptedOptions& o, const std::vector<ScriptEvent>& events,
-                          const std::function<void(const ScriptedResult&)>& on_episode) {
+RecordProgress run_script(const RecordOptions& o, const std::vector<ScriptEvent>& events,
+                          const std::function<void(const RecordProgress&)>& on_episode,
+                          const std::function<bool()>& stop) {
   sim::World world(o.task, sim::WorldSettings{o.image_width, o.image_height, false});
   ScriptInput input(events);
-  return record(world, o, input, {}, on_episode);
+  const auto go_on = [&](const RecordProgress&) { return !(stop && stop()); };
+  return record(world, o, input, go_on, on_episode);
 }
 
 int recover(const RecordOptions& options) {

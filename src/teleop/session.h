@@ -63,7 +63,6 @@ struct RecordOptions {
   Viewpoint viewpoint = Viewpoint::lookat;
   bool force = false;
 };
-using ScriptedOptions = RecordOptions;
 
 /// Where a recording stands, after each control step.
 struct RecordProgress {
@@ -74,7 +73,6 @@ struct RecordProgress {
   bool success = false;    ///< the task's, now
   robot::Vec3 camera_offset = kCameraOffset;
 };
-using ScriptedResult = RecordProgress;
 
 /// \brief The folder a recording keeps its saved episodes in until it ends.
 std::filesystem::path parts_folder(const std::filesystem::path& out);
@@ -91,9 +89,11 @@ RecordProgress record(sim::World& world, const RecordOptions& options, Input& in
                       const std::function<bool(const RecordProgress&)>& after_step = {},
                       const std::function<void(const RecordProgress&)>& on_episode = {});
 
-/// \brief record() from an input script, in a world of its own (no window).
-ScriptedResult run_script(const ScriptedOptions& options, const std::vector<ScriptEvent>& events,
-                          const std::function<void(const ScriptedResult&)>& on_episode = {});
+/// \brief record() from an input script, in a world of its own (no window);
+/// stop() (Ctrl-C) is polled every step and finishes as quit does.
+RecordProgress run_script(const RecordOptions& options, const std::vector<ScriptEvent>& events,
+                          const std::function<void(const RecordProgress&)>& on_episode = {},
+                          const std::function<bool()>& stop = {});
 
 /// \brief Merges the saved episodes an interrupted recording left in
 /// parts_folder(out) into `out` (lookat teleop --recover); returns how many.

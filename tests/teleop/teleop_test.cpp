@@ -126,7 +126,7 @@ TEST(Teleop, AMissingDeviceIsNamedWithTheOnesThereAre) {
 
 TEST(Teleop, AnInterruptedRecordingKeepsItsSavedEpisodesForRecover) {
   testing::TempDir dir;
-  ScriptedOptions o;
+  RecordOptions o;
   o.task = "pick_place";
   o.seed = 5;
   o.image_width = o.image_height = 32;
@@ -171,12 +171,12 @@ TEST(Teleop, AScriptGivesTheSameDatasetEveryTimeMarkedAsTeleoperated) {
       "{\"t\": 0.3, \"action\": \"discard\"}\n"
       "{\"t\": 0.5, \"axis\": \"roll\", \"value\": 1}\n"
       "{\"t\": 0.7, \"action\": \"save\"}\n");
-  ScriptedOptions o;
+  RecordOptions o;
   o.task = "pick_place";
   o.seed = 11;
   o.image_width = o.image_height = 32;
   o.out = dir / "a.h5";
-  const ScriptedResult r = run_script(o, events);
+  const RecordProgress r = run_script(o, events);
   EXPECT_EQ(r.saved, 2);
   EXPECT_EQ(r.discarded, 1);
   o.out = dir / "b.h5";
