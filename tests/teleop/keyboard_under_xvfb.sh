@@ -1,6 +1,6 @@
 #!/bin/sh
 # The keyboard device end to end: X key events (XTest, as a person's) drive
-# lookat teleop's window on a virtual display. W held for a second moves the
+# lookat teleop's window on a virtual display. W held for 1.5 s moves the
 # gripper along +x; Enter saves the episode; Escape quits.
 # Usage: keyboard_under_xvfb.sh LOOKAT_BIN   (run under xvfb-run -a)
 set -eu
@@ -9,10 +9,12 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 "$lookat" teleop --task pick_place --out "$out/keys.h5" --device keyboard &
 pid=$!
-for i in $(seq 100); do xdotool search --name "lookat teleop" >/dev/null 2>&1 && break; sleep 0.2; done
-xdotool windowfocus --sync "$(xdotool search --name 'lookat teleop' | head -1)"
+# The window exists before it is mapped, and an unmapped window cannot take
+# the focus: wait until it is visible, then focus it (a few tries).
+window=$(timeout 60 xdotool search --sync --onlyvisible --name "lookat teleop" | head -1)
+for i in 1 2 3 4 5; do xdotool windowfocus --sync "$window" 2>/dev/null && break; sleep 0.5; done
 sleep 0.5
-xdotool keydown w; sleep 1; xdotool keyup w
+xdotool keydown w; sleep 1.5; xdotool keyup w
 sleep 0.3
 xdotool key Return
 sleep 0.5
