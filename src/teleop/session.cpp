@@ -164,7 +164,6 @@ RecordProgress record(sim::World& world, const RecordOptions& o, Input& input,
     ++progress.episode_steps;
     progress.t_s = session->time_s();
     progress.success = world.success();
-    progress.camera_offset = session->camera_offset();
     if (after_step && !after_step(progress)) break;
   }
   if (saved.empty()) {

@@ -71,7 +71,6 @@ struct RecordProgress {
   int episode_steps = 0;   ///< of the current one
   double t_s = 0;          ///< the current episode's simulated time
   bool success = false;    ///< the task's, now
-  robot::Vec3 camera_offset = kCameraOffset;
 };
 
 /// \brief The folder a recording keeps its saved episodes in until it ends.
