@@ -1,13 +1,18 @@
 #!/usr/bin/python3
 """The Python PyTorch reference for issue 4's speed comparison.
 
-The same network (Chi et al.'s ConditionalUnet1D with FiLM, the small conv
-encoder or none), the same squared-cosine DDPM loss, AdamW, an EMA update per
+The same network (Chi et al.'s ConditionalUnet1D with FiLM; the cpu preset's
+`flat` image encoder, the earlier `small` one, or none), the same squared-cosine DDPM loss, AdamW, an EMA update per
 step, and Diffusion Policy's padded windows gathered from a lookat dataset held
 in memory, trained end to end like `lookat train`. Prints one JSON line:
 samples/s over the timed steps, after warm-up.
 
-    /usr/bin/python3 bench/python_reference.py DATASET [--obs state|image] [--steps N]
+    /usr/bin/python3 bench/python_reference.py DATASET [--obs state|image] [--encoder flat|small] [--steps N]
+
+`flat` (the cpu preset's: three ReLU convolutions, the map flattened into a
+linear layer, no crop) is what `lookat train --preset cpu` trains; `small`
+(four GroupNorm/Mish convolutions, average-pooled, random crop 0.9) is the
+encoder of the first comparison, kept to repeat it.
 
 Uses Debian's python3-torch (the same libtorch 1.13 as lookat) and python3-h5py.
 """
@@ -58,6 +63,14 @@ class Unet(nn.Module):
         return s.final(x).transpose(1, 2)
 
 
+def flat_encoder(height, width, feat=64):
+    # As small_convnet() in src/policy/network.cpp: padding kernel/2, less 1 at stride 4.
+    body = nn.Sequential(nn.Conv2d(3, 32, 8, 4, 3), nn.ReLU(), nn.Conv2d(32, 64, 4, 2, 2), nn.ReLU(),
+                         nn.Conv2d(64, 64, 3, 1, 1), nn.ReLU(), nn.Flatten())
+    with torch.no_grad(): inputs = body(torch.zeros(1, 3, height, width)).shape[1]
+    return nn.Sequential(body, nn.Linear(inputs, feat))
+
+
 def small_encoder(feat=64):
     layers, i = [], 3
     for w, k in [(16, 5), (32, 3), (64, 3), (128, 3)]:
@@ -67,6 +80,7 @@ def small_encoder(feat=64):
 
 def main():
     p = argparse.ArgumentParser(); p.add_argument("dataset"); p.add_argument("--obs", default="image")
+    p.add_argument("--encoder", choices=["flat", "small"], default="flat")
     p.add_argument("--steps", type=int, default=30); p.add_argument("--threads", type=int, default=2)
     p.add_argument("--batch", type=int, default=64); a = p.parse_args()
     torch.set_num_threads(a.threads); torch.manual_seed(0); rng = np.random.default_rng(0)
@@ -81,7 +95,10 @@ def main():
     # The C-space arrays stand in for an encoded space (encoding is not what is compared).
     windows = [(e, s) for e, q in enumerate(qpos) for s in range(-(n_obs - 1), len(q) - H + n_act)]
     dim = qpos[0].shape[1]; feat = 64 if a.obs == "image" else 0
-    enc = small_encoder() if a.obs == "image" else None
+    crop = 0.9 if a.encoder == "small" else 1.0
+    if a.obs != "image": enc = None
+    elif a.encoder == "small": enc = small_encoder()
+    else: enc = flat_encoder(*imgs[0].shape[1:3])
     unet = Unet(dim, (dim + feat) * n_obs)
     params = list(unet.parameters()) + (list(enc.parameters()) if enc else [])
     ema = [q.detach().clone() for q in params]
@@ -105,9 +122,11 @@ def main():
         S, A, I = batch(); B = A.shape[0]; cond = S
         if enc is not None:
             x = I.reshape(B * n_obs, *I.shape[2:]).permute(0, 3, 1, 2)
-            h, w = round(x.shape[2] * 0.9), round(x.shape[3] * 0.9)
-            tops = np.random.randint(0, x.shape[2] - h + 1, B * n_obs); lefts = np.random.randint(0, x.shape[3] - w + 1, B * n_obs)
-            x = torch.stack([x[i, :, t:t + h, l:l + w] for i, (t, l) in enumerate(zip(tops, lefts))]).float() / 255
+            if crop < 1:
+                h, w = round(x.shape[2] * crop), round(x.shape[3] * crop)
+                tops = np.random.randint(0, x.shape[2] - h + 1, B * n_obs); lefts = np.random.randint(0, x.shape[3] - w + 1, B * n_obs)
+                x = torch.stack([x[i, :, t:t + h, l:l + w] for i, (t, l) in enumerate(zip(tops, lefts))])
+            x = x.float() / 255
             cond = torch.cat([enc(x).view(B, n_obs, -1), S], 2)
         noise = torch.randn_like(A); t = torch.randint(0, 100, (B,)); ab = alphas_cumprod[t].view(B, 1, 1)
         loss = F.mse_loss(unet(ab.sqrt() * A + (1 - ab).sqrt() * noise, t, cond.reshape(B, -1)), noise)
@@ -120,7 +139,8 @@ def main():
     t0 = time.time()
     for i in range(a.steps): train_step(3 + i)
     sps = a.steps * a.batch / (time.time() - t0)
-    print(json.dumps({"impl": "python-pytorch", "torch": torch.__version__, "obs": a.obs, "batch": a.batch,
+    print(json.dumps({"impl": "python-pytorch", "torch": torch.__version__, "obs": a.obs,
+                      "encoder": a.encoder if enc else None, "batch": a.batch,
                       "threads": a.threads, "params": sum(q.numel() for q in params),
                       "train_samples_per_s": round(sps, 1), "dataset_load_s": round(load_s, 2)}))
 

@@ -98,7 +98,7 @@ FrequencyFiles frequency_files(const fs::path& out_dir) {
 FrequencyFiles write_frequency_outputs(const FrequencyAnalysis& analysis, const fs::path& out_dir, bool force) {
   const FrequencyFiles files = frequency_files(out_dir);
   for (const fs::path& p : {files.csv, files.json, files.heatmap}) {
-    if (fs::exists(p) && !force) throw std::runtime_error(p.string() + " already exists; pass --force to overwrite it");
+    data::refuse_to_overwrite(p, force);
   }
   fs::create_directories(out_dir);
   std::ostringstream csv;

@@ -37,7 +37,7 @@ void require_cairo_driver() {
 // by write_file_atomically so a half-drawn plot never lands under the real name.
 template <typename Draw>
 void plot_to_png(const fs::path& path, bool force, Draw draw) {
-  if (fs::exists(path) && !force) throw std::runtime_error(path.string() + " already exists; pass --force to overwrite it");
+  data::refuse_to_overwrite(path, force);
   const std::lock_guard lock(plplot_state);
   require_cairo_driver();
   const fs::path scratch = fs::temp_directory_path() / ("lookat-plot-" + std::to_string(::getpid()) + ".png");

@@ -10,11 +10,14 @@
 
 #include "analysis/plot.h"
 #include "data/atomic_file.h"
+#include "data/number_text.h"
 #include "robot/mjcf.h"
 
 namespace lookat::analysis {
 namespace fs = std::filesystem;
 namespace {
+
+using data::fixed;
 
 std::vector<double> ranks(const std::vector<double>& v) {
   std::vector<size_t> order(v.size());
@@ -28,13 +31,6 @@ std::vector<double> ranks(const std::vector<double>& v) {
     i = j + 1;
   }
   return r;
-}
-
-std::string fixed(double x, int digits) {
-  if (!std::isfinite(x)) return "n/a";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << x;
-  return s.str();
 }
 
 std::string success_text(const EvalPoint& e) {

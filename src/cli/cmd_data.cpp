@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/interrupt.h"
 #include "cli/progress.h"
+#include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "data/zarr.h"
 #include "expert/collect.h"
@@ -157,9 +158,7 @@ void add_video(CLI::App& app, Action& action) {
   cmd->add_flag("--force", *force, "overwrite an existing output");
   cmd->callback([&action, file, out, demo, camera, png, frame, force] {
     action = [=] {
-      if (std::filesystem::exists(*out) && !*force) {
-        throw std::runtime_error(*out + " already exists; pass --force to overwrite it");
-      }
+      data::refuse_to_overwrite(*out, *force);
       const data::DatasetReader reader(*file);
       const data::Episode e = reader.episode(*demo, true);
       if (*camera != "overview" && e.image_width == 0) throw std::runtime_error(*file + " has no images");

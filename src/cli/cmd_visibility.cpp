@@ -33,9 +33,7 @@ void add_visibility_command(CLI::App& app, Action& action) {
   cmd->callback([&action, data, camera, json, out, force] {
     action = [=] {
       const analysis::ReplayCamera which = analysis::parse_replay_camera(*camera);
-      if (!out->empty() && std::filesystem::exists(*out) && !*force) {
-        throw std::runtime_error(*out + " already exists; pass --force to replace it");
-      }
+      if (!out->empty()) data::refuse_to_overwrite(*out, *force, "replace it");
       std::unique_ptr<Progress> progress;
       const analysis::DatasetVisibility v = analysis::measure_visibility(
           *data, which, robot::default_model(), [&progress](long done, long total) {

@@ -10,11 +10,15 @@
 
 namespace lookat::data {
 
+void refuse_to_overwrite(const std::filesystem::path& path, bool force, std::string_view remedy) {
+  if (!force && std::filesystem::exists(path)) {
+    throw std::runtime_error(path.string() + " already exists; pass --force to " + std::string(remedy));
+  }
+}
+
 void write_file_atomically(const std::filesystem::path& path, std::string_view content, bool force) {
   namespace fs = std::filesystem;
-  if (fs::exists(path) && !force) {
-    throw std::runtime_error(path.string() + " already exists; pass --force to overwrite it");
-  }
+  refuse_to_overwrite(path, force);
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(folder)) {
     throw std::runtime_error("cannot write " + path.string() + ": " + folder.string() +

@@ -13,4 +13,9 @@ namespace lookat::data {
 /// false, or when the folder is missing or not writable, or the disk is full.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content, bool force);
 
+/// \brief The one check before a command replaces a result: throws
+/// std::runtime_error "<path> already exists; pass --force to <remedy>" when
+/// path exists and force is false.
+void refuse_to_overwrite(const std::filesystem::path& path, bool force, std::string_view remedy = "overwrite it");
+
 }  // namespace lookat::data

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "data/json_file.h"
 
@@ -193,7 +194,7 @@ std::vector<double> row_of(const ArrayData& a, long t) {
 
 void write_zarr(const fs::path& dataset, const fs::path& out, const std::string& state_space, const StateOf& state_of,
                 bool force) {
-  if (fs::exists(out) && !force) throw std::runtime_error(out.string() + " already exists; pass --force to replace it");
+  refuse_to_overwrite(out, force, "replace it");
   const DatasetReader reader(dataset);
   const DatasetInfo& info = reader.info();
   // Low-dimensional arrays first (no images read), then the images frame by frame.
@@ -276,7 +277,7 @@ void write_zarr(const fs::path& dataset, const fs::path& out, const std::string&
 }
 
 void read_zarr(const fs::path& store, const fs::path& out, bool force) {
-  if (fs::exists(out) && !force) throw std::runtime_error(out.string() + " already exists; pass --force to replace it");
+  refuse_to_overwrite(out, force, "replace it");
   if (!fs::exists(store / ".zattrs")) {
     throw std::runtime_error(store.string() + " is not a zarr store of lookat convert (it has no .zattrs)");
   }

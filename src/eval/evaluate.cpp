@@ -235,9 +235,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   }
   const fs::path out = o.out.empty() ? o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.viewpoint) : o.out;
   const fs::path csv = out / "rollouts.csv";
-  if (fs::exists(out / "summary.json") && !o.force) {
-    throw std::runtime_error((out / "summary.json").string() + " already exists; pass --force to evaluate again");
-  }
+  data::refuse_to_overwrite(out / "summary.json", o.force, "evaluate again");
   if (fs::exists(csv) && !o.resume) {
     if (!o.force) {
       throw std::runtime_error(csv.string() + " holds an interrupted evaluation; pass --resume to continue it or "

@@ -106,9 +106,7 @@ data::DatasetInfo dataset_info(const std::string& task, int image_width, int ima
 CollectResult collect(const CollectOptions& o, const std::function<void(const CollectProgress&)>& on_progress,
                       const std::function<bool()>& stop) {
   validate(o);
-  if (fs::exists(o.out) && !o.force) {
-    throw std::runtime_error(o.out.string() + " already exists; pass --force to overwrite it");
-  }
+  data::refuse_to_overwrite(o.out, o.force);
   const fs::path parts = parts_folder(o.out);
   const fs::path manifest_path = parts / "manifest.json";
   if (fs::exists(parts)) {

@@ -124,9 +124,7 @@ ExportResult export_policy(const fs::path& run_dir, const std::string& checkpoin
   if (is_exported_policy(run_dir)) {
     throw std::invalid_argument(run_dir.string() + " is already an exported policy; copy the folder instead");
   }
-  if (fs::exists(out) && !force) {
-    throw std::runtime_error(out.string() + " already exists; pass --force to replace it");
-  }
+  data::refuse_to_overwrite(out, force, "replace it");
   Policy policy(run_dir, checkpoint);
   Policy::Impl& s = *policy.impl_;
   // Built beside its destination and moved in whole: a failed export leaves

@@ -238,12 +238,7 @@ Image Viewer::capture(const ViewerFrame& frame) {
   const mjrRect r = impl_->viewport();
   std::vector<std::uint8_t> flipped(static_cast<size_t>(r.width) * r.height * 3);
   mjr_readPixels(flipped.data(), nullptr, r, &impl_->context);
-  Image image{r.width, r.height, std::vector<std::uint8_t>(flipped.size())};
-  const size_t row = static_cast<size_t>(r.width) * 3;
-  for (int y = 0; y < r.height; ++y) {  // OpenGL's rows run bottom to top
-    std::memcpy(image.rgb.data() + y * row, flipped.data() + (r.height - 1 - y) * row, row);
-  }
-  return image;
+  return Image::from_gl_rows(flipped.data(), r.width, r.height);
 }
 
 }  // namespace lookat::sim

@@ -82,14 +82,9 @@ class Renderer {
   }
   Image render(const mjModel* m, mjData* d, int camera_id, int width, int height) {
     update_scene(m, d, camera_id, width, height);
-    Image image{width, height, std::vector<std::uint8_t>(static_cast<size_t>(width) * height * 3)};
-    flipped_.resize(image.rgb.size());
+    flipped_.resize(static_cast<size_t>(width) * height * 3);
     draw_and_read(width, height, nullptr);
-    const size_t row = static_cast<size_t>(width) * 3;
-    for (int r = 0; r < height; ++r) {  // OpenGL's rows run bottom to top
-      std::memcpy(image.rgb.data() + r * row, flipped_.data() + (height - 1 - r) * row, row);
-    }
-    return image;
+    return Image::from_gl_rows(flipped_.data(), width, height);
   }
   /// Which geom each pixel shows, and its depth, through a fixed camera;
   /// with `only`, as if the scene held nothing but those geoms.

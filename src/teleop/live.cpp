@@ -6,21 +6,18 @@
 #include <memory>
 #include <thread>
 
+#include "data/number_text.h"
 #include "sim/viewer.h"
 #include "teleop/devices.h"
 
 namespace lookat::teleop {
 namespace {
 
+using data::fixed;
+
 // MuJoCo's viewer's conventions (sim/viewer.h).
 constexpr const char* kMouseKeys = "mouse left  right  wheel";
 constexpr const char* kMouseActions = "rotate  move  zoom (Shift: level)";
-
-std::string fixed(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
 
 }  // namespace
 

@@ -8,7 +8,9 @@
 #include <thread>
 #include <vector>
 
+#include "data/atomic_file.h"
 #include "data/dataset.h"
+#include "data/number_text.h"
 #include "ik/ik_solver.h"
 #include "robot/kinematics.h"
 #include "sim/media.h"
@@ -21,13 +23,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kDt = 1.0 / sim::kControlHz;
+using data::fixed;
 
-std::string fixed(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
+constexpr double kDt = 1.0 / sim::kControlHz;
 
 // The cameras C and V cycle through; nothing is the free camera (C) or no inset (V).
 const std::vector<std::optional<sim::View>> kMainCameras = {std::nullopt, sim::View::overview, sim::View::top,
@@ -186,9 +184,7 @@ fs::path find_dataset(const fs::path& source) {
 }
 
 void screenshot(const ViewOptions& o) {
-  if (fs::exists(o.screenshot) && !o.force) {
-    throw std::runtime_error(o.screenshot.string() + " already exists; pass --force to overwrite it");
-  }
+  data::refuse_to_overwrite(o.screenshot, o.force);
   const std::optional<sim::View> main = parse_main_camera(o.camera);
   Player player(find_dataset(o.source));
   player.open(first_episode(player, o));
