@@ -1,12 +1,19 @@
 // `lookat study` (the comparative study from a config) and `lookat demo` (a
 // small study on the embedded default, the first thing a new user runs).
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
+#include <fstream>
+#include <iomanip>
 #include <iostream>
+
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "cli/interrupt.h"
 #include "cli/progress.h"
+#include "eval/evaluate.h"
+#include "policy/policy.h"
 #include "study/slurm.h"
 #include "study/study.h"
 
@@ -120,6 +127,63 @@ int run(const StudyArgs& a, const std::string& what) {
   return 0;
 }
 
+struct ShippedArgs {
+  std::string policies = "results/cpu/policies";  // from the repository's root, where the README runs the demo
+  int rollouts = 5;
+  bool only = false;
+};
+
+// The image policies the repository ships (results/cpu/policies/<task>_<space>),
+// a few rollouts each with one video: the demo's own short training cannot
+// teach a policy to see through the camera's image, these can. A rerun reads
+// the finished evaluations back.
+int evaluate_shipped(const ShippedArgs& a, const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> dirs;
+  if (fs::is_directory(a.policies)) {
+    for (const auto& entry : fs::directory_iterator(a.policies)) {
+      if (policy::is_exported_policy(entry.path())) dirs.push_back(entry.path());
+    }
+  }
+  std::sort(dirs.begin(), dirs.end());
+  if (dirs.empty()) {
+    std::cout << "\nNo shipped image policies in " << a.policies
+              << " (run lookat demo from the repository's root, or pass --policies DIR)\n";
+    return 0;
+  }
+  std::cout << "\nThe shipped image policies, " << a.rollouts << " rollouts each:\n";
+  for (const fs::path& dir : dirs) {
+    eval::EvalOptions o;
+    o.run_dir = dir;
+    o.out = out / "shipped" / dir.filename();
+    o.episodes = a.rollouts;
+    o.videos = 1;
+    o.resume = true;
+    nlohmann::json summary;
+    if (fs::exists(o.out / "summary.json")) {
+      summary = nlohmann::json::parse(std::ifstream(o.out / "summary.json"));
+    } else {
+      Progress bar(dir.filename().string(), o.episodes);
+      bool interrupted = false;
+      const auto on_rollout = [&](const eval::EvalProgress& p) {
+        bar.set_already(p.resumed);
+        bar.update(p.done);
+      };
+      eval::evaluate(o, on_rollout, interrupt_requested, &interrupted);
+      if (interrupted) {
+        std::cerr << "\nstopped; finished rollouts are kept in " << o.out.string() << "; rerun to continue\n";
+        return 130;
+      }
+      bar.finish(o.episodes);
+      summary = nlohmann::json::parse(std::ifstream(o.out / "summary.json"));
+    }
+    std::cout << "  " << std::left << std::setw(22) << dir.filename().string() << " success " << std::fixed
+              << std::setprecision(2) << summary.at("success_rate").get<double>() << " ("
+              << summary.at("episodes").get<int>() << " rollouts), video in " << (o.out / "videos").string() << "\n";
+  }
+  return 0;
+}
+
 void add_common(CLI::App* cmd, StudyArgs& a) {
   cmd->add_option("--workers", a.workers, "cells (task x space) trained and evaluated at once (default: the config's)");
   cmd->add_flag("--force", a.force, "start again over a study made with another configuration");
@@ -170,17 +234,28 @@ void add_study_commands(CLI::App& app, Action& action) {
   auto d = std::make_shared<StudyArgs>();
   d->config = "demo";
   d->out = "lookat-demo";
+  auto shipped = std::make_shared<ShippedArgs>();
   demo->add_option("--out", d->out, "output folder")->capture_default_str();
+  demo->add_option("--policies", shipped->policies, "the shipped image policies it also evaluates")->capture_default_str();
+  demo->add_option("--shipped-rollouts", shipped->rollouts, "rollouts per shipped policy (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  demo->add_flag("--shipped-only", shipped->only, "only evaluate the shipped policies (about a minute)");
   add_common(demo, *d);
-  demo->callback([&action, d] {
-    action = [d] {
-      const int code = run(*d, "demo");
-      if (code == 0) {
+  demo->callback([&action, d, shipped] {
+    action = [d, shipped] {
+      const int code = shipped->only ? 0 : run(*d, "demo");
+      if (code != 0) return code;
+      if (shipped->rollouts > 0) {
+        install_interrupt_handler();
+        if (const int c = evaluate_shipped(*shipped, d->out); c != 0) return c;
+      }
+      if (!shipped->only) {
         std::cout << "\nOpen " << d->out << "/REPORT.md for the table, the plots and the videos. The full study:\n"
                   << "  lookat study --config cpu     (all seven spaces, sized for a 2-core CPU)\n"
                   << "  lookat study --config paper   (the paper's sizes, for a GPU workstation)\n";
       }
-      return code;
+      return 0;
     };
   });
 }

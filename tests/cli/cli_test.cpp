@@ -665,6 +665,20 @@ TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
   EXPECT_NE(r.err.find("already exists; pass --force"), std::string::npos) << r.err;
   r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --seed 0 --out " + (dir / "x"));
   EXPECT_NE(r.err.find("was used to collect the training data"), std::string::npos) << r.err;
+  // lookat demo also evaluates the shipped policies, and a rerun reads them back.
+  const std::string demo = dir / "demo";
+  r = lookat("demo --shipped-only --shipped-rollouts 2 --policies " + out + "/policies --out " + demo);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("pick_place_L_E"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(demo + "/shipped/pick_place_L_E/rollouts.csv"), slurp(elsewhere + "/rollouts.csv"));
+  EXPECT_TRUE(fs::exists(demo + "/shipped/pick_place_L_E/videos"));
+  const std::string first = r.out;
+  r = lookat("demo --shipped-only --shipped-rollouts 2 --policies " + out + "/policies --out " + demo);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, first);
+  r = lookat("demo --shipped-only --policies " + (dir / "nowhere") + " --out " + demo);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("No shipped image policies in"), std::string::npos) << r.out;
 }
 
 // Explicit cells: an active camera beside a fixed-camera baseline, each with
