@@ -159,10 +159,7 @@ int evaluate_shipped(const ShippedArgs& a, const std::filesystem::path& out) {
     o.episodes = a.rollouts;
     o.videos = 1;
     o.resume = true;
-    nlohmann::json summary;
-    if (fs::exists(o.out / "summary.json")) {
-      summary = nlohmann::json::parse(std::ifstream(o.out / "summary.json"));
-    } else {
+    if (!fs::exists(o.out / "summary.json")) {
       Progress bar(dir.filename().string(), o.episodes);
       bool interrupted = false;
       const auto on_rollout = [&](const eval::EvalProgress& p) {
@@ -175,8 +172,8 @@ int evaluate_shipped(const ShippedArgs& a, const std::filesystem::path& out) {
         return 130;
       }
       bar.finish(o.episodes);
-      summary = nlohmann::json::parse(std::ifstream(o.out / "summary.json"));
     }
+    const nlohmann::json summary = nlohmann::json::parse(std::ifstream(o.out / "summary.json"));
     std::cout << "  " << std::left << std::setw(22) << dir.filename().string() << " success " << std::fixed
               << std::setprecision(2) << summary.at("success_rate").get<double>() << " ("
               << summary.at("episodes").get<int>() << " rollouts), video in " << (o.out / "videos").string() << "\n";
