@@ -151,7 +151,11 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                        {"duration_mean_steps", value_or_null(has_duration(e), e.duration_mean)},
                        {"visible_fraction", value_or_null(std::isfinite(e.target_in_view), e.target_in_view)},
                        {"viewpoint_ablation", held},
-                       {"policy", value_or_null(!c.policy.empty(), c.policy)}});
+                       {"policy", value_or_null(!c.policy.empty(), c.policy)},
+                       {"policy_evaluation", c.policy_eval ? nlohmann::ordered_json{{"episodes", c.policy_eval->episodes},
+                                                                                   {"success_rate", c.policy_eval->success},
+                                                                                   {"success_ci95", {c.policy_eval->ci_low, c.policy_eval->ci_high}}}
+                                                           : nlohmann::ordered_json()}});
     }
   }
   const nlohmann::ordered_json summary = {
@@ -285,7 +289,13 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
       if (!any_policy) md << "Exported policies (the best space of each task; ties go to the shorter mean duration):\n\n";
       any_policy = true;
       md << "- " << t.task << " " << best->space << ": `" << best->policy << "` (`lookat eval " << best->policy
-         << " --out DIR`)\n";
+         << " --out DIR`)";
+      if (const auto& own = best->policy_eval) {
+        md << "; retrained, as its run's checkpoints were gone, without reproducing that run, so evaluated on its own: "
+           << fixed(own->success, 2) << " [" << fixed(own->ci_low, 2) << ", " << fixed(own->ci_high, 2) << "] over "
+           << own->episodes << " rollouts";
+      }
+      md << "\n";
     }
   }
   if (any_policy) md << "\n";

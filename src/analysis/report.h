@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,6 +37,9 @@ struct CellResult {
   std::string video;             ///< a rollout video, relative to the report
   std::vector<HeldViewpoint> held;  ///< the viewpoint ablation, ascending hold_after_s
   std::string policy;            ///< the exported policy, relative to the repository (or the report); empty: none
+  /// The exported policy's own evaluation where it is not the evaluated run
+  /// (retrained without reproducing it); empty: it is the cell's run.
+  std::optional<EvalPoint> policy_eval;
   std::string camera{robot::mjcf::kEgoCamera};  ///< where its images come from (a sim::view_name())
 };
 
@@ -79,7 +83,8 @@ const CellResult* best_cell(const TaskResult& task);
 /// (replacing them). summary.json: {"config", "cells": [{"task", "space",
 /// "obs", "epochs", "episodes", "success_rate", "success_ci95",
 /// "success_rate_within_paper_limit", "duration_mean_steps",
-/// "viewpoint_ablation": [{"hold_after_s", "success_rate"}], "policy"}]},
+/// "viewpoint_ablation": [{"hold_after_s", "success_rate"}], "policy",
+/// "policy_evaluation": null or {"episodes", "success_rate", "success_ci95"}}]},
 /// one per cell that reached its last epoch.
 std::filesystem::path write_report(const std::filesystem::path& dir, const StudyReport& report);
 

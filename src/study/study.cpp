@@ -163,9 +163,13 @@ class Study {
   static std::string cell_stage(const Cell& c) { return c.task + " " + c.space + camera_stage(c.camera); }
   fs::path freq_dir(const std::string& task) const { return o_.out / "freq" / task; }
   fs::path run_dir(const Cell& c) const { return o_.out / "runs" / cell_name(c); }
-  fs::path summary(const Cell& c, int epoch, const eval::Viewpoint& viewpoint = {}) const {
-    return run_dir(c) / "eval" / eval::eval_folder_name("epoch_" + std::to_string(epoch), viewpoint) / "summary.json";
+  static fs::path summary_in(const fs::path& run, int epoch, const eval::Viewpoint& viewpoint = {}) {
+    return run / "eval" / eval::eval_folder_name("epoch_" + std::to_string(epoch), viewpoint) / "summary.json";
   }
+  fs::path summary(const Cell& c, int epoch, const eval::Viewpoint& viewpoint = {}) const {
+    return summary_in(run_dir(c), epoch, viewpoint);
+  }
+  fs::path retrain_dir(const Cell& c) const { return o_.out / "retrain" / cell_name(c); }
   fs::path policy_dir(const Cell& c) const { return o_.out / "policies" / cell_name(c); }
   int stages_total() const {
     int n = static_cast<int>(datasets().size() + 2 * c_.tasks.size());  // collects; freq and export per task
@@ -219,9 +223,12 @@ class Study {
   void cell(const Cell& c, int threads);
   void train(const Cell& c, int threads);
   void evaluate(const Cell& c, int epoch, int threads, const eval::Viewpoint& viewpoint = {});
+  void evaluate_run(const Cell& c, const fs::path& run, const std::string& stage, int epoch, int threads,
+                    const eval::Viewpoint& viewpoint, int videos);
   void export_best(const analysis::TaskResult& task);
   void train_into(const Cell& c, const fs::path& run, const std::string& stage, int threads);
   fs::path retrain(const Cell& c);
+  std::string retrain_difference(const Cell& c) const;
   fs::path final_checkpoint(const fs::path& run, const std::string& task) const {
     return policy::epoch_checkpoint(run, c_.epochs_for(task));
   }
@@ -534,19 +541,24 @@ void Study::train_into(const Cell& cell, const fs::path& run, const std::string&
 }
 
 void Study::evaluate(const Cell& cell, int epoch, int threads, const eval::Viewpoint& viewpoint) {
-  const std::string& task = cell.task;
   const std::string stage = cell_stage(cell) + " eval epoch " + std::to_string(epoch) +
                             (viewpoint.hold ? " " + eval::to_string(viewpoint) : "");
-  const fs::path file = summary(cell, epoch, viewpoint);
+  const bool video = epoch == c_.epochs_for(cell.task) && !viewpoint.hold;
+  evaluate_run(cell, run_dir(cell), stage, epoch, threads, viewpoint, video ? c_.videos : 0);
+}
+
+void Study::evaluate_run(const Cell& cell, const fs::path& run, const std::string& stage, int epoch, int threads,
+                         const eval::Viewpoint& viewpoint, int videos) {
+  const fs::path file = summary_in(run, epoch, viewpoint);
   if (fs::exists(file)) return finished(stage, 0, true, eval_cost());
   const fs::path out = file.parent_path();
-  const bool video = epoch == c_.epochs_for(task) && !viewpoint.hold;
-  std::vector<std::string> args{"eval", run_dir(cell).string(), "--checkpoint", std::to_string(epoch),
+  std::vector<std::string> args{"eval", run.string(), "--checkpoint", std::to_string(epoch),
                                 "--episodes", std::to_string(c_.rollouts), "--seed", std::to_string(c_.eval_seed),
-                                "--workers", std::to_string(threads), "--video",
-                                std::to_string(video ? c_.videos : 0), "--viewpoint", eval::to_string(viewpoint)};
+                                "--workers", std::to_string(threads), "--video", std::to_string(videos),
+                                "--viewpoint", eval::to_string(viewpoint)};
   if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
-  const std::string log = cell_name(cell) + "_eval_" + out.filename().string() + ".log";
+  const std::string log = std::string(run == run_dir(cell) ? "" : "retrain_") + cell_name(cell) + "_eval_" +
+                          out.filename().string() + ".log";
   child(stage, eval_cost(), args, o_.out / "logs" / log,
         [&] {
           const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
@@ -589,14 +601,16 @@ void Study::export_best(const analysis::TaskResult& t) {
 }
 
 // Where the best cell's checkpoints are gone (a clone of a study), its policy
-// is trained again beside the study, in retrain/, and exported only if the
-// retraining reproduces the losses the study recorded: the same seed and
-// settings give the same run, so a difference means another binary or CPU,
-// whose policy is not the one the report evaluated. Returns the run to export
-// from, or nothing (with a warning) when it differs.
+// is trained again beside the study, in retrain/. The same seed and settings
+// give the same run, so where the retraining reproduces the losses the study
+// recorded, its policy is the one the report evaluated. Where it does not
+// (another binary or CPU), the policy is another run: it is evaluated on its
+// own, with the study's rollouts, and ships with those numbers (the report
+// and summary.json give them beside the cell's). Returns the run to export.
 fs::path Study::retrain(const Cell& cell) {
   const std::string stage = cell_stage(cell) + " retrain";
-  const fs::path out = o_.out / "retrain" / cell_name(cell);
+  const fs::path out = retrain_dir(cell);
+  const int epochs = c_.epochs_for(cell.task);
   if (!fs::exists(final_checkpoint(out, cell.task))) {
     {
       const std::lock_guard lock(mutex_);
@@ -605,29 +619,38 @@ fs::path Study::retrain(const Cell& cell) {
     // As many threads as the cell had: the same arithmetic, the same run.
     train_into(cell, out, stage, cell_threads());
   }
-  const std::vector<double> recorded = per_epoch(run_dir(cell) / "metrics.jsonl", "loss");
-  const std::vector<double> again = per_epoch(out / "metrics.jsonl", "loss");
-  std::string difference;
-  if (recorded.size() != again.size()) {
-    difference = std::to_string(again.size()) + " epochs against the study's " + std::to_string(recorded.size());
+  const std::string difference = retrain_difference(cell);
+  if (difference.empty()) return out;
+  const std::string warning = stage + " does not reproduce the study's run (" + difference +
+                              "); its policy is evaluated on its own and ships with those numbers";
+  {
+    const std::lock_guard lock(mutex_);
+    result_.warnings.push_back(warning);
   }
-  for (size_t e = 0; difference.empty() && e < recorded.size(); ++e) {
-    if (std::abs(again[e] - recorded[e]) > kRetrainLossTolerance * std::abs(recorded[e])) {
-      difference = "epoch " + std::to_string(e + 1) + " loss " + std::to_string(again[e]) + " against the study's " +
-                   std::to_string(recorded[e]);
-    }
+  event("warning: " + warning);
+  if (!fs::exists(summary_in(out, epochs))) {
+    const std::lock_guard lock(mutex_);
+    extra_work_ += eval_cost();
   }
-  if (!difference.empty()) {
-    const std::string warning = stage + " does not reproduce the study's run (" + difference +
-                                "), so its policy is not the one evaluated and is not exported (" + out.string() + ")";
-    {
-      const std::lock_guard lock(mutex_);
-      result_.warnings.push_back(warning);
-    }
-    event("warning: " + warning);
-    return {};
-  }
+  evaluate_run(cell, out, stage + " eval epoch " + std::to_string(epochs), epochs, cell_threads(), {}, 0);
   return out;
+}
+
+// How a finished retrain's losses differ from the study's run; empty: they
+// agree, epoch by epoch.
+std::string Study::retrain_difference(const Cell& cell) const {
+  const std::vector<double> recorded = per_epoch(run_dir(cell) / "metrics.jsonl", "loss");
+  const std::vector<double> again = per_epoch(retrain_dir(cell) / "metrics.jsonl", "loss");
+  if (recorded.size() != again.size()) {
+    return std::to_string(again.size()) + " epochs against the study's " + std::to_string(recorded.size());
+  }
+  for (size_t e = 0; e < recorded.size(); ++e) {
+    if (std::abs(again[e] - recorded[e]) > kRetrainLossTolerance * std::abs(recorded[e])) {
+      return "epoch " + std::to_string(e + 1) + " loss " + std::to_string(again[e]) + " against the study's " +
+             std::to_string(recorded[e]);
+    }
+  }
+  return {};
 }
 
 analysis::StudyReport Study::gather() const {
@@ -698,7 +721,12 @@ analysis::StudyReport Study::gather() const {
         const fs::path file = summary(c, t.epochs, {true, hold});
         if (fs::exists(file)) cell.held.push_back({hold, eval_point(file)});
       }
-      if (fs::exists(policy_dir(c) / "policy.json")) cell.policy = shown_path(policy_dir(c), o_.out);
+      if (fs::exists(policy_dir(c) / "policy.json")) {
+        cell.policy = shown_path(policy_dir(c), o_.out);
+        // Exported from a retrain that is another run: its own evaluation.
+        const fs::path own = summary_in(retrain_dir(c), t.epochs);
+        if (fs::exists(own)) cell.policy_eval = eval_point(own);
+      }
       t.cells.push_back(cell);
     }
     if (ablation() && first_view_s_.count(task)) t.first_view_s = first_view_s_.at(task);

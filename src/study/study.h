@@ -65,7 +65,7 @@ struct StudyResult {
   int stages_reused = 0;    ///< stages found finished on disk
   std::filesystem::path report;
   std::string table;        ///< Table I as plain text, for the terminal
-  std::vector<std::string> warnings;  ///< what the study did not do, and why (a policy not exported)
+  std::vector<std::string> warnings;  ///< what the study could not do as planned, and why (a policy retrained as another run)
 };
 
 /// \brief Runs (or resumes) the study. `stop` is polled; on a stop the running

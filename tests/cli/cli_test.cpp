@@ -585,7 +585,13 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   EXPECT_NE(r.err.find("retrain done"), std::string::npos) << r.err;
   const json derived = json::parse(slurp(clone + "/" + best + "/policy.json"));
   EXPECT_EQ(derived.at("weights"), exported_policy.at("weights"));
-  // A retraining that does not reproduce the recorded losses is not exported.
+  const json clone_summary = json::parse(slurp(clone + "/summary.json"));
+  for (const json& cell : clone_summary.at("cells")) {
+    EXPECT_TRUE(cell.at("policy_evaluation").is_null()) << cell;  // the very run the study evaluated
+  }
+  // A retraining that does not reproduce the recorded losses is another run:
+  // it is evaluated on its own, with the study's rollouts, and ships with those
+  // numbers beside the cell's.
   const std::string other = dir / "other";
   fs::copy(clone, other, fs::copy_options::recursive);
   fs::remove_all(other + "/policies");
@@ -602,7 +608,26 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
                       " retrain does not reproduce the study's run (epoch 1 loss"),
             std::string::npos)
       << r.err;
-  EXPECT_FALSE(fs::exists(other + "/" + best + "/policy.json"));
+  EXPECT_TRUE(fs::exists(other + "/" + best + "/policy.json"));
+  const std::string cell_name = fs::path(best).filename().string();
+  const json own = json::parse(slurp(other + "/retrain/" + cell_name + "/eval/epoch_2/summary.json"));
+  EXPECT_EQ(own.at("episodes"), 2);
+  int shipped = 0;
+  const json other_summary = json::parse(slurp(other + "/summary.json"));
+  for (const json& cell : other_summary.at("cells")) {
+    if (cell.at("policy").is_null()) continue;
+    ++shipped;
+    const json& evaluation = cell.at("policy_evaluation");
+    ASSERT_FALSE(evaluation.is_null()) << cell;
+    EXPECT_EQ(evaluation.at("episodes"), 2);
+    EXPECT_EQ(evaluation.at("success_rate"), own.at("success_rate"));
+  }
+  EXPECT_EQ(shipped, 1);
+  EXPECT_NE(slurp(other + "/REPORT.md").find("evaluated on its own"), std::string::npos);
+  r = lookat("study --config smoke --out " + other);  // done: nothing trained or evaluated again
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(0 stages run,"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("retrain eval"), std::string::npos) << r.err;
 }
 
 // A dataset of one's own (here teleoperated, by a script) stands in for the
