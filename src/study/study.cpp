@@ -114,7 +114,8 @@ std::string shown_path(const fs::path& path, const fs::path& study) {
 // fitted to the privileged study's logs, the image factors to the cpu image
 // study's first cells (2026-12-15: 276 s per 1000 steps of 64 samples, 4.3 ms a
 // sample; 50 rollouts in 106-148 s). Only the ETA depends on them.
-constexpr double kCollectSecondsPerDemo = 0.5;    // an expert demonstration with its images
+constexpr double kCollectSecondsPerDemo = 0.5;    // an expert demonstration with small images
+constexpr double kCollectSecondsPerDemo96 = 2.0;  // with 96-pixel images (the cpu study: 1.7-2.2 s)
 constexpr double kTrainSecondsPerSample = 1.3e-3;  // one training sample (a window) in privileged state
 constexpr double kImageSampleFactor = 3.3;         // an image sample (encoder, images in the batch) against that
 constexpr double kEvalSecondsPerRollout = 0.6;     // one closed-loop rollout in privileged state
@@ -192,7 +193,10 @@ class Study {
   // progress and its ETA weigh a training and a rollout as they are, not as
   // one stage each.
   double collect_cost(const std::string& task) const {
-    return given_dataset(task) ? 0.0 : kCollectSecondsPerDemo * c_.demos_for(task);
+    // Rendering grows with the image's pixels.
+    const double pixels = std::pow(c_.image_size / 96.0, 2);
+    const double per_demo = kCollectSecondsPerDemo + (kCollectSecondsPerDemo96 - kCollectSecondsPerDemo) * pixels;
+    return given_dataset(task) ? 0.0 : per_demo * c_.demos_for(task);
   }
   double train_cost(const std::string& task) const {
     const double per_sample = kTrainSecondsPerSample * (image_mode() ? kImageSampleFactor : 1.0);
