@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <numeric>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -106,6 +107,13 @@ bool any_fixed_camera(const StudyReport& report) {
   return false;
 }
 
+// A cell's name in the report's lists and plots: its space, and where a study
+// compares cameras, the camera too ("M_E (wrist)"), as one space may then
+// have several cells.
+std::string cell_label(const CellResult& c, bool cameras) {
+  return cameras ? c.space + " (" + c.camera + ")" : c.space;
+}
+
 // Whether any Table I row has the "target in view" measure (older evaluations do not).
 bool any_in_view(const StudyReport& report) {
   for (const TaskResult& t : report.tasks) {
@@ -130,6 +138,36 @@ std::string held_text(const CellResult& c) {
 template <class T>
 nlohmann::json value_or_null(bool present, const T& value) {
   return present ? nlohmann::json(value) : nlohmann::json();
+}
+
+// The task's camera comparison: each cell's success and how often its camera
+// saw the target, best first, then the moving camera's best against the best
+// fixed one, with whether their intervals overlap.
+void write_camera_comparison(std::ostream& md, const TaskResult& t) {
+  const std::vector<TableOneRow> rows = table_one_rows(t);
+  if (rows.empty()) return;
+  std::vector<const TableOneRow*> order;
+  for (const TableOneRow& r : rows) order.push_back(&r);
+  std::stable_sort(order.begin(), order.end(), [](const TableOneRow* a, const TableOneRow* b) { return a->eval.success > b->eval.success; });
+  md << "### " << t.task << "\n\n| Camera | Space | Success rate (95 % CI) | Within 500 steps | Target in view |\n"
+     << "|---|---|---|---|---|\n";
+  const TableOneRow *moving = nullptr, *fixed_camera = nullptr;
+  for (const TableOneRow* r : order) {
+    const bool ego = r->cell.camera == robot::mjcf::kEgoCamera;
+    const TableOneRow*& best = ego ? moving : fixed_camera;
+    if (!best) best = r;
+    md << "| " << r->cell.camera << (ego ? " (moving)" : "") << " | " << r->cell.space << " | " << success_text(r->eval)
+       << " | " << fixed(r->eval.success_paper_limit, 2) << " | " << in_view_text(r->eval) << " |\n";
+  }
+  md << "\n";
+  if (moving && fixed_camera) {
+    const EvalPoint &a = moving->eval, &f = fixed_camera->eval;
+    const bool overlap = a.ci_low <= f.ci_high && f.ci_low <= a.ci_high;
+    md << "The moving camera's best (" << moving->cell.space << ", " << success_text(a) << ") against the best fixed camera ("
+       << fixed_camera->cell.camera << ", " << fixed_camera->cell.space << ", " << success_text(f) << "): "
+       << (a.success >= f.success ? "+" : "") << fixed(a.success - f.success, 2) << "; the intervals "
+       << (overlap ? "overlap, so this study cannot tell them apart." : "do not overlap.") << "\n\n";
+  }
 }
 
 void write_summary_json(const fs::path& dir, const StudyReport& report) {
@@ -252,7 +290,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
           "room), trained in the manipulation-only spaces with the viewpoint arm parked.";
   }
   if (in_view) {
-    md << " \"Target in view\" is the share of the policy's frames in which the ego camera saw at least 20 % of the "
+    md << " \"Target in view\" is the share of the policy's frames in which its camera saw at least 20 % of the "
           "task's target (the cube, the handle), averaged over the rollouts (lookat visibility measures the same on "
           "a dataset).";
   }
@@ -315,12 +353,19 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
        << "; Spearman's ρ of this study's success with the paper's over the spaces: " << fixed(spearman(ours, paper), 2)
        << " (n = " << ours.size() << ").\n";
   }
+  if (cameras) {
+    md << "\n## Moving camera against fixed cameras\n\n"
+          "Each task's cells, best first: the viewpoint arm's camera, which the policy moves (`ego`), against the "
+          "fixed-camera baselines, whose policies move the gripper arm alone. \"Target in view\" is how often the "
+          "policy's camera saw the target during its rollouts.\n\n";
+    for (const TaskResult& t : report.tasks) write_camera_comparison(md, t);
+  }
   md << "\n## Success versus training epochs (Fig. 3)\n\n";
   for (const TaskResult& t : report.tasks) {
     LinePlot plot{t.task + ": success rate versus training epochs", "epoch", "success rate", {}, 0, 1};
     std::vector<int> epochs;
     for (const CellResult& c : t.cells) {
-      Series s{c.space, {}, {}};
+      Series s{cell_label(c, cameras), {}, {}};
       for (const EvalPoint& e : c.evals) {
         s.x.push_back(e.epoch);
         s.y.push_back(e.success);
@@ -340,7 +385,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     for (size_t k = 0; k < epochs.size(); ++k) md << "---|";
     md << "\n";
     for (const CellResult& c : t.cells) {
-      md << "| " << c.space << " |";
+      md << "| " << cell_label(c, cameras) << " |";
       for (int epoch : epochs) {
         const auto it = std::find_if(c.evals.begin(), c.evals.end(), [&](const EvalPoint& e) { return e.epoch == epoch; });
         md << " " << (it == c.evals.end() ? "-" : fixed(it->success, 2)) << " |";
@@ -357,14 +402,27 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   md << "## Frequency analysis (Fig. 4)\n\n"
      << "X_k = (1/M) Σ_m log(1 + |FFT(x_m)|_k) over the normalised state and action columns of all demonstrations; "
         "HFC is the mean of X_k over the upper half of the bins. Spearman's ρ is over the spaces of a task "
-        "(n/a when the success rates are all equal).\n\n";
+        "(n/a when the success rates are all equal)"
+     << (cameras ? "; where a task's cells differ in camera, a space's success is its cell's through the camera of the "
+                   "task's first cell (\"-\" where it has none), so that ρ compares spaces, not cameras"
+                 : "")
+     << ".\n\n";
   for (const TaskResult& t : report.tasks) {
     md << "### " << t.task << "\n\n";
     if (!t.heatmap.empty()) md << "![frequency heatmap, " << t.task << "](" << t.heatmap << ")\n\n";
     md << "| Space | Dimension | HFC | Success |\n|---|---|---|---|\n";
     std::vector<double> success, hfc, dim;
+    // One row a space (its spectrum is the same whatever the camera), with the
+    // success of its cell through the task's first cell's camera, so that ρ
+    // compares spaces, not cameras.
+    const std::string spectra_camera = t.cells.empty() ? std::string(robot::mjcf::kEgoCamera) : t.cells.front().camera;
+    std::set<std::string> listed;
     for (const CellResult& c : t.cells) {
-      const EvalPoint* last = final_eval(t, c);
+      if (!listed.insert(c.space).second) continue;
+      const auto same_camera = std::find_if(t.cells.begin(), t.cells.end(), [&](const CellResult& o) {
+        return o.space == c.space && o.camera == spectra_camera;
+      });
+      const EvalPoint* last = same_camera == t.cells.end() ? nullptr : final_eval(t, *same_camera);
       md << "| " << c.space << " | " << c.dim << " | " << fixed(c.hfc, 4) << " | "
          << (last ? fixed(last->success, 2) : "-") << " |\n";
       if (last) {
@@ -384,7 +442,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     md << "## Videos\n\nOne rollout of each final policy (ego view beside the overview):\n\n";
     for (const TaskResult& t : report.tasks) {
       for (const CellResult& c : t.cells) {
-        if (!c.video.empty()) md << "- " << t.task << " " << c.space << ": [" << c.video << "](" << c.video << ")\n";
+        if (!c.video.empty()) md << "- " << t.task << " " << cell_label(c, cameras) << ": [" << c.video << "](" << c.video << ")\n";
       }
     }
     md << "\n";

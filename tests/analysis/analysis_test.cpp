@@ -246,5 +246,51 @@ TEST(Report, ViewpointAblationAndTheStudySummary) {
   EXPECT_TRUE(summary.at("cells")[1].at("policy").is_null());
 }
 
+// A study that compares cameras: a table per task, best first, the moving
+// camera's best against the best fixed one; one space's cells under several
+// cameras are told apart in the curves and listed once in the spectra.
+TEST(Report, ComparesTheMovingCameraWithTheFixedOnes) {
+  const TempDir dir;
+  StudyReport r;
+  r.title = "study";
+  r.obs = "image";
+  TaskResult t{"occluded_pick", 12, 100, "", {}};
+  const auto cell = [](const std::string& space, int dim, const std::string& camera, double success, double in_view) {
+    CellResult c{space, dim, space == "M_E" ? 1.3 : 1.4, {at_epoch(12, success)}, ""};
+    c.camera = camera;
+    c.evals.back().target_in_view = in_view;
+    return c;
+  };
+  t.cells = {cell("L_E", 10, "ego", 0.8, 0.97), cell("M_E", 7, "static:overview", 0.3, 0.33),
+             cell("M_E", 7, "wrist", 0.5, 0.99), cell("E_E", 13, "ego", 0.6, 0.95)};
+  r.tasks = {t};
+  write_report(dir.path(), r);
+  std::ifstream in(dir / "REPORT.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t table = md.find("## Moving camera against fixed cameras");
+  ASSERT_NE(table, std::string::npos) << md;
+  const std::vector<std::string> rows = {"| ego (moving) | L_E | 0.80 [0.70, 0.90] | 0.80 | 0.97 |",
+                                         "| ego (moving) | E_E | 0.60 [0.50, 0.70] | 0.60 | 0.95 |",
+                                         "| wrist | M_E | 0.50 [0.40, 0.60] | 0.50 | 0.99 |",
+                                         "| static:overview | M_E | 0.30 [0.20, 0.40] | 0.30 | 0.33 |"};
+  size_t at = table;
+  for (const std::string& row : rows) {  // in this order: best first
+    const size_t found = md.find(row, at);
+    ASSERT_NE(found, std::string::npos) << row << "\n" << md;
+    at = found;
+  }
+  EXPECT_NE(md.find("The moving camera's best (L_E, 0.80 [0.70, 0.90]) against the best fixed camera (wrist, M_E, "
+                    "0.50 [0.40, 0.60]): +0.30; the intervals do not overlap."),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| M_E (wrist) | 0.50 |"), std::string::npos) << md;  // the success-versus-epochs table
+  EXPECT_NE(md.find("| M_E (static:overview) | 0.30 |"), std::string::npos) << md;
+  const size_t spectra = md.find("## Frequency analysis");
+  ASSERT_NE(spectra, std::string::npos);
+  EXPECT_NE(md.find("| M_E | 7 | 1.3000 | - |", spectra), std::string::npos) << md;  // no cell through the ego camera
+  EXPECT_EQ(md.find("| M_E | 7 |", md.find("| M_E | 7 |", spectra) + 1), std::string::npos) << md;  // listed once
+  EXPECT_NE(md.find("| L_E | 10 | 1.4000 | 0.80 |", spectra), std::string::npos) << md;
+}
+
 }  // namespace
 }  // namespace lookat::analysis

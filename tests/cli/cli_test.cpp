@@ -727,7 +727,10 @@ TEST(CliStudy, CellsCompareAnActiveCameraWithAFixedOne) {
   EXPECT_TRUE(fs::exists(out + "/data/pick_place_top.h5"));
   const json eval = json::parse(slurp(out + "/runs/pick_place_M_E_top/eval/epoch_2/summary.json"));
   EXPECT_EQ(eval.at("camera"), "static:top");
-  EXPECT_NE(slurp(out + "/REPORT.md").find("| Camera |"), std::string::npos);
+  const std::string report = slurp(out + "/REPORT.md");
+  EXPECT_NE(report.find("| Camera |"), std::string::npos);
+  EXPECT_NE(report.find("## Moving camera against fixed cameras"), std::string::npos) << report;
+  EXPECT_NE(report.find("| static:top | M_E |"), std::string::npos) << report;
   r = lookat("study --config smoke --out " + (dir / "bad") +
              " 'cells=[{task: pick_place, space: L_E, camera: static:top}]' overrides=[obs=image]");
   EXPECT_NE(r.exit_code, 0);
