@@ -330,8 +330,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
          << " --out DIR`)";
       if (const auto& own = best->policy_eval) {
         md << "; retrained, as its run's checkpoints were gone, without reproducing that run, so evaluated on its own: "
-           << fixed(own->success, 2) << " [" << fixed(own->ci_low, 2) << ", " << fixed(own->ci_high, 2) << "] over "
-           << own->episodes << " rollouts";
+           << success_text(*own) << " over " << own->episodes << " rollouts";
       }
       md << "\n";
     }
