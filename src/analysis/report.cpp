@@ -324,9 +324,12 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   for (const TaskResult& t : report.tasks) {
     const CellResult* best = best_cell(t);
     if (best && !best->policy.empty()) {
-      if (!any_policy) md << "Exported policies (the best space of each task; ties go to the shorter mean duration):\n\n";
+      if (!any_policy) {
+        md << "Exported policies (the best " << (cameras ? "cell" : "space")
+           << " of each task; ties go to the shorter mean duration):\n\n";
+      }
       any_policy = true;
-      md << "- " << t.task << " " << best->space << ": `" << best->policy << "` (`lookat eval " << best->policy
+      md << "- " << t.task << " " << cell_label(*best, cameras) << ": `" << best->policy << "` (`lookat eval " << best->policy
          << " --out DIR`)";
       if (const auto& own = best->policy_eval) {
         md << "; retrained, as its run's checkpoints were gone, without reproducing that run, so evaluated on its own: "
@@ -438,7 +441,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     for (const CellResult& c : t.cells) any_video = any_video || !c.video.empty();
   }
   if (any_video) {
-    md << "## Videos\n\nOne rollout of each final policy (ego view beside the overview):\n\n";
+    md << "## Videos\n\nOne rollout of each final policy (its camera's view beside the overview):\n\n";
     for (const TaskResult& t : report.tasks) {
       for (const CellResult& c : t.cells) {
         if (!c.video.empty()) md << "- " << t.task << " " << cell_label(c, cameras) << ": [" << c.video << "](" << c.video << ")\n";

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -128,26 +130,34 @@ int run(const StudyArgs& a, const std::string& what) {
 }
 
 struct ShippedArgs {
-  std::string policies = "results/cpu/policies";  // from the repository's root, where the README runs the demo
+  // From the repository's root, where the README runs the demo: each study's
+  // exported best policies.
+  std::vector<std::string> policies = {"results/cpu/policies", "results/occlusion/policies"};
   int rollouts = 5;
   bool only = false;
 };
 
-// The image policies the repository ships (results/cpu/policies/<task>_<space>),
+// The image policies the repository ships (results/<study>/policies/<cell>),
 // a few rollouts each with one video: the demo's own short training cannot
-// teach a policy to see through the camera's image, these can. A rerun reads
-// the finished evaluations back.
+// teach a policy to see through the camera's image, these can. A folder that
+// is not there is passed over (a study not yet shipped). A rerun reads the
+// finished evaluations back.
 int evaluate_shipped(const ShippedArgs& a, const std::filesystem::path& out) {
   namespace fs = std::filesystem;
   std::vector<fs::path> dirs;
-  if (fs::is_directory(a.policies)) {
-    for (const auto& entry : fs::directory_iterator(a.policies)) {
-      if (policy::is_exported_policy(entry.path())) dirs.push_back(entry.path());
+  std::string searched;
+  for (const std::string& folder : a.policies) {
+    searched += (searched.empty() ? "" : ", ") + folder;
+    if (!fs::is_directory(folder)) continue;
+    std::vector<fs::path> found;
+    for (const auto& entry : fs::directory_iterator(folder)) {
+      if (policy::is_exported_policy(entry.path())) found.push_back(entry.path());
     }
+    std::sort(found.begin(), found.end());
+    dirs.insert(dirs.end(), found.begin(), found.end());
   }
-  std::sort(dirs.begin(), dirs.end());
   if (dirs.empty()) {
-    std::cout << "\nNo shipped image policies in " << a.policies
+    std::cout << "\nNo shipped image policies in " << searched
               << " (run lookat demo from the repository's root, or pass --policies DIR)\n";
     return 0;
   }
@@ -233,7 +243,12 @@ void add_study_commands(CLI::App& app, Action& action) {
   d->out = "lookat-demo";
   auto shipped = std::make_shared<ShippedArgs>();
   demo->add_option("--out", d->out, "output folder")->capture_default_str();
-  demo->add_option("--policies", shipped->policies, "the shipped image policies it also evaluates")->capture_default_str();
+  demo->add_option("--policies", shipped->policies,
+                   "folders of shipped image policies it also evaluates (repeat it, or separate them by commas)")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   demo->add_option("--shipped-rollouts", shipped->rollouts, "rollouts per shipped policy (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));

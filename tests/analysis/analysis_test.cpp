@@ -263,6 +263,8 @@ TEST(Report, ComparesTheMovingCameraWithTheFixedOnes) {
   };
   t.cells = {cell("L_E", 10, "ego", 0.8, 0.97), cell("M_E", 7, "static:overview", 0.3, 0.33),
              cell("M_E", 7, "wrist", 0.5, 0.99), cell("E_E", 13, "ego", 0.6, 0.95)};
+  t.cells[0].policy = "policies/occluded_pick_L_E";
+  t.cells[2].video = "runs/occluded_pick_M_E_wrist/eval/epoch_12/videos/seed_1000000.mp4";
   r.tasks = {t};
   write_report(dir.path(), r);
   std::ifstream in(dir / "REPORT.md");
@@ -283,6 +285,11 @@ TEST(Report, ComparesTheMovingCameraWithTheFixedOnes) {
                     "0.50 [0.40, 0.60]): +0.30; the intervals do not overlap."),
             std::string::npos)
       << md;
+  // The exported policy and the videos are named by cell: one space may have several.
+  EXPECT_NE(md.find("best cell of each task"), std::string::npos) << md;
+  EXPECT_NE(md.find("- occluded_pick L_E (ego): `policies/occluded_pick_L_E`"), std::string::npos) << md;
+  EXPECT_NE(md.find("its camera's view beside the overview"), std::string::npos) << md;
+  EXPECT_NE(md.find("- occluded_pick M_E (wrist): [runs/occluded_pick_M_E_wrist/"), std::string::npos) << md;
   EXPECT_NE(md.find("| M_E (wrist) | 0.50 |"), std::string::npos) << md;  // the success-versus-epochs table
   EXPECT_NE(md.find("| M_E (static:overview) | 0.30 |"), std::string::npos) << md;
   const size_t spectra = md.find("## Frequency analysis");

@@ -698,7 +698,9 @@ TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
   EXPECT_EQ(slurp(demo + "/shipped/pick_place_L_E/rollouts.csv"), slurp(elsewhere + "/rollouts.csv"));
   EXPECT_TRUE(fs::exists(demo + "/shipped/pick_place_L_E/videos"));
   const std::string first = r.out;
-  r = lookat("demo --shipped-only --shipped-rollouts 2 --policies " + out + "/policies --out " + demo);
+  // Several folders, as the default lists every study's: one not there is passed over.
+  r = lookat("demo --shipped-only --shipped-rollouts 2 --policies " + (dir / "nowhere") + "," + out +
+             "/policies --out " + demo);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out, first);
   r = lookat("demo --shipped-only --policies " + (dir / "nowhere") + " --out " + demo);
