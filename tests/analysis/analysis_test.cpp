@@ -169,17 +169,27 @@ EvalPoint at_epoch(int epoch, double success, double duration = 300) {
   return {epoch, 50, success, success - 0.1, success + 0.1, duration, 40, std::min(success, 0.8)};
 }
 
+// A cell of a report, the fields a test does not name left as they are.
+CellResult cell_of(const std::string& space, int dim, double hfc, std::vector<EvalPoint> evals) {
+  CellResult c;
+  c.space = space;
+  c.dim = dim;
+  c.hfc = hfc;
+  c.evals = std::move(evals);
+  return c;
+}
+
 TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
   const TempDir dir;
   StudyReport r;
   r.title = "study";
   TaskResult pp{"pick_place", 40, 100, "", {}};
-  pp.cells = {{"L_E", 10, 1.0, {at_epoch(20, 0.5), at_epoch(40, 0.86)}, ""},
-              {"E_E", 13, 1.1, {at_epoch(40, 0.86, 320)}, ""},
-              {"C", 17, 0.9, {at_epoch(40, 0.64, 350)}, ""},
-              {"L_Q", 10, 1.2, {at_epoch(20, 0.99, 200)}, ""}};  // still training: not in Table I
-  TaskResult other{"stacking", 10, 30, "", {{"L_E", 10, 1.0, {at_epoch(10, 1.0)}, ""}}};
-  TaskResult waiting{"microwave", 20, 100, "", {{"L_E", 10, 1.0, {}, ""}}};  // not evaluated yet
+  pp.cells = {cell_of("L_E", 10, 1.0, {at_epoch(20, 0.5), at_epoch(40, 0.86)}),
+              cell_of("E_E", 13, 1.1, {at_epoch(40, 0.86, 320)}),
+              cell_of("C", 17, 0.9, {at_epoch(40, 0.64, 350)}),
+              cell_of("L_Q", 10, 1.2, {at_epoch(20, 0.99, 200)})};  // still training: not in Table I
+  TaskResult other{"stacking", 10, 30, "", {cell_of("L_E", 10, 1.0, {at_epoch(10, 1.0)})}};
+  TaskResult waiting{"microwave", 20, 100, "", {cell_of("L_E", 10, 1.0, {})}};  // not evaluated yet
   r.tasks = {pp, other, waiting};
   r.timings = {{"pick_place collect", 40}, {"pick_place L_E train", 600}};
   r.status = "Partial report: 5 of 6 evaluations done";
@@ -217,10 +227,11 @@ TEST(Report, ViewpointAblationAndTheStudySummary) {
   r.obs = "image";
   r.config_json = R"({"demos": {"pick_place": 100}})";
   TaskResult pp{"pick_place", 40, 100, "", {}};
-  pp.cells = {{"L_E", 10, 1.0, {at_epoch(40, 0.7)}, "", {{0.0, at_epoch(40, 0.1)}, {1.1, at_epoch(40, 0.5)}},
-               "results/cpu/policies/pick_place_L_E"},
-              {"C", 17, 0.9, {at_epoch(40, 0.2)}, "", {{0.0, at_epoch(40, 0.0)}, {1.1, at_epoch(40, 0.2)}}, ""},
-              {"E_E", 13, 0.9, {at_epoch(20, 0.9)}, "", {}, ""}};  // not at its last epoch: no row
+  pp.cells = {cell_of("L_E", 10, 1.0, {at_epoch(40, 0.7)}), cell_of("C", 17, 0.9, {at_epoch(40, 0.2)}),
+              cell_of("E_E", 13, 0.9, {at_epoch(20, 0.9)})};  // not at its last epoch: no row
+  pp.cells[0].held = {{0.0, at_epoch(40, 0.1)}, {1.1, at_epoch(40, 0.5)}};
+  pp.cells[0].policy = "results/cpu/policies/pick_place_L_E";
+  pp.cells[1].held = {{0.0, at_epoch(40, 0.0)}, {1.1, at_epoch(40, 0.2)}};
   pp.first_view_s = 1.1;
   r.tasks = {pp};
   write_report(dir.path(), r);
@@ -256,7 +267,7 @@ TEST(Report, ComparesTheMovingCameraWithTheFixedOnes) {
   r.obs = "image";
   TaskResult t{"occluded_pick", 12, 100, "", {}};
   const auto cell = [](const std::string& space, int dim, const std::string& camera, double success, double in_view) {
-    CellResult c{space, dim, space == "M_E" ? 1.3 : 1.4, {at_epoch(12, success)}, ""};
+    CellResult c = cell_of(space, dim, space == "M_E" ? 1.3 : 1.4, {at_epoch(12, success)});
     c.camera = camera;
     c.evals.back().target_in_view = in_view;
     return c;

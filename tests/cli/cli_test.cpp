@@ -241,7 +241,9 @@ TEST(Cli, BenchIkPrintsJsonPerRun) {
         EXPECT_TRUE(j.contains(key)) << key;
       }
       EXPECT_EQ(j["targets"], 10);
-      if (j["mode"] == "ee" && j["restarts"] != 0) EXPECT_EQ(j["solve_rate"], 1.0) << line;
+      if (j["mode"] == "ee" && j["restarts"] != 0) {
+        EXPECT_EQ(j["solve_rate"], 1.0) << line;
+      }
       ++reachable;
       continue;
     }
