@@ -324,7 +324,7 @@ class Study {
   /// The datasets a cell needs: its own, and the one of its task's spectra.
   std::vector<Dataset> datasets_of(const Cell& c) const {
     std::vector<Dataset> out{{c.task, c.camera}};
-    const std::string& spectra = cells_of(c.task).front().camera;
+    const std::string spectra = cells_of(c.task).front().camera;  // a copy: cells_of returns a temporary
     if (spectra != c.camera) out.push_back({c.task, spectra});
     return out;
   }
