@@ -160,6 +160,8 @@ class Study {
     }
     return out;
   }
+  /// The camera whose dataset the task's spectra are taken from: its first cell's.
+  std::string spectra_camera(const std::string& task) const { return cells_of(task).front().camera; }
   static std::string cell_name(const Cell& c) { return c.task + "_" + c.space + camera_suffix(c.camera); }
   static std::string cell_stage(const Cell& c) { return c.task + " " + c.space + camera_stage(c.camera); }
   fs::path freq_dir(const std::string& task) const { return o_.out / "freq" / task; }
@@ -324,7 +326,7 @@ class Study {
   /// The datasets a cell needs: its own, and the one of its task's spectra.
   std::vector<Dataset> datasets_of(const Cell& c) const {
     std::vector<Dataset> out{{c.task, c.camera}};
-    const std::string spectra = cells_of(c.task).front().camera;  // a copy: cells_of returns a temporary
+    const std::string spectra = spectra_camera(c.task);
     if (spectra != c.camera) out.push_back({c.task, spectra});
     return out;
   }
@@ -482,7 +484,7 @@ void Study::frequency(const std::string& task) {
     if (std::find(task_spaces.begin(), task_spaces.end(), c.space) == task_spaces.end()) task_spaces.push_back(c.space);
   }
   const analysis::FrequencyAnalysis a =
-      analysis::analyse_dataset(dataset(task, cells_of(task).front().camera), task_spaces, robot::default_model());
+      analysis::analyse_dataset(dataset(task, spectra_camera(task)), task_spaces, robot::default_model());
   // hfc.json is written last (after spectrum.csv): its presence marks the stage finished.
   analysis::write_frequency_outputs(a, freq_dir(task), /*force=*/true);
   finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, 0);
