@@ -1,0 +1,20 @@
+tasks: [occluded_pick]
+spaces: [C, E_E, E_Q, E_AA, L_E, L_Q, L_AA]
+cells:
+  - {task: occluded_pick, space: L_E, camera: ego}
+  - {task: occluded_pick, space: E_E, camera: ego}
+  - {task: occluded_pick, space: M_E, camera: static:overview}
+  - {task: occluded_pick, space: M_E, camera: static:top}
+  - {task: occluded_pick, space: M_E, camera: wrist}
+demos: 100
+collect_seed: 0
+image_size: 96
+preset: cpu
+overrides: [obs=image, lr=1.0e-3, warmup_steps=500, steps_per_epoch=1000]
+epochs: 12
+eval_every: 4
+rollouts: 50
+eval_seed: 1000000
+videos: 1
+workers: 1
+viewpoint_ablation: true
