@@ -28,6 +28,7 @@ struct StudyArgs {
   int workers = 0;  // 0: the config's
   bool force = false;
   int cell = -1;    // --cell
+  int threads = 0;  // --threads; 0: SLURM_CPUS_PER_TASK, else every core
   bool report = false, slurm = false;
   study::SlurmOptions slurm_options;
 };
@@ -47,10 +48,15 @@ study::StudyOptions study_options(const StudyArgs& a) {
     throw std::invalid_argument("--partition, --time, --max-parallel, --gpus-per-cell, --cpus-per-cell and --dry-run "
                                 "go with --slurm");
   }
+  if (a.threads > 0 && a.cell < 0) {
+    throw std::invalid_argument("--threads goes with --cell (a whole study shares the cores out among its workers; "
+                                "set workers= instead)");
+  }
   if (a.cell >= 0) {
     o.part = study::StudyPart::cell;
     o.cell = a.cell;
-    o.threads = study::slurm_cpus_per_task();  // 0 outside Slurm: all of the machine's
+    // 0 outside Slurm: all of the machine's
+    o.threads = a.threads > 0 ? a.threads : study::slurm_cpus_per_task();
   }
   if (a.report) o.part = study::StudyPart::report;
   return o;
@@ -215,6 +221,10 @@ void add_study_commands(CLI::App& app, Action& action) {
   add_common(cmd, *a);
   cmd->add_option("--cell", a->cell, "run only cell I of the config's cells (0-based), as a cluster's array task does")
       ->check(CLI::Range(0, 100000));
+  cmd->add_option("--threads", a->threads,
+                  "with --cell: the cell's libtorch threads (default: SLURM_CPUS_PER_TASK, else every core); the "
+                  "threads a whole study gives a cell (cores / workers) repeat its runs to the bit")
+      ->check(CLI::Range(1, 4096));
   cmd->add_flag("--report", a->report, "only write REPORT.md of what is finished (and export finished tasks' best policies)");
   cmd->add_flag("--slurm", a->slurm, "write slurm/ in the study folder and submit it: one array task per cell, then the report");
   auto& so = a->slurm_options;

@@ -562,6 +562,19 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   EXPECT_NE(r.err.find("holds a study with another configuration"), std::string::npos) << r.err;
   EXPECT_EQ(fs::last_write_time(kept[0]), times[0]);
 
+  // One cell by hand, on the threads asked for: a cell whose run is gone
+  // trains again with them. A whole study shares its cores out by workers.
+  r = lookat("study --config smoke --out " + out + " --threads 1");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--threads goes with --cell"), std::string::npos) << r.err;
+  const std::string by_hand = dir / "by_hand";
+  fs::copy(out, by_hand, fs::copy_options::recursive);
+  fs::remove_all(by_hand + "/runs/pick_place_L_E");
+  r = lookat("study --out " + by_hand + " --config smoke --cell 0 --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(by_hand + "/runs/pick_place_L_E/config.yaml").find("\nthreads: 1\n"), std::string::npos);
+  EXPECT_TRUE(fs::exists(by_hand + "/runs/pick_place_L_E/eval/epoch_2/summary.json"));
+
   // A clone of the study holds what .gitignore lets into results/: no data,
   // checkpoints or exported policy. Rerun there, it trains no cell again (their
   // evaluations are done) and derives the best policy anew, which the same
