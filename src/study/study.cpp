@@ -311,14 +311,17 @@ class Study {
     return lock;
   }
   /// timings.json merged with what other runners of the study wrote (callers hold mutex_).
+  /// The file wins over what this runner read when it started: another runner
+  /// may have run a stage again since (a cell trained anew in a clone).
   void record_timing(const std::string& stage, double seconds) {
     const fs::path file = o_.out / "timings.json";
     const auto lock = StageLock::acquire(o_.out / "locks" / "timings.lock", [] { return false; }, [](const std::string&) {});
     if (fs::exists(file)) {
-      const auto stored = data::read_json_file<nlohmann::ordered_json>(file, "delete it to rerun the study's timings from here on");
-      for (const auto& [name, value] : stored.items()) {
-        if (!timings_.contains(name)) timings_[name] = value;
+      auto merged = data::read_json_file<nlohmann::ordered_json>(file, "delete it to rerun the study's timings from here on");
+      for (const auto& [name, value] : timings_.items()) {
+        if (!merged.contains(name)) merged[name] = value;
       }
+      timings_ = std::move(merged);
     }
     timings_[stage] = seconds;
     data::write_file_atomically(file, timings_.dump(2) + "\n", true);
