@@ -117,7 +117,7 @@ target_compile_definitions(lookat_expert PRIVATE LOOKAT_VERSION="${PROJECT_VERSI
 
 # observation: what the policy sees in each mode, from a dataset frame or a live world.
 add_library(lookat_observation src/observation/observation.cpp)
-target_link_libraries(lookat_observation PUBLIC lookat_policy_config lookat_spaces)
+target_link_libraries(lookat_observation PUBLIC lookat_spaces)
 
 # ... training on datasets, data-parallel ranks and the inference policy.
 add_library(lookat_policy src/policy/corpus.cpp src/policy/batches.cpp src/policy/run_files.cpp

@@ -69,7 +69,7 @@ DatasetVisibility measure_visibility(const std::filesystem::path& dataset, const
                                      const robot::RobotModel& model, const std::function<void(long, long)>& progress) {
   const data::DatasetReader reader(dataset);
   const data::DatasetInfo& info = reader.info();
-  sim::World world(info.task, {}, model);
+  sim::World world(info.task, model);
   if (world.object_labels() != info.object_labels) {
     throw std::runtime_error(dataset.string() + ": its object state does not match task " + info.task +
                              "'s (recorded with another version of the task?)");

@@ -26,7 +26,7 @@ void add_bench_sim_command(CLI::App& bench, Action& action) {
   cmd->add_option("--task", *task, "task")->capture_default_str();
   cmd->callback([&action, json_out, task] {
     action = [json_out, task] {
-      sim::World world(*task);
+      sim::World world(*task, robot::default_model());
       // Physics: hold the pose.
       const robot::Config hold = world.command();
       constexpr int kHoldSteps = 2000;

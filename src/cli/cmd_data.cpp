@@ -38,6 +38,7 @@ void add_collect(CLI::App& app, Action& action) {
                                  "Record expert demonstrations into an HDF5 dataset (robomimic layout). Stop it at any\n"
                                  "time (Ctrl-C) and continue with --resume: finished episodes are kept.");
   auto o = std::make_shared<expert::CollectOptions>();
+  o->model = &robot::default_model();
   auto image = std::make_shared<std::string>("96x96");
   cmd->add_option("--task", o->task, "task: " + choices(sim::task_names()))->required();
   cmd->add_option("--episodes", o->episodes, "successful demonstrations to keep")->capture_default_str();
@@ -176,7 +177,7 @@ void add_video(CLI::App& app, Action& action) {
       // with the demo's seed places the fixtures the object state lacks).
       std::unique_ptr<sim::World> world;
       if (*camera != "ego") {
-        world = std::make_unique<sim::World>(reader.info().task);
+        world = std::make_unique<sim::World>(reader.info().task, robot::default_model());
         world->reset(e.seed);
       }
       const auto compose = [&](int t) {

@@ -18,6 +18,7 @@ void add_eval_command(CLI::App& app, Action& action) {
       "(success rate with a 95 % Wilson interval, duration of the successful rollouts), rollouts.csv\n"
       "and --video K MP4s (ego and overview) in the run directory, or in --out.");
   auto o = std::make_shared<eval::EvalOptions>();
+  o->model = &robot::default_model();
   auto run = std::make_shared<std::string>();
   cmd->add_option("run", *run, "run directory from lookat train, or a policy from lookat export")->required();
   cmd->add_option("--out", o->out, "write the results here instead of into the run's eval/ folder");

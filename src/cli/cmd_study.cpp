@@ -35,6 +35,7 @@ struct StudyArgs {
 
 study::StudyOptions study_options(const StudyArgs& a) {
   study::StudyOptions o;
+  o.model = &robot::default_model();
   o.config = study::load_study_config(a.config);
   for (const auto& s : a.overrides) study::apply_study_override(o.config, s);
   if (a.workers < 0) throw std::invalid_argument("--workers must be at least 1");
@@ -170,6 +171,7 @@ int evaluate_shipped(const ShippedArgs& a, const std::filesystem::path& out) {
   std::cout << "\nThe shipped image policies, " << a.rollouts << " rollouts each:\n";
   for (const fs::path& dir : dirs) {
     eval::EvalOptions o;
+    o.model = &robot::default_model();
     o.run_dir = dir;
     o.out = out / "shipped" / dir.filename();
     o.episodes = a.rollouts;

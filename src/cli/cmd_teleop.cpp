@@ -25,6 +25,7 @@ void add_teleop_command(CLI::App& app, Action& action) {
       "{\"t\": s, \"action\": \"save\"|\"discard\"|\"reset\"|\"quit\"}, t in simulated seconds since the episode began)\n"
       "drives the same commands, in the window or --headless.");
   auto o = std::make_shared<teleop::LiveOptions>();
+  o->record.model = &robot::default_model();
   auto script = std::make_shared<std::string>();
   auto viewpoint = std::make_shared<std::string>("lookat");
   auto headless = std::make_shared<bool>(false);

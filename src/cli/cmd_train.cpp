@@ -94,6 +94,7 @@ void add_train_command(CLI::App& app, Action& action) {
       "SLURM_LOCALID) each process is one rank. batch_size stays the global batch and `threads`\n"
       "is per rank; any number of ranks trains the same model (README \"Data-parallel training\").");
   auto o = std::make_shared<policy::TrainOptions>();
+  o->model = &robot::default_model();
   auto preset = std::make_shared<std::string>("cpu");
   auto epochs = std::make_shared<int>(0);
   auto nproc = std::make_shared<int>(1);

@@ -18,6 +18,7 @@ void add_view_command(CLI::App& app, Action& action) {
       "MuJoCo's viewer. A rollout shows the action chunk the policy was executing (spheres at the gripper\n"
       "targets, green first). With --screenshot, writes --frame as a PNG without a window.");
   auto o = std::make_shared<view::ViewOptions>();
+  o->model = &robot::default_model();
   auto demo = std::make_shared<int>(0);
   auto rollout = std::make_shared<std::uint64_t>(0);
   cmd->add_option("source", o->source, "a dataset (.h5), an eval folder, or a run directory with one saved evaluation")

@@ -1,13 +1,22 @@
 // What produced a result: the program's version and the commit it was built
-// from, recorded in datasets, run directories, evaluations and exports.
+// from, recorded in datasets, run directories, evaluations and exports, and
+// which robot it was made for.
 #pragma once
 
 #include <string>
+
+#include "robot/robot_model.h"
 
 namespace lookat::data {
 
 /// \brief The git commit of the source tree the binary was built from
 /// (12 hex digits, "-dirty" with uncommitted changes), or "unknown".
 std::string lookat_commit();
+
+/// \brief The robot's fingerprint: FNV-1a-64 (data/fnv1a.h) over every number
+/// of the model (DH table, mounts, limits, home, TCP and camera frames, field
+/// of view, gripper width) as IEEE-754 doubles, in that order; 16 hex digits.
+/// Datasets, run.json and exported policies record it as robot_model_hash.
+std::string robot_model_hash(const robot::RobotModel& model);
 
 }  // namespace lookat::data

@@ -22,6 +22,7 @@
 #include "data/kill_point.h"
 #include "data/provenance.h"
 #include "observation/observation.h"
+#include "policy/clock.h"
 #include "policy/policy.h"
 #include "sim/media.h"
 
@@ -122,7 +123,7 @@ void save_rollouts_dataset(const fs::path& out, const std::map<std::uint64_t, Ro
   info.task = net.task();
   info.camera = net.camera();
   info.control_hz = sim::kControlHz;
-  info.object_labels = sim::World(net.task()).object_labels();
+  info.object_labels = sim::World(net.task(), *o.model).object_labels();
   info.env_args = nlohmann::json{{"env_name", net.task()},
                                  {"type", "lookat-eval"},
                                  {"env_kwargs", {{"policy", o.run_dir.string()}, {"space", net.space()},
@@ -161,16 +162,15 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
   const bool image_mode = observation::uses_image(mode);
   const sim::View camera = sim::parse_view(net.camera());  // the policy's: ego, or a fixed-camera baseline's
   const bool sees_through_camera = policy::through_camera(mode);
-  const int n_obs = net.config().n_obs_steps;
-  const int stride = net.config().frame_stride;
+  const policy::PolicyClock clock(net.config());
   Rollout rollout{seed, false, 0, 0};
   std::vector<double> target_fractions;  // at each policy frame
-  std::deque<policy::Observation> history;
+  policy::ObservationHistory<policy::Observation> history(clock);
   std::deque<Eigen::VectorXd> queued;  // actions of the current chunk still to execute
   std::deque<robot::Config> commands;  // control steps of the current action still to send
   world.reset(seed);
   const auto observe = [&] {
-    const bool policy_frame = rollout.steps % stride == 0;
+    const bool policy_frame = clock.is_policy_frame(rollout.steps);
     if (!policy_frame && !video) return;
     // One render of the policy's camera serves the policy and the video.
     sim::Image seen;
@@ -182,21 +182,19 @@ std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& spa
     const std::vector<double> objects = world.object_state();
     const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state(camera) : std::vector<double>();
     const std::span<const std::uint8_t> image = image_mode ? std::span<const std::uint8_t>(seen.rgb) : std::span<const std::uint8_t>();
-    history.push_back(observation::observe(mode, space, model, {world.configuration(), objects, image, visible}));
-    while (static_cast<int>(history.size()) > n_obs) history.pop_front();
+    history.push(observation::observe(mode, space, model, {world.configuration(), objects, image, visible}));
   };
   observe();
-  while (static_cast<int>(history.size()) < n_obs) history.push_front(history.front());
   for (int chunk = 0;; ) {
     if (stop()) return std::nullopt;
     if (queued.empty() && commands.empty()) {
       const std::uint64_t noise_seed = seed * 1000003ULL + static_cast<std::uint64_t>(chunk++);
-      const auto chunks = net.act({std::vector<policy::Observation>(history.begin(), history.end())}, {noise_seed});
+      const auto chunks = net.act({history.frames()}, {noise_seed});
       queued.assign(chunks[0].begin(), chunks[0].end());
       if (record) keep_chunk(record->chunks, space, rollout.steps, chunks[0]);
     }
     if (commands.empty()) {
-      const Move m = plan_move(space, solver, queued.front(), world.command(), stride, rollout.steps >= hold_from);
+      const Move m = plan_move(space, solver, queued.front(), world.command(), clock.stride(), rollout.steps >= hold_from);
       queued.pop_front();
       rollout.ik_failures += !m.converged;
       commands.assign(m.commands.begin(), m.commands.end());
@@ -224,7 +222,14 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                  const std::function<bool()>& stop, bool* interrupted) {
   if (o.episodes <= 0) throw std::invalid_argument("--episodes must be at least 1");
   if (o.workers <= 0) throw std::invalid_argument("--workers must be at least 1");
+  const robot::RobotModel& model = robot::required(o.model, "lookat eval");
   policy::Policy net(o.run_dir, o.checkpoint);
+  if (const std::string trained_for = net.robot_model_hash();
+      !trained_for.empty() && trained_for != data::robot_model_hash(model)) {
+    throw std::invalid_argument(o.run_dir.string() + " was trained for another robot (robot_model_hash " + trained_for +
+                                ", this robot's is " + data::robot_model_hash(model) +
+                                "); evaluate it with the robot it was trained for, or train it again on this one");
+  }
   const spaces::Space& space = spaces::by_name(net.space());
   const std::string checkpoint_name = o.checkpoint == "latest" ? "latest" : "epoch_" + o.checkpoint;
   for (std::uint64_t seed : net.train_seeds()) {
@@ -279,8 +284,8 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   const auto work = [&] {
     try {
       policy::set_thread_count(1);
-      sim::World world(net.task(), settings);
-      ik::Solver solver;
+      sim::World world(net.task(), model, settings);
+      ik::Solver solver(model);
       for (;;) {
         std::uint64_t seed = 0;
         {
@@ -300,7 +305,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
         record.seed = seed;
         record.source = "policy";
         record.camera = net.camera();
-        const std::optional<Rollout> r = run_rollout(net, space, robot::default_model(), world, solver, seed, o.viewpoint,
+        const std::optional<Rollout> r = run_rollout(net, space, model, world, solver, seed, o.viewpoint,
                                                      video.get(), stop_now, o.save_rollouts ? &record : nullptr);
         if (!r) {
           stopped = true;

@@ -57,6 +57,9 @@ bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::Vector
 
 struct EvalOptions {
   std::filesystem::path run_dir;       ///< a run directory or an exported policy
+  /// Required: the robot the rollouts run on; a policy trained for another
+  /// (run.json's robot_model_hash) is refused.
+  const robot::RobotModel* model = nullptr;
   std::filesystem::path out;           ///< where results go; empty: eval/<folder>/ in run_dir
   std::string checkpoint = "latest";
   int episodes = 100;

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "data/atomic_file.h"
+#include "data/provenance.h"
 #include "data/dataset.h"
 #include "data/kill_point.h"
 #include "expert/expert.h"
@@ -34,7 +35,8 @@ nlohmann::json manifest_of(const CollectOptions& o) {
                       {"seed", o.seed},
                       {"episodes", o.episodes},
                       {"image_width", o.image_width},
-                      {"image_height", o.image_height}};
+                      {"image_height", o.image_height},
+                      {"robot_model_hash", data::robot_model_hash(*o.model)}};
   if (o.camera != sim::view_name(sim::View::ego)) m["camera"] = o.camera;  // older manifests have ego images
   return m;
 }
@@ -53,6 +55,7 @@ void scan_parts(const fs::path& folder, std::set<int>& succeeded, std::set<int>&
 }
 
 void validate(const CollectOptions& o) {
+  robot::required(o.model, "lookat collect");
   const auto& tasks = sim::task_names();
   if (std::find(tasks.begin(), tasks.end(), o.task) == tasks.end()) {
     std::string names;
@@ -77,15 +80,15 @@ void validate(const CollectOptions& o) {
 
 fs::path parts_folder(const fs::path& out) { return fs::path(out.string() + ".parts"); }
 
-data::DatasetInfo dataset_info(const std::string& task, int image_width, int image_height, const std::string& camera,
-                               std::uint64_t seed, int episodes) {
+data::DatasetInfo dataset_info(const std::string& task, const robot::RobotModel& model, int image_width,
+                               int image_height, const std::string& camera, std::uint64_t seed, int episodes) {
   data::DatasetInfo info;
   info.task = task;
   info.image_width = image_width;
   info.image_height = image_height;
   info.camera = camera;
   info.control_hz = sim::kControlHz;
-  const sim::World labels_of(task);
+  const sim::World labels_of(task, model);
   info.object_labels = labels_of.object_labels();
   info.visible_labels = labels_of.visible_labels();
   info.env_args = nlohmann::json{{"env_name", task},
@@ -97,7 +100,8 @@ data::DatasetInfo dataset_info(const std::string& task, int image_width, int ima
                                    {"control_hz", sim::kControlHz},
                                    {"substeps", sim::kSubsteps},
                                    {"seed", seed},
-                                   {"episodes", episodes}}}}
+                                   {"episodes", episodes},
+                                   {"robot_model_hash", data::robot_model_hash(model)}}}}
                       .dump();
   info.version = LOOKAT_VERSION;
   return info;
@@ -166,7 +170,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
   std::exception_ptr worker_error;
   const auto work = [&] {
     try {
-      sim::World world(o.task, sim::WorldSettings{o.image_width, o.image_height, false});
+      sim::World world(o.task, *o.model, sim::WorldSettings{o.image_width, o.image_height, false});
       const sim::View camera = sim::parse_view(o.camera);
       Settings settings;
       settings.park_viewpoint = camera != sim::View::ego;
@@ -226,7 +230,8 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
     files.push_back(parts / attempt_name(a, ".h5"));
   }
   const data::DatasetInfo info =
-      dataset_info(o.task, o.image_width, o.image_height, sim::view_name(sim::parse_view(o.camera)), o.seed, o.episodes);
+      dataset_info(o.task, *o.model, o.image_width, o.image_height, sim::view_name(sim::parse_view(o.camera)), o.seed,
+                   o.episodes);
   // The merge writes a temporary file and renames it over any old one.
   data::merge_episode_files(o.out, files, info);
   fs::remove_all(parts);

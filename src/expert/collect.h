@@ -16,11 +16,13 @@
 
 #include "data/dataset.h"
 #include "robot/mjcf.h"
+#include "robot/robot_model.h"
 
 namespace lookat::expert {
 
 struct CollectOptions {
   std::string task;
+  const robot::RobotModel* model = nullptr;  ///< required: the robot that demonstrates
   int episodes = 100;
   std::uint64_t seed = 0;
   std::filesystem::path out;
@@ -58,8 +60,8 @@ CollectResult collect(const CollectOptions& options, const std::function<void(co
 
 /// \brief The /data attributes of a dataset of `task` with these images;
 /// env_args holds what remakes its episodes (`seed`: the first one's).
-data::DatasetInfo dataset_info(const std::string& task, int image_width, int image_height, const std::string& camera,
-                               std::uint64_t seed, int episodes);
+data::DatasetInfo dataset_info(const std::string& task, const robot::RobotModel& model, int image_width,
+                               int image_height, const std::string& camera, std::uint64_t seed, int episodes);
 
 /// The folder of part files of an interrupted collection of `out`.
 std::filesystem::path parts_folder(const std::filesystem::path& out);

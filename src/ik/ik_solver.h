@@ -121,7 +121,8 @@ Errors lookat_errors(const robot::RobotModel& model, const Settings& settings, c
 /// \brief The solver: holds NLopt's state, so use one per thread.
 class Solver {
  public:
-  explicit Solver(const robot::RobotModel& model = robot::default_model(), Settings settings = {});
+  /// The solver keeps a reference to `model`.
+  explicit Solver(const robot::RobotModel& model, Settings settings = {});
   ~Solver();
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;

@@ -5,10 +5,7 @@
 
 namespace lookat::observation {
 
-bool uses_image(policy::ObsMode mode) { return mode == policy::ObsMode::image; }
-bool uses_visible(policy::ObsMode mode) { return mode == policy::ObsMode::visible; }
-
-void check_camera(policy::ObsMode mode, const spaces::Space& space, const std::string& camera) {
+void check_camera(ObsMode mode, const spaces::Space& space, const std::string& camera) {
   if (!uses_image(mode) && !uses_visible(mode)) return;
   const std::string name(space.name);
   const bool ego = camera == robot::mjcf::kEgoCamera;  // sim::view_name(sim::View::ego); observation sees no sim
@@ -24,11 +21,11 @@ void check_camera(policy::ObsMode mode, const spaces::Space& space, const std::s
   }
 }
 
-Eigen::VectorXd state_vector(policy::ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
+Eigen::VectorXd state_vector(ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
                              const Frame& frame) {
   const Eigen::VectorXd robot_state = spaces::encode(space, model, frame.qpos);
   std::span<const double> extra;
-  if (mode == policy::ObsMode::privileged) extra = frame.object;
+  if (mode == ObsMode::privileged) extra = frame.object;
   if (uses_visible(mode)) {
     if (frame.visible.empty()) throw std::invalid_argument("a visible observation needs the visible keypoints");
     extra = frame.visible;
@@ -38,7 +35,7 @@ Eigen::VectorXd state_vector(policy::ObsMode mode, const spaces::Space& space, c
   return full;
 }
 
-Observation observe(policy::ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
+Observation observe(ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
                     const Frame& frame) {
   Observation o;
   o.state = state_vector(mode, space, model, frame);

@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "policy/config.h"
+#include "observation/mode.h"
 #include "robot/robot_model.h"
 #include "spaces/spaces.h"
 
@@ -31,26 +31,20 @@ struct Frame {
   std::span<const double> visible = {};  ///< sim::World::visible_state's layout, or empty when the mode needs none
 };
 
-/// \brief Whether a mode shows the policy the ego image.
-bool uses_image(policy::ObsMode mode);
-
-/// \brief Whether a mode shows the policy the visible keypoints.
-bool uses_visible(policy::ObsMode mode);
-
 /// \brief Whether a space suits the camera a mode sees through (a
 /// sim::view_name(): "ego" rides on the viewpoint arm, the others do not);
 /// throws std::invalid_argument saying what to use instead. A mode that sees
 /// no camera (privileged) suits every pair.
-void check_camera(policy::ObsMode mode, const spaces::Space& space, const std::string& camera);
+void check_camera(ObsMode mode, const spaces::Space& space, const std::string& camera);
 
 /// \brief The low-dimensional part: the robot state in the space, followed by
 /// the object state in privileged mode, the visible keypoints in visible mode;
 /// throws when visible mode gets none.
-Eigen::VectorXd state_vector(policy::ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
+Eigen::VectorXd state_vector(ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
                              const Frame& frame);
 
 /// \brief The whole observation; throws when image mode gets no image.
-Observation observe(policy::ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
+Observation observe(ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
                     const Frame& frame);
 
 }  // namespace lookat::observation

@@ -4,6 +4,8 @@
 #include <numeric>
 #include <random>
 
+#include "policy/clock.h"
+
 namespace lookat::policy {
 namespace {
 
@@ -20,20 +22,20 @@ std::uint64_t key_of(int seed, long pass, long window) {
              static_cast<std::uint64_t>(window));
 }
 
-// The dataset row of the window's k-th policy step, `delay` control steps later.
-long row_at(const Window& w, long k, const PolicyConfig& config, long delay = 0) {
-  return std::clamp(w.episode_begin + w.start + k * config.frame_stride + delay, w.episode_begin, w.episode_end - 1);
+// The corpus row of the window's k-th policy step, `delay` control steps later.
+long row_at(const Window& w, const PolicyClock& clock, int k, long delay = 0) {
+  return w.episode_begin + PolicyClock::padded(w.start + clock.offset(k) + delay, w.episode_end - w.episode_begin);
 }
 
 }  // namespace
 
 std::vector<Window> make_windows(const Corpus& c, const PolicyConfig& config) {
   std::vector<Window> windows;
-  const long stride = config.frame_stride;
-  const long first = -(config.n_obs_steps - 1) * stride;
+  const PolicyClock clock(config);
   for (const auto& [begin, end] : c.episodes) {
-    const long last = (end - begin) - 1 - (config.horizon - config.n_action_steps) * stride;
-    for (long start = first; start <= std::max(first, last); ++start) windows.push_back({begin, end, start});
+    for (long start = clock.first_window_start(); start <= clock.last_window_start(end - begin); ++start) {
+      windows.push_back({begin, end, start});
+    }
   }
   return windows;
 }
@@ -58,18 +60,14 @@ Batch gather(const Corpus& c, const torch::Tensor& states_n, const torch::Tensor
              const std::vector<Window>& windows, SampleStream& stream, long first, long count,
              const PolicyConfig& config) {
   std::vector<long> obs_rows, action_rows;
+  const PolicyClock clock(config);
   Batch b;
   for (long i = first; i < first + count; ++i) {
     const SampleRef sample = stream.at(i);
     b.keys.push_back(sample.key);
     const Window& w = windows[sample.window];
-    for (int k = 0; k < config.n_obs_steps; ++k) obs_rows.push_back(row_at(w, k, config));
-    // A recorded command is reached one control step later, and a policy
-    // action is reached at the end of its frame_stride steps: action k is the
-    // command recorded frame_stride - 1 steps after frame k, the one that
-    // brings the robot to frame k + 1. (Frame k's own command would lag the
-    // demonstration by frame_stride - 1 steps at every action.)
-    for (int k = 0; k < config.horizon; ++k) action_rows.push_back(row_at(w, k, config, config.frame_stride - 1));
+    for (int k = 0; k < config.n_obs_steps; ++k) obs_rows.push_back(row_at(w, clock, k));
+    for (int k = 0; k < config.horizon; ++k) action_rows.push_back(row_at(w, clock, k, clock.action_delay()));
   }
   const torch::Tensor obs_index = torch::tensor(obs_rows, torch::kLong);
   const torch::Tensor action_index = torch::tensor(action_rows, torch::kLong);

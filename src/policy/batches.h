@@ -13,12 +13,11 @@
 
 namespace lookat::policy {
 
-/// A window on the policy's clock (every frame_stride-th control step): it
-/// covers `horizon` policy steps, its first n_obs_steps being the observations
-/// and all of them the action chunk. Windows start at every control step, from
-/// (n_obs - 1) policy steps before the episode to the last start whose executed
-/// actions (the n_action_steps after the observations) still begin inside it;
-/// steps outside the episode repeat its first or last frame.
+/// A window on the policy's clock (policy/clock.h): it covers `horizon` policy
+/// steps, its first n_obs_steps being the observations and all of them the
+/// action chunk. Windows start at every control step between
+/// PolicyClock::first_window_start() and last_window_start(); steps outside the
+/// episode repeat its first or last frame (PolicyClock::padded).
 struct Window {
   long episode_begin, episode_end, start;
 };

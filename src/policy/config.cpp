@@ -22,9 +22,7 @@ struct Choices;
 template <>
 struct Choices<ObsMode> {
   static constexpr const char* key = "obs";
-  static constexpr std::pair<const char*, ObsMode> list[] = {
-      {"image", ObsMode::image}, {"privileged", ObsMode::privileged}, {"visible", ObsMode::visible},
-      {"state", ObsMode::privileged}};
+  static constexpr const auto& list = observation::kObsModeNames;
 };
 template <>
 struct Choices<Encoder> {

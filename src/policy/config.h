@@ -8,16 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "observation/mode.h"
+
 namespace lookat::policy {
 
-/// What the policy observes (README "Observation modes").
-enum class ObsMode {
-  image,       ///< ego RGB + robot state in the space: the paper's
-  privileged,  ///< robot + object state, no image ("state" is its old name)
-  visible,     ///< robot state + the task keypoints the ego camera sees (sim/visibility.h)
-};
-/// \brief Whether what the policy observes depends on where the camera looks.
-inline bool through_camera(ObsMode mode) { return mode != ObsMode::privileged; }
+using observation::ObsMode;
+using observation::through_camera;
 enum class Encoder { small, flat, resnet18 };
 enum class Inference { ddim, ddpm };
 /// "cpu", "cuda" (the current CUDA device) or "cuda:N".

@@ -1,28 +1,36 @@
 #include "policy/corpus.h"
 
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "data/dataset.h"
+#include "data/fnv1a.h"
 #include "observation/observation.h"
 
 namespace lookat::policy {
 namespace {
 
-constexpr std::uint64_t kFnvOffset = 1469598103934665603ULL, kFnvPrime = 1099511628211ULL;
+void mix_episode(data::Fnv1a& hash, const data::Episode& e) {
+  hash.mix_values(std::span<const std::uint64_t>(&e.seed, 1));
+  for (const auto* rows : {&e.qpos, &e.actions}) {
+    for (const robot::Config& c : *rows) hash.mix_values(std::span<const double>(c.data(), robot::kConfigDim));
+  }
+  for (const auto* rows : {&e.object, &e.visible}) {
+    for (const std::vector<double>& row : *rows) hash.mix_values(std::span<const double>(row));
+  }
+  hash.mix_values(std::span<const std::uint8_t>(e.rgb));
+}
 
-void mix(std::uint64_t& hash, double value) {  // FNV-1a over the bytes of the numbers
-  const auto* bytes = reinterpret_cast<const unsigned char*>(&value);
-  for (size_t i = 0; i < sizeof value; ++i) hash = (hash ^ bytes[i]) * kFnvPrime;
+std::string recorded_robot(const data::DatasetInfo& info) {
+  const nlohmann::json args = nlohmann::json::parse(info.env_args, nullptr, /*allow_exceptions=*/false);
+  if (!args.is_object() || !args.contains("env_kwargs") || !args["env_kwargs"].is_object()) return "";
+  return args["env_kwargs"].value("robot_model_hash", "");
 }
 
 }  // namespace
-
-std::string fingerprint_text(std::uint64_t fingerprint) {
-  std::ostringstream text;
-  text << std::hex << fingerprint;
-  return text.str();
-}
 
 Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space, ObsMode mode,
                    const robot::RobotModel& model) {
@@ -44,7 +52,8 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
     throw std::invalid_argument(path.string() + ": " + e.what());
   }
   Corpus c;
-  c.fingerprint = kFnvOffset;
+  data::Fnv1a fingerprint;
+  c.robot_model_hash = recorded_robot(info);
   c.task = info.task;
   c.camera = info.camera;
   c.image_height = with_images ? info.image_height : 0;
@@ -52,23 +61,25 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
   std::vector<Eigen::VectorXd> states, actions;
   std::vector<torch::Tensor> frames;
   for (int i = 0; i < info.num_demos; ++i) {
-    const data::Episode e = reader.episode(i, with_images);
+    const data::Episode e = reader.episode(i, /*with_images=*/info.image_width > 0);  // the fingerprint covers them
+    mix_episode(fingerprint, e);
     c.seeds.push_back(e.seed);
     const long begin = static_cast<long>(states.size());
+    const size_t frame_bytes = static_cast<size_t>(e.image_height) * e.image_width * 3;
+    torch::Tensor images = with_images ? torch::empty({e.length(), e.image_height, e.image_width, 3}, torch::kUInt8)
+                                       : torch::Tensor();
     for (int t = 0; t < e.length(); ++t) {
+      // Each recorded step through the observation contract, as a live world's in evaluation.
       const std::span<const double> visible = e.visible.empty() ? std::span<const double>() : e.visible[t];
-      states.push_back(observation::state_vector(mode, space, model, {e.qpos[t], e.object[t], {}, visible}));
+      const std::span<const std::uint8_t> rgb =
+          with_images ? std::span<const std::uint8_t>(e.rgb).subspan(t * frame_bytes, frame_bytes)
+                      : std::span<const std::uint8_t>();
+      const observation::Observation seen = observation::observe(mode, space, model, {e.qpos[t], e.object[t], rgb, visible});
+      states.push_back(seen.state);
+      if (with_images) std::memcpy(images[t].data_ptr<std::uint8_t>(), seen.rgb.data(), frame_bytes);
       actions.push_back(spaces::encode(space, model, e.actions[t]));
-      for (int j = 0; j < robot::kConfigDim; ++j) {
-        mix(c.fingerprint, e.qpos[t][j]);
-        mix(c.fingerprint, e.actions[t][j]);
-      }
     }
-    if (with_images) {
-      frames.push_back(torch::from_blob(const_cast<std::uint8_t*>(e.rgb.data()),
-                                        {e.length(), e.image_height, e.image_width, 3}, torch::kUInt8)
-                           .clone());
-    }
+    if (with_images) frames.push_back(std::move(images));
     c.episodes.emplace_back(begin, static_cast<long>(states.size()));
   }
   c.states.resize(static_cast<long>(states.size()), states[0].size());
@@ -78,6 +89,7 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
     c.actions.row(static_cast<long>(r)) = actions[r].transpose();
   }
   if (with_images) c.images = torch::cat(frames, 0);
+  c.fingerprint = fingerprint.value();
   return c;
 }
 

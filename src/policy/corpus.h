@@ -24,7 +24,11 @@ struct Corpus {
   Eigen::MatrixXd actions;  ///< (N, action_dim)
   torch::Tensor images;     ///< (N, H, W, 3) uint8, or undefined without images
   std::vector<std::pair<long, long>> episodes;  ///< [begin, end) rows
-  std::uint64_t fingerprint = 0;  ///< FNV-1a over every recorded qpos and action
+  /// The dataset's content, whatever the mode reads of it: FNV-1a-64
+  /// (data/fnv1a.h) over each demonstration's seed, qpos, actions, object
+  /// state, visible keypoints and images, in demonstration order.
+  std::uint64_t fingerprint = 0;
+  std::string robot_model_hash;  ///< the robot it was recorded with, or "" when the dataset predates it
   std::string task;
   int image_height = 0, image_width = 0;
   std::string camera;  ///< the dataset's (data::DatasetInfo::camera)
@@ -35,7 +39,9 @@ struct Corpus {
 Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space, ObsMode mode,
                    const robot::RobotModel& model);
 
-/// \brief The fingerprint as run.json stores it (hex).
-std::string fingerprint_text(std::uint64_t fingerprint);
+/// What run.json's "fingerprint_version" says of its dataset_fingerprint:
+/// 2 is Corpus::fingerprint; runs without the key carry the first one (qpos
+/// and actions only, data::kLegacyFnv1aOffsetBasis).
+inline constexpr int kFingerprintVersion = 2;
 
 }  // namespace lookat::policy

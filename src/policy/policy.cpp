@@ -8,9 +8,11 @@
 #include <string_view>
 
 #include "data/atomic_file.h"
+#include "data/fnv1a.h"
 #include "data/json_file.h"
 #include "data/normalizer.h"
 #include "data/provenance.h"
+#include "policy/clock.h"
 #include "policy/corpus.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
@@ -29,6 +31,7 @@ struct Policy::Impl {
   DiffusionPolicy model{nullptr};
   int epoch = 0;
   std::vector<std::uint64_t> train_seeds;
+  std::string robot_model_hash;
   nlohmann::json about;  ///< run.json or policy.json: what the policy is and where it came from
 };
 
@@ -36,10 +39,22 @@ namespace {
 
 constexpr const char* kExportFormat = "lookat-policy";
 
-std::string fnv1a64_text(std::string_view bytes) {
-  std::uint64_t hash = 1469598103934665603ULL;
-  for (unsigned char b : bytes) hash = (hash ^ b) * 1099511628211ULL;
-  return fingerprint_text(hash);
+constexpr int kFirstExportFormatVersion = 1;  // the weights' hash with the legacy FNV offset basis
+
+std::uint64_t weights_hash(std::string_view bytes, int format_version) {
+  data::Fnv1a hash(format_version == kFirstExportFormatVersion ? data::kLegacyFnv1aOffsetBasis
+                                                                : data::kFnv1aOffsetBasis);
+  hash.mix(bytes);
+  return hash.value();
+}
+
+bool same_hash(const std::string& recorded_hex, std::uint64_t value) {  // format 1 wrote no leading zeros
+  try {
+    size_t used = 0;
+    return std::stoull(recorded_hex, &used, 16) == value && used == recorded_hex.size();
+  } catch (const std::logic_error&) {
+    return false;
+  }
 }
 
 // An exported policy's policy.json, checked before anything is built from it,
@@ -52,7 +67,7 @@ nlohmann::json read_policy_json(const fs::path& dir, std::string& weights_bytes)
     throw std::runtime_error(file.string() + " is not a lookat policy (no \"format\": \"" + kExportFormat + "\"); " + remedy);
   }
   const int version = about.value("format_version", 0);
-  if (version != kExportFormatVersion) {
+  if (version < kFirstExportFormatVersion || version > kExportFormatVersion) {
     throw std::runtime_error(file.string() + " has format version " + std::to_string(version) + "; this lookat reads " +
                              std::to_string(kExportFormatVersion) + ": use the lookat that exported it, or " + remedy);
   }
@@ -60,7 +75,7 @@ nlohmann::json read_policy_json(const fs::path& dir, std::string& weights_bytes)
   const fs::path weights_file = dir / weights.at("file").get<std::string>();
   weights_bytes = data::read_text_file(weights_file);
   if (static_cast<long>(weights_bytes.size()) != weights.at("bytes").get<long>() ||
-      fnv1a64_text(weights_bytes) != weights.at("fnv1a64").get<std::string>()) {
+      !same_hash(weights.at("fnv1a64").get<std::string>(), weights_hash(weights_bytes, version))) {
     throw std::runtime_error(weights_file.string() + " is damaged (its size or hash differs from policy.json's); " + remedy);
   }
   return about;
@@ -88,6 +103,7 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
     s.action_norm = data::Normalizer::from_json(s.about.at("action_normalizer").dump());
     s.shapes = {s.about.at("state_dim"), s.about.at("action_dim"), s.about.at("image_height"), s.about.at("image_width")};
     if (s.about.contains("train_seeds")) s.train_seeds = s.about.at("train_seeds").get<std::vector<std::uint64_t>>();
+    s.robot_model_hash = s.about.value("robot_model_hash", "");
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error((dir / (exported ? "policy.json" : "run.json")).string() + " lacks a field (" + e.what() +
                              "); " + (exported ? "export it again" : "train the run again"));
@@ -139,14 +155,14 @@ ExportResult export_policy(const fs::path& run_dir, const std::string& checkpoin
     data::write_file_atomically(staging / "config.yaml", to_yaml(s.config), true);
     nlohmann::ordered_json about = {{"format", kExportFormat}, {"format_version", kExportFormatVersion}};
     for (const char* key : {"task", "space", "obs", "camera", "state_dim", "action_dim", "image_height", "image_width",
-                            "state_normalizer", "action_normalizer", "parameters", "train_seeds", "dataset_fingerprint"}) {
+                            "state_normalizer", "action_normalizer", "parameters", "train_seeds", "dataset_fingerprint", "fingerprint_version", "robot_model_hash"}) {
       if (s.about.contains(key)) about[key] = s.about.at(key);
     }
     about["epoch"] = s.epoch;
     about["trained_at_commit"] = s.about.value("commit", "unknown");
     about["commit"] = data::lookat_commit();
     about["lookat_version"] = LOOKAT_VERSION;
-    about["weights"] = {{"file", "weights.pt"}, {"bytes", static_cast<long>(bytes.size())}, {"fnv1a64", fnv1a64_text(bytes)}};
+    about["weights"] = {{"file", "weights.pt"}, {"bytes", static_cast<long>(bytes.size())}, {"fnv1a64", data::Fnv1a::hex(weights_hash(bytes, kExportFormatVersion))}};
     data::write_file_atomically(staging / "policy.json", about.dump(2) + "\n", true);
     const fs::path old = parent / ("." + out.filename().string() + ".old-" + std::to_string(::getpid()));
     if (fs::exists(out)) fs::rename(out, old);
@@ -166,6 +182,7 @@ const std::string& Policy::space() const { return impl_->space; }
 const std::string& Policy::task() const { return impl_->task; }
 const std::string& Policy::camera() const { return impl_->camera; }
 const std::vector<std::uint64_t>& Policy::train_seeds() const { return impl_->train_seeds; }
+const std::string& Policy::robot_model_hash() const { return impl_->robot_model_hash; }
 int Policy::state_dim() const { return impl_->shapes.state_dim; }
 int Policy::image_width() const { return impl_->shapes.image_width; }
 int Policy::image_height() const { return impl_->shapes.image_height; }
@@ -206,9 +223,10 @@ std::vector<std::vector<Eigen::VectorXd>> Policy::act(const std::vector<std::vec
       s.model->sample(images, states, s.config.inference == Inference::ddim, s.config.ddim_steps, std::move(generators));
   std::vector<std::vector<Eigen::VectorXd>> out(B);
   const torch::Tensor actions = chunk.to(torch::kDouble).contiguous();
+  const PolicyClock clock(s.config);
   for (long b = 0; b < B; ++b) {
-    for (int k = 0; k < s.config.n_action_steps; ++k) {
-      const torch::Tensor row = actions[b][n - 1 + k].contiguous();
+    for (int k = 0; k < clock.executed_actions(); ++k) {
+      const torch::Tensor row = actions[b][clock.first_executed_action() + k].contiguous();
       Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(row.data_ptr<double>(), s.shapes.action_dim);
       out[b].push_back(s.action_norm.unnormalize(y));
     }

@@ -75,7 +75,7 @@ struct TrainOptions {
   std::filesystem::path out;      ///< run directory
   bool resume = false;            ///< continue the run in `out` from its latest checkpoint
   bool force = false;             ///< replace an existing run directory
-  const robot::RobotModel& model = robot::default_model();  ///< the robot the dataset was recorded on
+  const robot::RobotModel* model = nullptr;  ///< required: the robot the dataset was recorded on
   Ranks ranks;                    ///< this process's rank of a data-parallel training (one rank: alone)
 };
 
@@ -105,8 +105,10 @@ TrainResult train(const TrainOptions& options, const std::function<void(const Ep
 using observation::Observation;
 
 /// The format of an exported policy (README "Shipped policies"): a folder of
-/// policy.json, config.yaml and weights.pt.
-inline constexpr int kExportFormatVersion = 1;
+/// policy.json, config.yaml and weights.pt. Format 2 hashes the weights with
+/// the standard FNV-1a-64 (data/fnv1a.h); format 1, still read, with
+/// data::kLegacyFnv1aOffsetBasis.
+inline constexpr int kExportFormatVersion = 2;
 
 struct ExportResult {
   int epoch = 0;
@@ -148,6 +150,9 @@ class Policy {
   const std::string& camera() const;
   int epoch() const;
   const std::vector<std::uint64_t>& train_seeds() const;  ///< seeds of the training demonstrations
+  /// The robot it was trained for (data::robot_model_hash), or "" for runs
+  /// and exports made before it was recorded.
+  const std::string& robot_model_hash() const;
   int state_dim() const;
   int image_width() const;   ///< 0 without images
   int image_height() const;

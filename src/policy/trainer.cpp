@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "data/atomic_file.h"
+#include "data/fnv1a.h"
 #include "data/json_file.h"
 #include "data/kill_point.h"
 #include "data/normalizer.h"
@@ -81,6 +82,7 @@ void keep_metrics_up_to(const fs::path& metrics, int epoch) {
 TrainResult train(const TrainOptions& o, const std::function<void(const EpochReport&)>& on_epoch,
                   const std::function<bool()>& stop) {
   const PolicyConfig& config = o.config;
+  const robot::RobotModel& robot_model = robot::required(o.model, "lookat train");
   validate(config);
   device_of(config);  // no CUDA here: say so before any work
   const spaces::Space& space = spaces::by_name(o.space);
@@ -115,7 +117,13 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
 
   configure_runtime(config.threads);
   torch::manual_seed(config.seed);  // the initial weights
-  const Corpus corpus = load_corpus(o.data, space, config.obs, o.model);
+  const Corpus corpus = load_corpus(o.data, space, config.obs, robot_model);
+  const std::string robot_hash = data::robot_model_hash(robot_model);
+  if (!corpus.robot_model_hash.empty() && corpus.robot_model_hash != robot_hash) {
+    throw std::invalid_argument(o.data.string() + " was recorded with another robot (robot_model_hash " +
+                                corpus.robot_model_hash + ", this robot's is " + robot_hash +
+                                "); train on data of this robot, or with the robot it was recorded with");
+  }
   const data::Normalizer state_norm = data::Normalizer::fit(corpus.states), action_norm = data::Normalizer::fit(corpus.actions);
   const torch::Tensor states_n = normalized_rows(corpus.states, state_norm);
   const torch::Tensor actions_n = normalized_rows(corpus.actions, action_norm);
@@ -154,8 +162,12 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
     data::write_file_atomically(o.out / "config.yaml", to_yaml(config), true);
     const nlohmann::json run = {{"space", o.space},
                                 {"task", corpus.task},
-                                {"dataset", fs::absolute(o.data).string()},
-                                {"dataset_fingerprint", fingerprint_text(corpus.fingerprint)},
+                                // As given, and from the run's folder: no machine's absolute path.
+                                {"dataset", o.data.string()},
+                                {"dataset_from_run", fs::proximate(fs::absolute(o.data), fs::absolute(o.out)).string()},
+                                {"dataset_fingerprint", data::Fnv1a::hex(corpus.fingerprint)},
+                                {"fingerprint_version", kFingerprintVersion},
+                                {"robot_model_hash", robot_hash},
                                 {"obs", to_string(config.obs)},
                                 {"camera", corpus.camera},
                                 {"state_dim", shapes.state_dim},

@@ -64,6 +64,14 @@ const RobotModel& default_model() {
   return model;
 }
 
+const RobotModel& required(const RobotModel* model, std::string_view who) {
+  if (model == nullptr) {
+    throw std::invalid_argument(std::string(who) + " has no robot model: set its model (the front ends pass "
+                                "robot::default_model())");
+  }
+  return *model;
+}
+
 std::string_view joint_name(int index) {
   static const std::array<std::string, kConfigDim> names = [] {
     std::array<std::string, kConfigDim> n;

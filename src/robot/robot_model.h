@@ -82,6 +82,10 @@ struct RobotModel {
 /// angles, just as a downward gripper does.
 const RobotModel& default_model();
 
+/// \brief *model; throws std::invalid_argument naming `who` when it is null
+/// (an options struct whose robot was not set).
+const RobotModel& required(const RobotModel* model, std::string_view who);
+
 /// Names of the 17 entries of c, e.g. "manip_rail", "view_j3", "gripper".
 std::string_view joint_name(int index);
 

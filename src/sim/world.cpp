@@ -256,7 +256,7 @@ struct World::Impl {
   }
 };
 
-World::World(const std::string& task, WorldSettings settings, const robot::RobotModel& model)
+World::World(const std::string& task, const robot::RobotModel& model, WorldSettings settings)
     : impl_(std::make_unique<Impl>()) {
   if (settings.image_width <= 0 || settings.image_height <= 0) {
     throw std::invalid_argument("image size must be positive, got " + std::to_string(settings.image_width) + "x" +

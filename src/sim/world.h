@@ -74,8 +74,7 @@ class World {
  public:
   /// \brief Throws std::invalid_argument for an unknown task or a bad image
   /// size. The world keeps a reference to `model`.
-  explicit World(const std::string& task, WorldSettings settings = {},
-                 const robot::RobotModel& model = robot::default_model());
+  World(const std::string& task, const robot::RobotModel& model, WorldSettings settings = {});
   ~World();
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;

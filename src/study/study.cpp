@@ -129,7 +129,7 @@ constexpr double kRetrainLossTolerance = 1e-6;
 class Study {
  public:
   Study(const StudyOptions& o, const std::function<void(const StudyEvent&)>& on_event, const std::function<bool()>& stop)
-      : o_(o), c_(o.config), on_event_(on_event), stop_(stop) {}
+      : o_(o), c_(o.config), model_(robot::required(o.model, "lookat study")), on_event_(on_event), stop_(stop) {}
 
   StudyResult run();
 
@@ -343,8 +343,11 @@ class Study {
   }
   void run_all();
 
+  const robot::RobotModel& model() const { return model_; }
+
   const StudyOptions& o_;
   const StudyConfig& c_;
+  const robot::RobotModel& model_;
   const std::function<void(const StudyEvent&)>& on_event_;
   const std::function<bool()>& stop_;
   mutable std::mutex mutex_;
@@ -425,7 +428,7 @@ void Study::collect(const Dataset& d) {
     const long steps = data::DatasetReader(file).info().total_steps;
     // T of the ablation: from the demonstrations whose camera moves.
     const bool moving = d.camera == robot::mjcf::kEgoCamera;
-    const double first_view = ablation() && moving ? analysis::first_view_time_s(file, robot::default_model()) : 0.0;
+    const double first_view = ablation() && moving ? analysis::first_view_time_s(file, model()) : 0.0;
     const std::lock_guard lock(mutex_);
     dataset_steps_.emplace(task, steps);  // the first dataset's; the others' differ little
     if (moving) first_view_s_[task] = first_view;
@@ -456,6 +459,7 @@ void Study::collect(const Dataset& d) {
   const auto t0 = Clock::now();
   expert::CollectOptions co;
   co.task = task;
+  co.model = &model();
   co.episodes = c_.demos_for(task);
   co.seed = static_cast<std::uint64_t>(c_.collect_seed);
   co.out = file;
@@ -487,7 +491,7 @@ void Study::frequency(const std::string& task) {
     if (std::find(task_spaces.begin(), task_spaces.end(), c.space) == task_spaces.end()) task_spaces.push_back(c.space);
   }
   const analysis::FrequencyAnalysis a =
-      analysis::analyse_dataset(dataset(task, spectra_camera(task)), task_spaces, robot::default_model());
+      analysis::analyse_dataset(dataset(task, spectra_camera(task)), task_spaces, model());
   // hfc.json is written last (after spectrum.csv): its presence marks the stage finished.
   analysis::write_frequency_outputs(a, freq_dir(task), /*force=*/true);
   finished(stage, std::chrono::duration<double>(Clock::now() - t0).count(), false, 0);

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "robot/robot_model.h"
 #include "study/config.h"
 
 namespace lookat::study {
@@ -42,6 +43,7 @@ enum class StudyPart {
 struct StudyOptions {
   std::filesystem::path out;
   StudyConfig config;
+  const robot::RobotModel* model = nullptr;  ///< required: the robot of every cell (the children run the default one)
   std::filesystem::path program = "/proc/self/exe";  ///< the lookat binary the children run
   bool force = false;  ///< start again over an existing study with another configuration
   StudyPart part = StudyPart::all;

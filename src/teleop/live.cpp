@@ -22,7 +22,8 @@ constexpr const char* kMouseActions = "rotate  move  zoom (Shift: level)";
 }  // namespace
 
 RecordProgress record_in_window(const LiveOptions& o, const std::function<void(const RecordProgress&)>& on_episode) {
-  sim::World world(o.record.task, sim::WorldSettings{o.record.image_width, o.record.image_height, false});
+  sim::World world(o.record.task, robot::required(o.record.model, "lookat teleop"),
+                   sim::WorldSettings{o.record.image_width, o.record.image_height, false});
   sim::Viewer window(world, sim::Viewer::Mode::window, "lookat teleop: " + o.record.task);
   std::unique_ptr<Input> input;
   if (o.script.empty()) {

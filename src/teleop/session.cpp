@@ -100,8 +100,9 @@ std::vector<fs::path> saved_parts(const fs::path& parts) {
   return out;
 }
 
-void merge(const RecordOptions& o, const std::vector<fs::path>& saved, std::uint64_t first_seed) {
-  const data::DatasetInfo info = expert::dataset_info(o.task, o.image_width, o.image_height,
+void merge(const RecordOptions& o, const robot::RobotModel& model, const std::vector<fs::path>& saved,
+           std::uint64_t first_seed) {
+  const data::DatasetInfo info = expert::dataset_info(o.task, model, o.image_width, o.image_height,
                                                       sim::view_name(sim::View::ego), first_seed,
                                                       static_cast<int>(saved.size()));
   data::merge_episode_files(o.out, saved, info);
@@ -172,14 +173,15 @@ RecordProgress record(sim::World& world, const RecordOptions& o, Input& input,
     throw std::runtime_error("the recording saved no episode, so nothing was written (save one with the save action: "
                              "{\"t\": ..., \"action\": \"save\"} in a script, Enter on the keyboard)");
   }
-  merge(o, saved, o.seed);
+  merge(o, world.model(), saved, o.seed);
   return progress;
 }
 
 RecordProgress run_script(const RecordOptions& o, const std::vector<ScriptEvent>& events,
                           const std::function<void(const RecordProgress&)>& on_episode,
                           const std::function<bool()>& stop) {
-  sim::World world(o.task, sim::WorldSettings{o.image_width, o.image_height, false});
+  sim::World world(o.task, robot::required(o.model, "lookat teleop"),
+                   sim::WorldSettings{o.image_width, o.image_height, false});
   ScriptInput input(events);
   const auto go_on = [&](const RecordProgress&) { return !(stop && stop()); };
   return record(world, o, input, go_on, on_episode);
@@ -193,7 +195,7 @@ int recover(const RecordOptions& options) {
   RecordOptions o = options;
   o.image_width = first.image_width;
   o.image_height = first.image_height;
-  merge(o, saved, first.seed);
+  merge(o, robot::required(o.model, "lookat teleop --recover"), saved, first.seed);
   return static_cast<int>(saved.size());
 }
 

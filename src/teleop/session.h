@@ -57,6 +57,7 @@ class Session {
 
 struct RecordOptions {
   std::string task;
+  const robot::RobotModel* model = nullptr;  ///< required: the robot that is teleoperated
   std::uint64_t seed = 0;          ///< the first episode's; each new episode takes the next
   std::filesystem::path out;       ///< the dataset to write
   int image_width = 96, image_height = 96;

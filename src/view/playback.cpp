@@ -51,8 +51,8 @@ std::optional<sim::View> parse_main_camera(const std::string& name) {
 // One episode of a dataset, posed frame by frame in a world of its task.
 class Player {
  public:
-  explicit Player(const fs::path& file)
-      : reader_(file), world_(reader_.info().task, settings(reader_.info())), solver_(world_.model()) {}
+  Player(const fs::path& file, const robot::RobotModel& model)
+      : reader_(file), world_(reader_.info().task, model, settings(reader_.info())), solver_(world_.model()) {}
 
   int episodes() const { return reader_.info().num_demos; }
   const data::DatasetInfo& info() const { return reader_.info(); }
@@ -186,7 +186,7 @@ fs::path find_dataset(const fs::path& source) {
 void screenshot(const ViewOptions& o) {
   data::refuse_to_overwrite(o.screenshot, o.force);
   const std::optional<sim::View> main = parse_main_camera(o.camera);
-  Player player(find_dataset(o.source));
+  Player player(find_dataset(o.source), robot::required(o.model, "lookat view"));
   player.open(first_episode(player, o));
   check_frame(player, o.frame);
   player.pose(o.frame);
@@ -200,7 +200,7 @@ void screenshot(const ViewOptions& o) {
 }
 
 void play(const ViewOptions& o, const std::function<bool()>& stop) {
-  Player player(find_dataset(o.source));
+  Player player(find_dataset(o.source), robot::required(o.model, "lookat view"));
   player.open(first_episode(player, o));
   check_frame(player, o.frame);
   sim::Viewer viewer(player.world(), sim::Viewer::Mode::window, "lookat view: " + o.source.string(), o.width, o.height);

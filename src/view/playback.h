@@ -9,10 +9,13 @@
 #include <optional>
 #include <string>
 
+#include "robot/robot_model.h"
+
 namespace lookat::view {
 
 struct ViewOptions {
   std::filesystem::path source;          ///< a dataset file, an eval folder or a run directory
+  const robot::RobotModel* model = nullptr;  ///< required: the robot the episodes were recorded on
   std::optional<int> demo;               ///< the dataset's episode (default 0)
   std::optional<std::uint64_t> rollout;  ///< or the episode of this seed
   int frame = 0;                         ///< the control step shown first (the screenshot's)

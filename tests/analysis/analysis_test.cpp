@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <stb/stb_image.h>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -151,7 +154,42 @@ TEST(Plot, WritesALinePlotAndRefusesToReplaceIt) {
   const TempDir dir;
   LinePlot p{"success", "epoch", "success rate", {{"L_E", {10, 20, 30}, {0.2, 0.6, 0.9}}, {"C", {10, 20, 30}, {0, 0.1, 0.2}}}};
   write_line_plot_png(dir / "curve.png", p, false);
-  EXPECT_GT(fs::file_size(dir / "curve.png"), 1000u);
+  // Each series is drawn in its own colour where its data lie: L_E's (the
+  // first palette colour) rises from 0.2 to 0.9, C's (the second) stays low.
+  int w = 0, h = 0, channels = 0;
+  unsigned char* pixels = stbi_load((dir / "curve.png").c_str(), &w, &h, &channels, 3);
+  ASSERT_NE(pixels, nullptr);
+  struct Trace {
+    int r, g, b;
+    long n_left = 0, n_right = 0;
+    double row_left = 0, row_right = 0;  // mean pixel rows (0 at the top)
+  };
+  std::array<Trace, 2> traces = {Trace{31, 119, 180}, Trace{214, 39, 40}};
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w * 3 / 4; ++x) {  // the plot area, not the legend on the right
+      const unsigned char* px = pixels + 3 * (y * w + x);
+      for (Trace& t : traces) {
+        if (std::abs(px[0] - t.r) + std::abs(px[1] - t.g) + std::abs(px[2] - t.b) > 12) continue;
+        if (x < w / 3) {
+          ++t.n_left;
+          t.row_left += y;
+        } else if (x > w / 2) {
+          ++t.n_right;
+          t.row_right += y;
+        }
+      }
+    }
+  }
+  stbi_image_free(pixels);
+  for (Trace& t : traces) {
+    ASSERT_GT(t.n_left, 50) << "no line of colour " << t.r << "," << t.g << "," << t.b << " on the left";
+    ASSERT_GT(t.n_right, 50) << "no line of colour " << t.r << "," << t.g << "," << t.b << " on the right";
+    t.row_left /= t.n_left;
+    t.row_right /= t.n_right;
+  }
+  EXPECT_GT(traces[0].row_left - traces[0].row_right, 0.2 * h);  // rises across the plot
+  EXPECT_GT(traces[1].row_left, traces[0].row_left);              // C lies below L_E
+  EXPECT_GT(traces[1].row_right, traces[0].row_right + 0.3 * h);
   EXPECT_THROW(write_line_plot_png(dir / "curve.png", p, false), std::runtime_error);
   EXPECT_THROW(write_line_plot_png(dir / "empty.png", LinePlot{}, false), std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir / "empty.png"));

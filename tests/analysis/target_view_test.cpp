@@ -25,7 +25,7 @@ const Demos& demos(const std::string& task) {
   auto& d = cache[task];
   if (!d) {
     d = std::make_unique<Demos>();
-    sim::World world(task);
+    sim::World world(task, robot::default_model());
     expert::Expert expert(world.model());
     for (std::uint64_t seed : {300, 301, 302}) d->episodes.push_back(expert::record_episode(world, expert, seed, false));
     d->file = testing::write_dataset(d->dir.path(), task, d->episodes, world.object_labels(), task);

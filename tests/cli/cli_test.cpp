@@ -38,13 +38,21 @@ struct Invocation {
   std::string err;
 };
 
-// Runs a shell command line with input on stdin, capturing stdout and stderr.
+// No command of a test runs longer than this (seconds; below ctest's limit of
+// the CLI tests), whatever it waits for: it is killed and its test fails.
+constexpr int kCommandLimitS = 600;
+constexpr int kTimedOut = 124;  // timeout(1)'s exit status
+
+// Runs a shell command line with input on stdin, capturing stdout and stderr,
+// for at most kCommandLimitS seconds.
 Invocation run_shell(const std::string& command_line, const std::string& input = "") {
   const fs::path dir = fs::temp_directory_path() / ("lookat_cli_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const fs::path in = dir / "in", out = dir / "out", err = dir / "err";
+  const fs::path script = dir / "command.sh", in = dir / "in", out = dir / "out", err = dir / "err";
+  std::ofstream(script) << command_line << "\n";
   std::ofstream(in) << input;
-  const std::string command = command_line + " <" + in.string() + " >" + out.string() + " 2>" + err.string();
+  const std::string command = "timeout -k 10 " + std::to_string(kCommandLimitS) + " /bin/sh " + script.string() +
+                              " <" + in.string() + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(command.c_str());
   const auto slurp = [](const fs::path& p) {
     std::ifstream f(p);
@@ -54,6 +62,7 @@ Invocation run_shell(const std::string& command_line, const std::string& input =
   };
   Invocation r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
   fs::remove_all(dir);
+  EXPECT_NE(r.exit_code, kTimedOut) << "ran past " << kCommandLimitS << " s and was killed: " << command_line;
   return r;
 }
 
@@ -157,7 +166,16 @@ TEST(Cli, IkFarTargetIsBestEffortNotAnError) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json a = json::parse(r.out);
   EXPECT_EQ(a["status"], "not_converged");
-  for (const auto& v : a["q"]) EXPECT_TRUE(v.is_number());
+  // The best effort is an answer: 17 finite joints within the limits.
+  ASSERT_TRUE(a.contains("q")) << r.out;
+  ASSERT_EQ(a["q"].size(), static_cast<size_t>(robot::kConfigDim)) << r.out;
+  robot::Config best;
+  for (int i = 0; i < robot::kConfigDim; ++i) {
+    ASSERT_TRUE(a["q"][i].is_number()) << r.out;
+    best[i] = a["q"][i].get<double>();
+  }
+  EXPECT_TRUE(robot::within_limits(robot::default_model(), best, 1e-6)) << r.out;
+  EXPECT_GT(a["pos_err_m"].get<double>(), 1.0);  // the target lies 3 m away
 }
 
 // Each malformed line: the earlier lines are answered, the error names the
@@ -760,6 +778,7 @@ TEST(CliStudy, CellsCompareAnActiveCameraWithAFixedOne) {
 TEST(CliStudy, ResumedTrainingCountsItsFinishedEpochsAsReused) {
   TempDir dir;
   study::StudyOptions o;
+  o.model = &robot::default_model();
   o.out = dir / "study";
   o.program = LOOKAT_BIN;
   o.config = study::load_study_config("smoke");
@@ -813,9 +832,6 @@ TEST(CliStudy, BadConfigsAreNamed) {
   EXPECT_FALSE(fs::exists(dir / "s"));
 }
 
-// Starts `lookat args` in the background, waits until `ready` (a shell test)
-// holds, lets it run a random while longer, kills it with SIGKILL and waits.
-// Returns the exit status the shell saw (137 for a kill).
 // Runs `lookat args` until it kills itself (SIGKILL, as a crash would) the
 // count-th time it passes `phase` (data/kill_point.h); returns its exit status.
 int kill_at(const std::string& phase, int count, const std::string& args) {

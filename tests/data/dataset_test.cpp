@@ -206,6 +206,7 @@ TEST(Dataset, WritingIntoAMissingFolderFailsWithoutLeavingFiles) {
 
 expert::CollectOptions small_collection(const fs::path& out, int workers) {
   expert::CollectOptions o;
+  o.model = &robot::default_model();
   o.task = "pick_place";
   o.episodes = 3;
   o.seed = 11;

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "data/dataset.h"
+#include "data/provenance.h"
 #include "expert/expert.h"
 #include "policy/policy.h"
 
@@ -38,11 +39,11 @@ TEST(Wilson, MatchesKnownValues) {
 // executed back through that space's inverse, must still do the task.
 TEST(Execute, ExpertActionsReplayedThroughEverySpaceSucceed) {
   for (const std::string& task : sim::task_names()) {
-    sim::World world(task);
+    sim::World world(task, robot::default_model());
     expert::Expert expert(world.model());
     const data::Episode demo = expert::record_episode(world, expert, 77, false);
     ASSERT_TRUE(demo.success) << task;
-    ik::Solver solver;
+    ik::Solver solver(robot::default_model());
     for (const spaces::Space& space : spaces::all()) {
       world.reset(demo.seed);
       int failures = 0;
@@ -61,11 +62,11 @@ TEST(Execute, ExpertActionsReplayedThroughEverySpaceSucceed) {
 TEST(Execute, EveryFifthExpertActionOverFiveStepsSucceeds) {
   constexpr int kStride = 5;
   for (const std::string& task : sim::task_names()) {
-    sim::World world(task);
+    sim::World world(task, robot::default_model());
     expert::Expert expert(world.model());
     const data::Episode demo = expert::record_episode(world, expert, 78, false);
     ASSERT_TRUE(demo.success) << task;
-    ik::Solver solver;
+    ik::Solver solver(robot::default_model());
     for (const std::string space_name : {"C", "L_E"}) {
       const spaces::Space& space = spaces::by_name(space_name);
       world.reset(demo.seed);
@@ -79,7 +80,7 @@ TEST(Execute, EveryFifthExpertActionOverFiveStepsSucceeds) {
 
 TEST(PlanMove, InterpolatesLinearlyToTheDecodedAction) {
   const spaces::Space& space = spaces::by_name("C");
-  ik::Solver solver;
+  ik::Solver solver(robot::default_model());
   const robot::Config from = robot::default_model().home;
   robot::Config to = from;
   to[robot::kManipRail] += 0.1;
@@ -95,7 +96,7 @@ TEST(PlanMove, InterpolatesLinearlyToTheDecodedAction) {
 }
 
 TEST(PlanMove, AHeldViewpointKeepsItsJointsInEverySpace) {
-  ik::Solver solver;
+  ik::Solver solver(robot::default_model());
   const robot::RobotModel& model = robot::default_model();
   const robot::Config from = model.home;
   robot::Config to = from;
@@ -140,19 +141,30 @@ std::string slurp(const fs::path& p) {
 TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   TempDir dir;
   // A tiny state-mode policy trained on three expert demonstrations.
-  sim::World world("pick_place");
+  sim::World world("pick_place", robot::default_model());
   expert::Expert expert(world.model());
   std::vector<data::Episode> episodes;
   for (std::uint64_t seed = 0; seed < 3; ++seed) episodes.push_back(expert::record_episode(world, expert, seed, false));
   policy::TrainOptions t;
+  t.model = &robot::default_model();
   t.data = testing::write_dataset(dir.path(), "demos", episodes, world.object_labels());
   t.space = "L_E";
   t.config = policy::load_config("tiny");
   t.config.epochs = 1;
   t.out = dir / "run";
   policy::train(t, [](const policy::EpochReport&) {}, [] { return false; });
+  // run.json names the robot and the dataset from the run's folder, and the
+  // dataset's fingerprint in the standard hash.
+  const nlohmann::json run = nlohmann::json::parse(slurp(t.out / "run.json"));
+  EXPECT_EQ(run.at("robot_model_hash"), data::robot_model_hash(robot::default_model()));
+  EXPECT_EQ(run.at("dataset"), t.data.string());
+  EXPECT_EQ(run.at("dataset_from_run"), fs::relative(t.data, t.out).string());
+  EXPECT_EQ(fs::path(run.at("dataset_from_run").get<std::string>()).is_relative(), true);
+  EXPECT_EQ(run.at("fingerprint_version"), 2);
+  EXPECT_EQ(run.at("dataset_fingerprint").get<std::string>().size(), 16u);
 
   EvalOptions o;
+  o.model = &robot::default_model();
   o.run_dir = t.out;
   o.episodes = 3;
   o.first_seed = 1000;
@@ -161,6 +173,21 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   const auto never = [] { return false; };
   const Summary s = evaluate(o, quiet, never);
   EXPECT_EQ(s.episodes, 3);
+  {
+    // A robot with its camera mounted elsewhere is not the one the policy was trained for.
+    robot::RobotModel other = robot::default_model();
+    other.p_flange_cam.x() += 0.02;
+    EvalOptions elsewhere = o;
+    elsewhere.model = &other;
+    elsewhere.out = dir / "other_robot";
+    try {
+      evaluate(elsewhere, quiet, never);
+      ADD_FAILURE() << "a policy of another robot was evaluated";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("another robot"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(elsewhere.out));
+  }
   EXPECT_EQ(s.space, "L_E");
   const fs::path out = t.out / "eval" / "latest";
   const nlohmann::json summary = nlohmann::json::parse(slurp(out / "summary.json"));

@@ -9,7 +9,7 @@ namespace {
 
 TEST(Expert, SucceedsOnAHandfulOfSeedsPerTask) {
   for (const std::string& task : sim::task_names()) {
-    sim::World world(task);
+    sim::World world(task, robot::default_model());
     Expert expert(world.model());
     for (std::uint64_t seed = 100; seed < 104; ++seed) {
       const data::Episode e = record_episode(world, expert, seed, false);
@@ -24,7 +24,7 @@ TEST(Expert, SucceedsOnAHandfulOfSeedsPerTask) {
 }
 
 TEST(Expert, MovesTheCameraAndVariesBetweenEpisodes) {
-  sim::World world("pick_place");
+  sim::World world("pick_place", robot::default_model());
   Expert expert(world.model());
   const data::Episode a = record_episode(world, expert, 5, false);
   const data::Episode b = record_episode(world, expert, 6, false);
@@ -41,7 +41,7 @@ TEST(Expert, MovesTheCameraAndVariesBetweenEpisodes) {
 }
 
 TEST(Expert, AParkedViewpointStaysParkedWhileTheGripperArmDoesTheTask) {
-  sim::World world("occluded_pick");
+  sim::World world("occluded_pick", robot::default_model());
   Settings settings;
   settings.park_viewpoint = true;
   Expert expert(world.model(), settings);
@@ -56,7 +56,7 @@ TEST(Expert, AParkedViewpointStaysParkedWhileTheGripperArmDoesTheTask) {
 }
 
 TEST(Expert, CommandsRespectTheJointSpeedLimit) {
-  sim::World world("microwave");
+  sim::World world("microwave", robot::default_model());
   Expert expert(world.model());
   const data::Episode e = record_episode(world, expert, 9, false);
   const double max_step = expert.settings().max_joint_speed / sim::kControlHz;
@@ -67,7 +67,7 @@ TEST(Expert, CommandsRespectTheJointSpeedLimit) {
 }
 
 TEST(Expert, ReadsTheObjectStateByLabelAndNamesAMissingOne) {
-  sim::World world("pick_place");
+  sim::World world("pick_place", robot::default_model());
   world.reset(3);
   const ObjectState o(world);
   const std::vector<double> raw = world.object_state();
@@ -83,7 +83,7 @@ TEST(Expert, ReadsTheObjectStateByLabelAndNamesAMissingOne) {
 }
 
 TEST(Expert, RefusesAWorldOfAnotherRobotModel) {
-  sim::World world("pick_place");
+  sim::World world("pick_place", robot::default_model());
   const robot::RobotModel other = robot::default_model();  // equal, but not the model the world was built on
   Expert expert(other);
   EXPECT_THROW(expert.begin(world, 1), std::invalid_argument);

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "geometry/rotation.h"
+#include "robot/kinematics.h"
 
 #include "support/lookat_goals.h"
 
@@ -101,7 +102,7 @@ TEST(IkSolver, ConvergesFromFarSeedsInBothModes) {
   // promise the global optimum from everywhere; it must get there nearly
   // always and say so honestly when it does not.
   std::mt19937 rng(12);
-  Solver solver;
+  Solver solver(default_model());
   int converged_lookat = 0, converged_ee = 0;
   const int trials = 40;
   for (int trial = 0; trial < trials; ++trial) {
@@ -121,7 +122,7 @@ TEST(IkSolver, ConvergesFromFarSeedsInBothModes) {
 
 TEST(IkSolver, ConvergesFromNearbySeeds) {
   std::mt19937 rng(15);
-  Solver solver;
+  Solver solver(default_model());
   for (int trial = 0; trial < 30; ++trial) {
     const Config& goal = lookat_goals()[trial];
     Config seed = goal;
@@ -142,7 +143,7 @@ TEST(IkSolver, ConvergesFromNearbySeeds) {
 
 TEST(IkSolver, TheGripperArmAloneReachesItsTargetAndTheCameraStays) {
   std::mt19937 rng(31);
-  Solver solver;
+  Solver solver(default_model());
   int converged = 0;
   for (int trial = 0; trial < 20; ++trial) {
     // The TCP target of one configuration near home (reachable by
@@ -165,7 +166,7 @@ TEST(IkSolver, TheGripperArmAloneReachesItsTargetAndTheCameraStays) {
 }
 
 TEST(IkSolver, GripperPassesThrough) {
-  Solver solver;
+  Solver solver(default_model());
   Config start = default_model().home;
   start[robot::kGripper] = 0.031;
   const Result r = solver.solve(lookat_target_of(default_model().home), start);
@@ -173,7 +174,7 @@ TEST(IkSolver, GripperPassesThrough) {
 }
 
 TEST(IkSolver, UnreachableTargetGivesBestEffortWithinLimits) {
-  Solver solver;
+  Solver solver(default_model());
   const LookAtTarget far{Vec3(3.0, 0.0, 0.2), Mat3::Identity(), Vec3(0.3, 0.0, 0.5)};
   const Result r = solver.solve(far, default_model().home);
   EXPECT_EQ(r.status, Status::not_converged);
@@ -190,7 +191,7 @@ TEST(IkSolver, UnreachableTargetGivesBestEffortWithinLimits) {
 }
 
 TEST(IkSolver, NanOrInfiniteInputIsInvalidAndGivesNoNan) {
-  Solver solver;
+  Solver solver(default_model());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   LookAtTarget bad = lookat_target_of(default_model().home);
@@ -216,7 +217,7 @@ TEST(IkSolver, NanOrInfiniteInputIsInvalidAndGivesNoNan) {
 }
 
 TEST(IkSolver, StartOutsideTheLimitsIsClampedFirst) {
-  Solver solver;
+  Solver solver(default_model());
   Config start = default_model().home;
   start[robot::kManipRail] = 2.0;  // clamped to the end of the rail
   start[1] = 7.0;                   // clamped to 2 pi: the same pose as 0
@@ -226,7 +227,7 @@ TEST(IkSolver, StartOutsideTheLimitsIsClampedFirst) {
 }
 
 TEST(IkSolver, SmoothTargetsGiveSmoothJointsWithoutJumps) {
-  Solver solver;
+  Solver solver(default_model());
   Config q = default_model().home;
   const robot::Kinematics k0 = robot::forward_kinematics(default_model(), q);
   for (int step = 0; step < 250; ++step) {
@@ -275,7 +276,7 @@ TEST(IkGoals, AreLookAtConfigurations) {
 TEST(IkSolver, RestartsReachWhatTheWarmStartMisses) {
   Settings with;
   with.restarts = kInteractiveRestarts;
-  Solver plain, restarting(default_model(), with);
+  Solver plain(default_model()), restarting(default_model(), with);
   std::mt19937_64 rng(41);
   int plain_solved = 0, restarted_solved = 0;
   const int trials = 24;
@@ -309,7 +310,7 @@ TEST(IkSolver, FiniteDifferenceGradientsReachTheSameAnswer) {
   EXPECT_EQ(r.status, Status::converged);
   // The same answer as the analytic gradients', not just a converged status:
   // the same poses to the tolerances, and (from the same start) nearly the same joints.
-  const Result analytic = Solver().solve(lookat_target_of(goal), default_model().home);
+  const Result analytic = Solver(default_model()).solve(lookat_target_of(goal), default_model().home);
   ASSERT_EQ(analytic.status, Status::converged);
   const robot::Kinematics a = robot::forward_kinematics(default_model(), analytic.q);
   const robot::Kinematics f = robot::forward_kinematics(default_model(), r.q);
@@ -321,9 +322,30 @@ TEST(IkSolver, FiniteDifferenceGradientsReachTheSameAnswer) {
 }
 
 TEST(IkSolver, SameInputSameOutput) {
-  Solver a, b;
+  Solver a(default_model()), b(default_model());
   const Config& goal = lookat_goals()[1];
   EXPECT_EQ(a.solve(lookat_target_of(goal), default_model().home).q, b.solve(lookat_target_of(goal), default_model().home).q);
+}
+
+// The solver works for the model it is given: with the camera mounted 4 cm
+// further out on the flange, the camera reaches the target in that robot's
+// kinematics, and the same joints put the default robot's camera 4 cm away.
+TEST(IkSolver, SolvesForTheRobotItIsGiven) {
+  robot::RobotModel longer = default_model();
+  longer.p_flange_cam.z() += 0.04;
+  Solver solver(longer);
+  const Config& goal = lookat_goals()[0];
+  const LookAtTarget target = lookat_target_of(goal);
+  const Result r = solver.solve(target, default_model().home);
+  ASSERT_EQ(r.status, Status::converged);
+  const robot::Vec3 p_cam_longer = robot::forward_kinematics(longer, r.q).camera.p_world;
+  const robot::Vec3 p_cam_default = robot::forward_kinematics(default_model(), r.q).camera.p_world;
+  EXPECT_LT((p_cam_longer - target.p_v).norm(), 1e-3);
+  EXPECT_NEAR((p_cam_default - target.p_v).norm(), 0.04, 1e-3);
+  // And the default robot's solver lands elsewhere.
+  const Result d = Solver(default_model()).solve(target, default_model().home);
+  ASSERT_EQ(d.status, Status::converged);
+  EXPECT_LT((robot::forward_kinematics(default_model(), d.q).camera.p_world - target.p_v).norm(), 1e-3);
 }
 
 }  // namespace

@@ -10,7 +10,6 @@
 namespace lookat::observation {
 namespace {
 
-using policy::ObsMode;
 
 struct Seen {
   Observation image, privileged, visible;
@@ -19,7 +18,7 @@ struct Seen {
 
 // Resets pick_place with `seed`, drives the viewpoint arm to `view` and lets it settle.
 Seen observe_after(std::uint64_t seed, const robot::Config& view) {
-  sim::World world("pick_place", {48, 48, false});
+  sim::World world("pick_place", robot::default_model(), {48, 48, false});
   world.reset(seed);
   for (int i = 0; i < 150; ++i) world.step(view);
   const sim::Image ego = world.render(sim::View::ego);

@@ -243,6 +243,7 @@ TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
   TempDir dir;
   const fs::path data = make_dataset(dir);
   TrainOptions o;
+  o.model = &robot::default_model();
   o.data = data;
   o.space = "L_E";
   o.config = load_config("tiny");
@@ -325,21 +326,25 @@ TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
   }
 }
 
-// device=cuda: refused by name where libtorch has no CUDA (Debian's), and a
-// training step and a sample on the GPU where it has.
-TEST(Diffusion, CudaIsUsedWhenPresentAndRefusedByNameWhenNot) {
+// device=cuda where libtorch has no CUDA (Debian's): refused by name.
+TEST(Diffusion, CudaIsRefusedByNameWithoutCuda) {
+  if (torch::cuda::is_available()) GTEST_SKIP() << "this libtorch has CUDA: Diffusion.CudaIsUsedWhenPresent runs";
+  PolicyConfig c = load_config("tiny");
+  c.device = Device{true, -1};
+  try {
+    DiffusionPolicy model(c, Shapes{13, 10, 32, 32});
+    FAIL() << "device=cuda accepted without CUDA";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("this libtorch has no CUDA"), std::string::npos) << e.what();
+  }
+}
+
+// device=cuda with CUDA: a training step and a sample on the GPU.
+TEST(Diffusion, CudaIsUsedWhenPresent) {
+  if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA here (Debian's libtorch has none)";
   PolicyConfig c = load_config("tiny");
   c.device = Device{true, -1};
   const Shapes shapes{13, 10, 32, 32};
-  if (!torch::cuda::is_available()) {
-    try {
-      DiffusionPolicy model(c, shapes);
-      FAIL() << "device=cuda accepted without CUDA";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("this libtorch has no CUDA"), std::string::npos) << e.what();
-    }
-    return;
-  }
   DiffusionPolicy model(c, shapes);
   const auto options = torch::TensorOptions().device(model->device);
   const torch::Tensor images = torch::randint(0, 255, {4, c.n_obs_steps, 32, 32, 3}, options.dtype(torch::kUInt8));
@@ -357,6 +362,7 @@ TEST(Diffusion, CudaIsUsedWhenPresentAndRefusedByNameWhenNot) {
 TEST(Export, AnExportedPolicyActsAsItsRunAndRefusesDamage) {
   TempDir dir;
   TrainOptions o;
+  o.model = &robot::default_model();
   o.data = make_dataset(dir);
   o.config = load_config("tiny");
   o.config.epochs = 2;
@@ -399,11 +405,43 @@ TEST(Export, AnExportedPolicyActsAsItsRunAndRefusesDamage) {
   expect_refused("weights.pt is damaged");
   export_policy(o.out, "latest", exported, true);
   std::string future = good;
-  future.replace(future.find("\"format_version\": 1"), 19, "\"format_version\": 9");
+  future.replace(future.find("\"format_version\": 2"), 19, "\"format_version\": 9");
   std::ofstream(exported / "policy.json") << future;
   expect_refused("format version 9");
   std::ofstream(exported / "policy.json") << "{\"format\": \"lookat-policy\"";
   expect_refused("policy.json is damaged");
+}
+
+// The policies this repository ships were exported in format 1 (the weights'
+// hash with the legacy FNV-1a basis): they still load, and a damaged copy is
+// still refused, so the old hash is checked, not skipped.
+TEST(Export, TheShippedFormatOnePoliciesStillLoadAndAreChecked) {
+  const fs::path shipped = fs::path(LOOKAT_SOURCE_DIR) / "results/cpu/policies/pick_place_L_E";
+  ASSERT_TRUE(fs::exists(shipped / "policy.json")) << shipped;
+  const nlohmann::json about = data::read_json_file(shipped / "policy.json", "");
+  ASSERT_EQ(about.at("format_version"), 1);
+  const Policy policy(shipped);
+  EXPECT_EQ(policy.space(), "L_E");
+  EXPECT_EQ(policy.task(), "pick_place");
+  EXPECT_EQ(policy.epoch(), about.at("epoch").get<int>());
+  EXPECT_EQ(policy.robot_model_hash(), "");  // exported before it was recorded
+
+  TempDir dir;
+  const fs::path copy = dir / "damaged";
+  fs::copy(shipped, copy);
+  {
+    std::fstream w(copy / "weights.pt", std::ios::in | std::ios::out | std::ios::binary);
+    w.seekp(5000);
+    const char c = static_cast<char>(w.peek());
+    w.seekp(5000);
+    w.put(static_cast<char>(c ^ 0x01));
+  }
+  try {
+    const Policy damaged(copy);
+    ADD_FAILURE() << "a damaged format-1 policy loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("damaged"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -72,7 +72,7 @@ TEST(Visibility, ALiveCubesCentroidLiesAmongItsProjectedCornersAndAtTheirDepth) 
   // At the home pose the ego camera looks at the table: the segmentation (ids
   // decoded from the rendered colours, depth from the depth buffer) and the
   // pinhole projection of the corners must agree about where the cube is.
-  World world("pick_place");
+  World world("pick_place", robot::default_model());
   world.reset(3);
   EXPECT_EQ(world.visible_state(), std::vector<double>(24, 0.0));  // parked: the camera looks away
   for (int i = 0; i < 150; ++i) world.step(world.model().home);

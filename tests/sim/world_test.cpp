@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <set>
 
 #include "ik/ik_solver.h"
 #include "robot/kinematics.h"
@@ -37,17 +38,17 @@ GreenBlob find_green(const Image& image) {
 
 TEST(World, UnknownTaskNamesTheValidOnes) {
   try {
-    World w("stack_cups");
+    World w("stack_cups", robot::default_model());
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("pick_place, microwave"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(World("pick_place", WorldSettings{0, 96, false}), std::invalid_argument);
+  EXPECT_THROW(World("pick_place", robot::default_model(), WorldSettings{0, 96, false}), std::invalid_argument);
 }
 
 TEST(World, ResetIsDeterministic) {
   for (const std::string& task : task_names()) {
-    World a(task), b(task);
+    World a(task, robot::default_model()), b(task, robot::default_model());
     a.reset(7);
     b.reset(7);
     EXPECT_EQ(a.configuration(), b.configuration()) << task;
@@ -61,7 +62,7 @@ TEST(World, ResetIsDeterministic) {
     // A world reused after other episodes gives the same start.
     a.reset(8);
     a.reset(7);
-    World c(task);
+    World c(task, robot::default_model());
     c.reset(7);
     EXPECT_EQ(a.object_state(), c.object_state()) << task;
     b.reset(8);
@@ -70,7 +71,7 @@ TEST(World, ResetIsDeterministic) {
 }
 
 TEST(World, HoldsItsPoseAndTracksCommands) {
-  World w("pick_place");
+  World w("pick_place", robot::default_model());
   w.reset(1);
   const robot::Config start = w.command();
   for (int i = 0; i < 50; ++i) w.step(start);
@@ -86,7 +87,7 @@ TEST(World, HoldsItsPoseAndTracksCommands) {
 
 TEST(World, StartsWithoutSuccessAndWithTheCameraLookingAway) {
   for (const std::string& task : task_names()) {
-    World w(task);
+    World w(task, robot::default_model());
     for (std::uint64_t seed = 0; seed < 5; ++seed) {
       w.reset(seed);
       EXPECT_FALSE(w.success()) << task << " seed " << seed;
@@ -95,7 +96,7 @@ TEST(World, StartsWithoutSuccessAndWithTheCameraLookingAway) {
     }
   }
   // The cube is nowhere in the first ego image: the viewpoint has to move.
-  World w("pick_place");
+  World w("pick_place", robot::default_model());
   for (std::uint64_t seed = 0; seed < 5; ++seed) {
     w.reset(seed);
     EXPECT_EQ(find_green(w.render(View::ego)).count, 0) << "seed " << seed;
@@ -106,7 +107,7 @@ TEST(World, StartsWithoutSuccessAndWithTheCameraLookingAway) {
 // to be pushed open by its own housing at some placements (seed 1000015 opened
 // it 0.22 rad, and policies "succeeded" 0.5 s into a rollout).
 TEST(World, ObjectsStayPutWhileTheArmsHoldStill) {
-  World w("microwave");
+  World w("microwave", robot::default_model());
   for (std::uint64_t seed : {1000015ULL, 1000000ULL, 1000001ULL, 7ULL}) {
     for (std::uint64_t k = 0; k < 10; ++k) {
       w.reset(seed + 1000 * k);
@@ -119,7 +120,7 @@ TEST(World, ObjectsStayPutWhileTheArmsHoldStill) {
 
 TEST(World, LookAtIkPutsTheVisualTargetInTheImageCentre) {
   // Aim the camera at the cube (visual target = TCP + offset) and look.
-  World w("pick_place");
+  World w("pick_place", robot::default_model());
   w.reset(3);
   const std::vector<double> o = w.object_state();
   const robot::Vec3 cube_top(o[0], o[1], o[2] + 0.025);  // the camera sees mostly the top face
@@ -148,7 +149,7 @@ TEST(World, LookAtIkPutsTheVisualTargetInTheImageCentre) {
 // posed world reports the same state and sees what the stepped one saw.
 TEST(World, ARecordedStatePosedAgainIsTheSameState) {
   for (const std::string& task : task_names()) {
-    World live(task), replay(task);
+    World live(task, robot::default_model()), replay(task, robot::default_model());
     live.reset(7);
     robot::Config target = live.command();
     target[robot::kManipRail + 1] += 0.3;  // the gripper arm swings, and may push an object
@@ -166,7 +167,7 @@ TEST(World, ARecordedStatePosedAgainIsTheSameState) {
       EXPECT_NEAR(replay.target_visible_fraction(v), live.target_visible_fraction(v), 0.02) << task << " " << view_name(v);
     }
   }
-  EXPECT_THROW(World("pick_place").set_pose(robot::default_model().home, {1.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(World("pick_place", robot::default_model()).set_pose(robot::default_model().home, {1.0, 2.0}), std::invalid_argument);
 }
 
 TEST(World, CamerasAreNamedAsUsersTypeThem) {
@@ -182,17 +183,38 @@ TEST(World, CamerasAreNamedAsUsersTypeThem) {
 }
 
 TEST(World, OverviewRendersAtAnySize) {
-  World w("microwave");
+  World w("microwave", robot::default_model());
+  w.reset(1);
   const Image image = w.render(View::overview, 64, 48);
   EXPECT_EQ(image.width, 64);
   EXPECT_EQ(image.height, 48);
-  EXPECT_EQ(image.rgb.size(), 64u * 48u * 3u);
+  ASSERT_EQ(image.rgb.size(), 64u * 48u * 3u);
+  // The scene, not a blank or one-colour picture: many colours, bright and dark parts.
+  std::set<int> colours;
+  long bright = 0, dark = 0;
+  for (size_t i = 0; i < image.rgb.size(); i += 3) {
+    const int r = image.rgb[i], g = image.rgb[i + 1], b = image.rgb[i + 2];
+    colours.insert(r << 16 | g << 8 | b);
+    bright += r + g + b > 3 * 128;
+    dark += r + g + b < 3 * 64;
+  }
+  EXPECT_GT(colours.size(), 50u);
+  EXPECT_GT(bright, 64 * 48 / 20);
+  EXPECT_LT(dark, 64 * 48 * 19 / 20);
+  // The same view at another size shows the same scene: their mean colours agree.
+  const Image large = w.render(View::overview, 128, 96);
+  const auto mean = [](const Image& im) {
+    double sum = 0;
+    for (std::uint8_t v : im.rgb) sum += v;
+    return sum / static_cast<double>(im.rgb.size());
+  };
+  EXPECT_NEAR(mean(image), mean(large), 8.0);
   EXPECT_THROW(w.render(View::overview, 4000, 10), std::invalid_argument);
 }
 
 TEST(World, NoOpenGlGivesAClearError) {
   ::setenv("LOOKAT_GL", "none", 1);
-  World w("pick_place");
+  World w("pick_place", robot::default_model());
   try {
     w.render(View::ego);
     FAIL() << "expected an error";
@@ -203,6 +225,25 @@ TEST(World, NoOpenGlGivesAClearError) {
   // Simulation itself needs no GL.
   w.step(w.command());
   EXPECT_EQ(w.step_count(), 1);
+}
+
+// A world is built from the model it is given: the scene's camera mount and
+// so what the ego camera sees change with the model's camera offset.
+TEST(World, IsBuiltFromTheRobotItIsGiven) {
+  robot::RobotModel shifted = robot::default_model();
+  shifted.p_flange_cam += robot::Vec3(0.0, 0.05, 0.03);
+  World standard("pick_place", robot::default_model(), {48, 48, false});
+  World other("pick_place", shifted, {48, 48, false});
+  EXPECT_EQ(&other.model(), &shifted);
+  EXPECT_NE(standard.scene_xml(), other.scene_xml());
+  standard.reset(2);
+  other.reset(2);
+  EXPECT_EQ(standard.configuration(), other.configuration());  // the same joints ...
+  const Image a = standard.render(View::ego), b = other.render(View::ego);
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  long differing = 0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) differing += a.rgb[i] != b.rgb[i];
+  EXPECT_GT(differing, static_cast<long>(a.rgb.size() / 10));  // ... another picture
 }
 
 }  // namespace

@@ -62,7 +62,7 @@ void expect_same_point(const Space& space, const Eigen::VectorXd& a, const Eigen
 TEST(Spaces, ViewpointRotationIsSmallWhenTheCameraLooksDown) {
   // The viewpoint end-effector frame is the camera frame turned half a turn
   // about x: a camera looking straight down, image right along +y, is the identity.
-  ik::Solver solver;
+  ik::Solver solver(robot::default_model());
   const robot::Kinematics home = robot::forward_kinematics(default_model(), default_model().home);
   const Mat3 R_cam_down = geometry::matrix_from_euler(Vec3(std::numbers::pi, 0, 0));
   ASSERT_LT((R_cam_down.col(2) + Vec3::UnitZ()).norm(), 1e-12);
@@ -107,7 +107,7 @@ TEST(Spaces, UnknownNameNamesTheValidOnes) {
 
 TEST(Spaces, EncodeDecodeRoundTripsInEverySpace) {
   const std::vector<Config> goals = reachable_configs(12);
-  ik::Solver solver;
+  ik::Solver solver(robot::default_model());
   std::mt19937 rng(22);
   for (const Space& space : all()) {
     for (const Config& goal : goals) {
@@ -136,7 +136,7 @@ TEST(Spaces, EncodeDecodeRoundTripsInEverySpace) {
 }
 
 TEST(Spaces, CIsTheIdentityAndClampsToTheLimits) {
-  ik::Solver solver;
+  ik::Solver solver(robot::default_model());
   const Space& c = by_name("C");
   Config x = default_model().home;
   EXPECT_EQ(decode(c, solver, x, Config::Zero()).q, x);
@@ -147,21 +147,26 @@ TEST(Spaces, CIsTheIdentityAndClampsToTheLimits) {
 }
 
 TEST(Spaces, NetworkOutputsAreNormalisedBeforeIk) {
-  // A policy emits quaternions and axes of any length.
+  // A policy emits quaternions and axes of any length: the pose reached is the
+  // one the unit-length vector names.
   const std::vector<Config> goals = reachable_configs(1);
-  ik::Solver solver;
+  ik::Solver solver(robot::default_model());
   for (const char* name : {"L_Q", "L_AA", "E_Q"}) {
     const Space& space = by_name(name);
-    Eigen::VectorXd x = encode(space, default_model(), goals[0]);
+    const Eigen::VectorXd unit = encode(space, default_model(), goals[0]);
+    Eigen::VectorXd x = unit;
     x.segment<4>(3) *= name[2] == 'Q' ? 1.7 : 1.0;
     if (name[2] == 'A') x.segment<3>(3) *= 0.4;  // axis only; the angle stays
     const Decoded d = decode(space, solver, x, goals[0]);
     EXPECT_EQ(d.ik.status, ik::Status::converged) << name;
+    const Eigen::VectorXd reached = encode(space, default_model(), d.q);
+    EXPECT_LT((reached - unit).cwiseAbs().maxCoeff(), 2e-3) << name << ": reached " << reached.transpose()
+                                                            << "\n  instead of " << unit.transpose();
   }
 }
 
 TEST(Spaces, BadVectorsAreRejectedOrInvalid) {
-  ik::Solver solver;
+  ik::Solver solver(robot::default_model());
   const Space& space = by_name("L_E");
   EXPECT_THROW(decode(space, solver, Eigen::VectorXd::Zero(9), default_model().home), std::invalid_argument);
   Eigen::VectorXd x = encode(space, default_model(), default_model().home);
@@ -190,7 +195,7 @@ TEST(Spaces, ManipulationOnlySpacesMoveTheGripperArmAndLeaveTheCameraWhereItIs) 
   EXPECT_EQ(labels(by_name("M_C")).front(), "manip_rail");
   EXPECT_EQ(labels(by_name("M_C")).back(), "gripper");
   const std::vector<Config> goals = reachable_configs(8);
-  ik::Solver solver;
+  ik::Solver solver(robot::default_model());
   const int view = robot::arm_offset(robot::Arm::viewpoint);
   for (const Space& space : manipulation_only()) {
     for (size_t i = 0; i + 1 < goals.size(); ++i) {

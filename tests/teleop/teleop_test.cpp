@@ -49,7 +49,7 @@ TEST(Teleop, ScriptsAreReadAndBadLinesNamed) {
 }
 
 TEST(Teleop, TheGripperMovesAsCommandedAndTheCameraLooksAtIt) {
-  sim::World world("pick_place");
+  sim::World world("pick_place", robot::default_model());
   ik::Solver solver(world.model());
   Session session(world, solver, 3);
   const robot::Vec3 p0 = robot::forward_kinematics(world.model(), world.command()).tcp.p_world;
@@ -70,7 +70,7 @@ TEST(Teleop, TheGripperMovesAsCommandedAndTheCameraLooksAtIt) {
 }
 
 TEST(Teleop, TheCameraAxesMoveTheOffsetOrTheCameraItself) {
-  sim::World world("pick_place");
+  sim::World world("pick_place", robot::default_model());
   ik::Solver solver(world.model());
   // Look-at: cam_z raises the offset, and the camera with it; it still looks at the gripper.
   Session lookat(world, solver, 3);
@@ -103,7 +103,7 @@ TEST(Teleop, TheCameraAxesMoveTheOffsetOrTheCameraItself) {
 }
 
 TEST(Teleop, AMissingDeviceIsNamedWithTheOnesThereAre) {
-  sim::World world("pick_place");
+  sim::World world("pick_place", robot::default_model());
   sim::Viewer window(world, sim::Viewer::Mode::offscreen, "", 128, 128);
   const std::vector<std::string> here = available_devices(true);
   ASSERT_FALSE(here.empty());
@@ -127,11 +127,12 @@ TEST(Teleop, AMissingDeviceIsNamedWithTheOnesThereAre) {
 TEST(Teleop, AnInterruptedRecordingKeepsItsSavedEpisodesForRecover) {
   testing::TempDir dir;
   RecordOptions o;
+  o.model = &robot::default_model();
   o.task = "pick_place";
   o.seed = 5;
   o.image_width = o.image_height = 32;
   o.out = dir / "take.h5";
-  sim::World world(o.task, sim::WorldSettings{32, 32, false});
+  sim::World world(o.task, robot::default_model(), sim::WorldSettings{32, 32, false});
   ScriptInput input(script("{\"t\": 0.2, \"action\": \"save\"}\n{\"t\": 0.3, \"action\": \"save\"}\n"
                            "{\"t\": 5, \"action\": \"save\"}\n"));
   // Stopped (as by a closed window or Ctrl-C) during the third episode: the two saved are merged.
@@ -172,6 +173,7 @@ TEST(Teleop, AScriptGivesTheSameDatasetEveryTimeMarkedAsTeleoperated) {
       "{\"t\": 0.5, \"axis\": \"roll\", \"value\": 1}\n"
       "{\"t\": 0.7, \"action\": \"save\"}\n");
   RecordOptions o;
+  o.model = &robot::default_model();
   o.task = "pick_place";
   o.seed = 11;
   o.image_width = o.image_height = 32;
