@@ -11,7 +11,7 @@ n_groups: 8
 diffusion_step_embed_dim: 128
 encoder: flat               # small (keypoints) | flat (flattened map) | resnet18
 image_feature_dim: 64       # small and flat encoders' output (resnet18: 512)
-crop_ratio: 1.0             # random crop in training, centre crop in evaluation; none: see README
+crop_ratio: 1.0             # random crop in training, centre crop in evaluation; none: see docs/policy.md "Presets"
 num_train_timesteps: 100
 clip_sample: true
 inference: ddim             # ddim | ddpm

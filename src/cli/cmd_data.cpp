@@ -209,7 +209,7 @@ void add_convert(CLI::App& app, Action& action) {
       "convert",
       "Convert a dataset to diffusion_policy's replay buffer, a zarr store (data/qpos, data/action in C-space,\n"
       "data/state in --space, data/object, data/visible, data/img, meta/episode_ends; Blosc chunks), or such a\n"
-      "store back to a dataset (.h5), exactly (README \"Interop\").");
+      "store back to a dataset (.h5), exactly (docs/guide.md \"Interop\").");
   auto in = std::make_shared<std::string>();
   auto to = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();

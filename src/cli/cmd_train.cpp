@@ -92,7 +92,7 @@ void add_train_command(CLI::App& app, Action& action) {
       "Data-parallel: --nproc N trains as N local ranks; under torchrun-style launchers (RANK,\n"
       "WORLD_SIZE, LOCAL_RANK, MASTER_ADDR, MASTER_PORT) or srun (SLURM_PROCID, SLURM_NTASKS,\n"
       "SLURM_LOCALID) each process is one rank. batch_size stays the global batch and `threads`\n"
-      "is per rank; any number of ranks trains the same model (README \"Data-parallel training\").");
+      "is per rank; any number of ranks trains the same model (docs/policy.md \"Data-parallel training\").");
   auto o = std::make_shared<policy::TrainOptions>();
   o->model = &robot::default_model();
   auto preset = std::make_shared<std::string>("cpu");

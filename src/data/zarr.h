@@ -14,7 +14,7 @@
 //   data/img           (N, H, W, 3) uint8, one chunk per frame (if recorded)
 //   meta/episode_ends  (E,) int64        one past each episode's last step
 //
-// Reading one back gives the dataset's episodes exactly (README "Interop").
+// Reading one back gives the dataset's episodes exactly (docs/guide.md "Interop").
 #pragma once
 
 #include <filesystem>

@@ -7,7 +7,7 @@
 
 namespace lookat::observation {
 
-/// What the policy observes (docs/guide.md "Observation modes").
+/// What the policy observes (docs/policy.md "Observation modes").
 enum class ObsMode {
   image,       ///< ego RGB + robot state in the space: the paper's
   privileged,  ///< robot + object state, no image ("state" is its old name)

@@ -97,14 +97,14 @@ struct TrainResult {
   double final_loss = 0;
 };
 
-/// \brief Trains a policy (see README "Training"). on_epoch is called after every
+/// \brief Trains a policy (see docs/policy.md "Training"). on_epoch is called after every
 /// epoch; stop is polled between batches: a stop keeps the last checkpoint.
 TrainResult train(const TrainOptions& options, const std::function<void(const EpochReport&)>& on_epoch,
                   const std::function<bool()>& stop);
 
 using observation::Observation;
 
-/// The format of an exported policy (README "Shipped policies"): a folder of
+/// The format of an exported policy (docs/policy.md "Shipped policies"): a folder of
 /// policy.json, config.yaml and weights.pt. Format 2 hashes the weights with
 /// the standard FNV-1a-64 (data/fnv1a.h); format 1, still read, with
 /// data::kLegacyFnv1aOffsetBasis.

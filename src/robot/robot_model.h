@@ -54,7 +54,7 @@ struct ArmMount {
 };
 
 /// The immutable model. All members are plain data so that a model can be
-/// copied and edited (e.g. in tests); default_model() is the system of the README's "Conventions".
+/// copied and edited (e.g. in tests); default_model() is the system of docs/guide.md's "Conventions".
 struct RobotModel {
   std::array<DhRow, 7> dh;
   std::array<ArmMount, 2> mounts;  ///< indexed by Arm
@@ -69,7 +69,7 @@ struct RobotModel {
   double gripper_max_width;        ///< m
 };
 
-/// \brief The system of the README's "Conventions": two xArm7 on +-0.37 m rails 0.9 m apart.
+/// \brief The system of docs/guide.md's "Conventions": two xArm7 on +-0.37 m rails 0.9 m apart.
 ///
 /// The TCP frame is the flange frame turned half a turn about flange x, so a
 /// gripper pointing straight down with its fingers closing along world y has

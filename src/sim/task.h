@@ -42,7 +42,7 @@ class Task {
   /// \brief The points of the task's objects that the visible observation
   /// reports, where they are now; the same names in every state.
   virtual std::vector<Keypoint> keypoints(const mjModel* m, const mjData* d) const = 0;
-  /// Control steps (18 s): README "Simulation, tasks and experts" gives each
+  /// Control steps (18 s): docs/guide.md "Simulation, tasks and experts" gives each
   /// task's reason.
   virtual int episode_limit() const { return 900; }
 };

@@ -1,5 +1,5 @@
 // What the ego camera sees of a task's keypoints: the `visible` observation
-// (README "Observation modes"). A keypoint on an object's surface is visible
+// (docs/policy.md "Observation modes"). A keypoint on an object's surface is visible
 // when the pixel it projects to shows one of the object's geoms (so another
 // body in front of it hides it); a keypoint inside an object (the cube's
 // centre) is reported as the centroid of the object's visible pixels. Each

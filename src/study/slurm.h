@@ -1,6 +1,6 @@
 // A study on a Slurm cluster: one array task per cell, each running
 // `lookat study --cell I` on the shared study folder, and a report job after
-// them all. The scripts land in <out>/slurm/ (README "The study on a Slurm
+// them all. The scripts land in <out>/slurm/ (docs/study.md "The study on a Slurm
 // cluster"); stages share out through their locks (study/stage_lock.h).
 #pragma once
 

@@ -15,7 +15,7 @@
 namespace lookat::teleop {
 
 /// The gripper's twist (translation along the world's x, y, z as in the
-/// README's conventions, rotation about the TCP's own x, y, z axes) and its
+/// docs/guide.md's conventions, rotation about the TCP's own x, y, z axes) and its
 /// opening (-1 closes, +1 opens); then the camera: cam_x, cam_y, cam_z move
 /// it along the world axes (with the look-at viewpoint: its offset from the
 /// gripper), cam_pan turns it about the world's z and cam_tilt about its own

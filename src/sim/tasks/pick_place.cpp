@@ -7,7 +7,7 @@
 // screen that stands across the table between them and the overview camera.
 // From the overview the screen hides them; a camera that looks from above or
 // from behind it sees them. The screen's place and turn, and the cube and goal
-// along and behind it, are drawn each episode (README "Simulation, tasks and
+// along and behind it, are drawn each episode (docs/guide.md "Simulation, tasks and
 // experts" gives the numbers and the visibility they were chosen for).
 #include <cmath>
 #include <algorithm>
