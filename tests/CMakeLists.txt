@@ -50,7 +50,8 @@ lookat_test(test_eval SOURCES eval/evaluate_test.cpp LIBS lookat_eval lookat_exp
 lookat_test(test_analysis SOURCES analysis/analysis_test.cpp analysis/target_view_test.cpp
             LIBS lookat_analysis lookat_data lookat_expert stb)
 lookat_test(test_teleop SOURCES teleop/teleop_test.cpp LIBS lookat_teleop lookat_data)
-lookat_test(test_study SOURCES study/config_test.cpp study/stage_lock_test.cpp LIBS lookat_study lookat_policy_config)
+lookat_test(test_study SOURCES study/config_test.cpp study/stage_lock_test.cpp study/runner_parts_test.cpp
+            LIBS lookat_study lookat_policy_config)
 # The CLI tests drive whole collections, trainings and studies of the real binary.
 lookat_test(test_cli SOURCES cli/cli_test.cpp LIBS lookat_cli_lib stb TIMEOUT 900)
 add_dependencies(test_cli lookat)

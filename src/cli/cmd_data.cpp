@@ -40,21 +40,23 @@ void add_collect(CLI::App& app, Action& action) {
   auto o = std::make_shared<expert::CollectOptions>();
   o->model = &robot::default_model();
   auto image = std::make_shared<std::string>("96x96");
+  auto camera = std::make_shared<std::string>(sim::view_name(sim::View::ego));
   cmd->add_option("--task", o->task, "task: " + choices(sim::task_names()))->required();
   cmd->add_option("--episodes", o->episodes, "successful demonstrations to keep")->capture_default_str();
   add_seed_option(cmd, "--seed", o->seed, "seed of the first episode (episode i uses seed + i)");
   cmd->add_option("--out", o->out, "dataset file to write (.h5)")->required();
   cmd->add_option("--image", *image, "image size WxH (the paper used 256x192)")->capture_default_str();
-  cmd->add_option("--camera", o->camera,
+  cmd->add_option("--camera", *camera,
                   "the camera whose images are recorded: " + choices(sim::view_names()) +
                       "; any but ego is for a fixed-camera baseline, and the expert then keeps the viewpoint arm parked")
       ->capture_default_str();
   cmd->add_option("--workers", o->workers, "episodes simulated in parallel")->capture_default_str();
   cmd->add_flag("--force", o->force, "overwrite an existing dataset, discard an interrupted collection");
   cmd->add_flag("--resume", o->resume, "continue an interrupted collection of the same options");
-  cmd->callback([&action, o, image] {
-    action = [o, image] {
+  cmd->callback([&action, o, image, camera] {
+    action = [o, image, camera] {
       std::tie(o->image_width, o->image_height) = parse_image_size(*image);
+      o->camera = sim::parse_view(*camera);  // throws naming the cameras
       install_interrupt_handler();
       std::unique_ptr<Progress> bar;
       const expert::CollectResult r = expert::collect(

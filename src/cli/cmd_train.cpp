@@ -99,9 +99,10 @@ void add_train_command(CLI::App& app, Action& action) {
   auto epochs = std::make_shared<int>(0);
   auto nproc = std::make_shared<int>(1);
   auto out = std::make_shared<std::string>();
+  auto space = std::make_shared<std::string>("L_E");
   auto overrides = std::make_shared<std::vector<std::string>>();
   cmd->add_option("--data", o->data, "dataset from lookat collect")->required();
-  cmd->add_option("--space", o->space, "state-action space: " + spaces::names_joined())->capture_default_str();
+  cmd->add_option("--space", *space, "state-action space: " + spaces::names_joined())->capture_default_str();
   cmd->add_option("--preset", *preset, "cpu, paper, tiny or a .yaml file")->capture_default_str();
   cmd->add_option("--epochs", *epochs, "epochs (default: the preset's)");
   cmd->add_option("--out", *out, "run directory (default: runs/<dataset>_<space>_<preset>)");
@@ -111,15 +112,15 @@ void add_train_command(CLI::App& app, Action& action) {
   cmd->add_flag("--resume", o->resume, "continue the run in --out from its latest checkpoint");
   cmd->add_flag("--force", o->force, "replace an existing run directory");
   cmd->add_option("overrides", *overrides, "settings as key=value, e.g. batch_size=32 obs=state");
-  cmd->callback([&action, o, preset, epochs, nproc, out, overrides] {
+  cmd->callback([&action, o, preset, epochs, nproc, out, space, overrides] {
     action = [=] {
-      spaces::by_name(o->space);  // a clear error before any work
+      o->space = &spaces::by_name(*space);  // a clear error before any work
       o->config = policy::load_config(*preset);
       for (const auto& assignment : *overrides) policy::apply_override(o->config, assignment);
       if (*epochs < 0) throw std::invalid_argument("--epochs must be positive");
       if (*epochs > 0) o->config.epochs = *epochs;
       const std::string preset_stem = std::filesystem::path(*preset).stem().string();
-      o->out = out->empty() ? std::filesystem::path("runs") / (o->data.stem().string() + "_" + o->space + "_" + preset_stem)
+      o->out = out->empty() ? std::filesystem::path("runs") / (o->data.stem().string() + "_" + *space + "_" + preset_stem)
                             : std::filesystem::path(*out);
       if (*nproc > 1) return launch_local_ranks(*nproc, command_line_without_nproc());
       o->ranks = policy::ranks_from_environment();
@@ -132,7 +133,7 @@ void add_train_command(CLI::App& app, Action& action) {
         for (std::string line; std::getline(metrics, line);) done_before += !line.empty();
       }
       std::unique_ptr<Progress> bar;
-      if (leader) bar = std::make_unique<Progress>("train " + o->space + " (epochs)", o->config.epochs, done_before);
+      if (leader) bar = std::make_unique<Progress>("train " + *space + " (epochs)", o->config.epochs, done_before);
       const policy::TrainResult r = policy::train(
           *o,
           [&](const policy::EpochReport& e) {

@@ -126,7 +126,7 @@ void save_rollouts_dataset(const fs::path& out, const std::map<std::uint64_t, Ro
   info.object_labels = sim::World(net.task(), *o.model).object_labels();
   info.env_args = nlohmann::json{{"env_name", net.task()},
                                  {"type", "lookat-eval"},
-                                 {"env_kwargs", {{"policy", o.run_dir.string()}, {"space", net.space()},
+                                 {"env_kwargs", {{"policy", o.run_dir.string()}, {"space", std::string(net.space().name)},
                                                  {"first_seed", o.first_seed}, {"episodes", o.episodes},
                                                  {"viewpoint", to_string(o.viewpoint)}}}}
                       .dump();
@@ -230,7 +230,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                 ", this robot's is " + data::robot_model_hash(model) +
                                 "); evaluate it with the robot it was trained for, or train it again on this one");
   }
-  const spaces::Space& space = spaces::by_name(net.space());
+  const spaces::Space& space = net.space();
   const std::string checkpoint_name = o.checkpoint == "latest" ? "latest" : "epoch_" + o.checkpoint;
   for (std::uint64_t seed : net.train_seeds()) {
     if (seed >= o.first_seed && seed < o.first_seed + o.episodes) {
@@ -341,7 +341,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   if (interrupted) *interrupted = stopped;
   Summary s;
   s.task = net.task();
-  s.space = net.space();
+  s.space = std::string(net.space().name);
   s.checkpoint = checkpoint_name;
   s.first_seed = o.first_seed;
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

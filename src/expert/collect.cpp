@@ -37,7 +37,7 @@ nlohmann::json manifest_of(const CollectOptions& o) {
                       {"image_width", o.image_width},
                       {"image_height", o.image_height},
                       {"robot_model_hash", data::robot_model_hash(*o.model)}};
-  if (o.camera != sim::view_name(sim::View::ego)) m["camera"] = o.camera;  // older manifests have ego images
+  if (o.camera != sim::View::ego) m["camera"] = sim::view_name(o.camera);  // older manifests have ego images
   return m;
 }
 
@@ -69,7 +69,6 @@ void validate(const CollectOptions& o) {
                                 std::to_string(o.image_height));
   }
   if (o.out.empty()) throw std::invalid_argument("--out is required");
-  sim::parse_view(o.camera);  // throws naming the cameras
   const fs::path folder = o.out.has_parent_path() ? o.out.parent_path() : fs::path(".");
   if (!fs::is_directory(folder)) {
     throw std::invalid_argument("cannot write " + o.out.string() + ": folder " + folder.string() + " does not exist");
@@ -171,7 +170,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
   const auto work = [&] {
     try {
       sim::World world(o.task, *o.model, sim::WorldSettings{o.image_width, o.image_height, false});
-      const sim::View camera = sim::parse_view(o.camera);
+      const sim::View camera = o.camera;
       Settings settings;
       settings.park_viewpoint = camera != sim::View::ego;
       Expert expert(world.model(), settings);
@@ -230,7 +229,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
     files.push_back(parts / attempt_name(a, ".h5"));
   }
   const data::DatasetInfo info =
-      dataset_info(o.task, *o.model, o.image_width, o.image_height, sim::view_name(sim::parse_view(o.camera)), o.seed,
+      dataset_info(o.task, *o.model, o.image_width, o.image_height, sim::view_name(o.camera), o.seed,
                    o.episodes);
   // The merge writes a temporary file and renames it over any old one.
   data::merge_episode_files(o.out, files, info);

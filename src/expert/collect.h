@@ -15,8 +15,8 @@
 #include <string>
 
 #include "data/dataset.h"
-#include "robot/mjcf.h"
 #include "robot/robot_model.h"
+#include "sim/world.h"
 
 namespace lookat::expert {
 
@@ -28,10 +28,10 @@ struct CollectOptions {
   std::filesystem::path out;
   int image_width = 96;
   int image_height = 96;
-  /// The camera whose images (and visible keypoints) are recorded, a
-  /// sim::view_name(). Any camera but the ego one is a fixed-camera baseline's:
-  /// the expert then keeps the viewpoint arm parked.
-  std::string camera{robot::mjcf::kEgoCamera};
+  /// The camera whose images (and visible keypoints) are recorded. Any camera
+  /// but the ego one is a fixed-camera baseline's: the expert then keeps the
+  /// viewpoint arm parked.
+  sim::View camera = sim::View::ego;
   int workers = 1;
   bool force = false;   ///< overwrite an existing output, discard an interrupted collection
   bool resume = false;  ///< continue an interrupted collection

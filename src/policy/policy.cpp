@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 
 struct Policy::Impl {
   PolicyConfig config;
-  std::string space, task, camera;
+  const spaces::Space* space = nullptr;
+  std::string task, camera;
   data::Normalizer state_norm, action_norm;
   Shapes shapes;
   DiffusionPolicy model{nullptr};
@@ -96,7 +97,7 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
   std::string weights;  // an exported policy's
   try {
     s.about = exported ? read_policy_json(dir, weights) : read_json(dir / "run.json");
-    s.space = s.about.at("space");
+    s.space = &spaces::by_name(s.about.at("space").get<std::string>());
     s.task = s.about.at("task");
     s.camera = s.about.value("camera", std::string(robot::mjcf::kEgoCamera));
     s.state_norm = data::Normalizer::from_json(s.about.at("state_normalizer").dump());
@@ -108,9 +109,9 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
     throw std::runtime_error((dir / (exported ? "policy.json" : "run.json")).string() + " lacks a field (" + e.what() +
                              "); " + (exported ? "export it again" : "train the run again"));
   }
-  if (spaces::by_name(s.space).dim != s.shapes.action_dim) {
+  if (s.space->dim != s.shapes.action_dim) {
     throw std::runtime_error(dir.string() + ": action_dim " + std::to_string(s.shapes.action_dim) +
-                             " does not match space " + s.space);
+                             " does not match space " + std::string(s.space->name));
   }
   configure_runtime(s.config.threads);
   s.model = DiffusionPolicy(s.config, s.shapes);
@@ -178,7 +179,7 @@ ExportResult export_policy(const fs::path& run_dir, const std::string& checkpoin
 Policy::~Policy() = default;
 Policy::Policy(Policy&&) noexcept = default;
 const PolicyConfig& Policy::config() const { return impl_->config; }
-const std::string& Policy::space() const { return impl_->space; }
+const spaces::Space& Policy::space() const { return *impl_->space; }
 const std::string& Policy::task() const { return impl_->task; }
 const std::string& Policy::camera() const { return impl_->camera; }
 const std::vector<std::uint64_t>& Policy::train_seeds() const { return impl_->train_seeds; }

@@ -70,7 +70,7 @@ namespace lookat::policy {
 
 struct TrainOptions {
   std::filesystem::path data;     ///< dataset from lookat collect
-  std::string space = "L_E";
+  const spaces::Space* space = nullptr;  ///< required: the state-action space (spaces::by_name)
   PolicyConfig config;            ///< resolved (preset + overrides)
   std::filesystem::path out;      ///< run directory
   bool resume = false;            ///< continue the run in `out` from its latest checkpoint
@@ -144,7 +144,7 @@ class Policy {
   std::vector<std::vector<Eigen::VectorXd>> act(const std::vector<std::vector<Observation>>& histories,
                                                 const std::vector<std::uint64_t>& noise_seeds = {});
   const PolicyConfig& config() const;
-  const std::string& space() const;
+  const spaces::Space& space() const;
   const std::string& task() const;
   /// The camera its images came from (a sim::view_name(); "ego" for runs made before it was recorded).
   const std::string& camera() const;

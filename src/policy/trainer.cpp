@@ -51,8 +51,9 @@ void check_resumable(const TrainOptions& o) {
     throw std::runtime_error(o.out.string() + " has no checkpoint to resume from");
   }
   const nlohmann::json run = read_json(o.out / "run.json");
-  if (run.value("space", "") != o.space) {
-    throw std::runtime_error(o.out.string() + " was trained in space " + run.value("space", "?") + ", not " + o.space);
+  if (run.value("space", "") != o.space->name) {
+    throw std::runtime_error(o.out.string() + " was trained in space " + run.value("space", "?") + ", not " +
+                             std::string(o.space->name));
   }
   // The thread count does not define a run: a run may resume on more or fewer cores.
   PolicyConfig stored = parse_config(data::read_text_file(o.out / "config.yaml"), (o.out / "config.yaml").string());
@@ -85,7 +86,8 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   const robot::RobotModel& robot_model = robot::required(o.model, "lookat train");
   validate(config);
   device_of(config);  // no CUDA here: say so before any work
-  const spaces::Space& space = spaces::by_name(o.space);
+  if (o.space == nullptr) throw std::invalid_argument("lookat train has no state-action space: set its space");
+  const spaces::Space& space = *o.space;
   const fs::path latest = latest_checkpoint(o.out);
   // Written when a stop comes mid-epoch, removed once an epoch ends after it.
   const fs::path interrupted = interrupted_checkpoint(o.out);
@@ -160,7 +162,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   } else if (ranks.leader()) {
     fs::create_directories(o.out / "checkpoints");
     data::write_file_atomically(o.out / "config.yaml", to_yaml(config), true);
-    const nlohmann::json run = {{"space", o.space},
+    const nlohmann::json run = {{"space", std::string(space.name)},
                                 {"task", corpus.task},
                                 // As given, and from the run's folder: no machine's absolute path.
                                 {"dataset", o.data.string()},

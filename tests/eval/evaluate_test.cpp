@@ -148,7 +148,7 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
   policy::TrainOptions t;
   t.model = &robot::default_model();
   t.data = testing::write_dataset(dir.path(), "demos", episodes, world.object_labels());
-  t.space = "L_E";
+  t.space = &spaces::by_name("L_E");
   t.config = policy::load_config("tiny");
   t.config.epochs = 1;
   t.out = dir / "run";

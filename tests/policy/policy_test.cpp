@@ -245,7 +245,7 @@ TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
   TrainOptions o;
   o.model = &robot::default_model();
   o.data = data;
-  o.space = "L_E";
+  o.space = &spaces::by_name("L_E");
   o.config = load_config("tiny");
   o.config.epochs = 4;
   o.out = dir / "straight";
@@ -309,7 +309,7 @@ TEST(Training, CheckpointsResumeAndRefuseTheWrongSpace) {
   // A run is never replaced or resumed in another space.
   EXPECT_THROW(train(o, [](const EpochReport&) {}, [] { return false; }), std::runtime_error);
   TrainOptions other = s;
-  other.space = "E_E";
+  other.space = &spaces::by_name("E_E");
   try {
     train(other, [](const EpochReport&) {}, [] { return false; });
     FAIL();
@@ -363,6 +363,7 @@ TEST(Export, AnExportedPolicyActsAsItsRunAndRefusesDamage) {
   TempDir dir;
   TrainOptions o;
   o.model = &robot::default_model();
+  o.space = &spaces::by_name("L_E");
   o.data = make_dataset(dir);
   o.config = load_config("tiny");
   o.config.epochs = 2;
@@ -421,7 +422,7 @@ TEST(Export, TheShippedFormatOnePoliciesStillLoadAndAreChecked) {
   const nlohmann::json about = data::read_json_file(shipped / "policy.json", "");
   ASSERT_EQ(about.at("format_version"), 1);
   const Policy policy(shipped);
-  EXPECT_EQ(policy.space(), "L_E");
+  EXPECT_EQ(policy.space().name, "L_E");
   EXPECT_EQ(policy.task(), "pick_place");
   EXPECT_EQ(policy.epoch(), about.at("epoch").get<int>());
   EXPECT_EQ(policy.robot_model_hash(), "");  // exported before it was recorded

@@ -1,0 +1,132 @@
+// The study's report from what is on disk: each cell's evaluations, held
+// viewpoints, video and exported policy, each task's spectra and T, the
+// timings and the configuration; written after every evaluation.
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "analysis/frequency.h"
+#include "data/json_file.h"
+#include "spaces/spaces.h"
+#include "study/run_outputs.h"
+#include "study/runner.h"
+
+namespace lookat::study {
+namespace fs = std::filesystem;
+namespace {
+
+std::string join(const std::vector<std::string>& parts, const std::string& separator) {
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : separator) + p;
+  return out;
+}
+
+// The first video of an evaluation, from the study's folder ("" without one).
+std::string first_video(const fs::path& summary, const fs::path& study) {
+  const fs::path videos = summary.parent_path() / "videos";
+  if (!fs::is_directory(videos)) return "";
+  std::vector<fs::path> files;
+  for (const auto& f : fs::directory_iterator(videos)) files.push_back(f.path());
+  std::sort(files.begin(), files.end());
+  return files.empty() ? "" : fs::relative(files.front(), study).string();
+}
+
+}  // namespace
+
+analysis::StudyReport StudyRunner::gather() const {
+  analysis::StudyReport r;
+  const std::string overrides = join(c_.overrides, " ");
+  r.title = "lookat study: " +
+            (c_.cells.empty() ? std::to_string(c_.tasks.size()) + " task(s) x " + std::to_string(c_.spaces.size()) + " space(s)"
+                              : std::to_string(layout_.cells().size()) + " cells") +
+            ", observation: " + policy::describe(policy_.obs);
+  std::string epoch_size = "an epoch is one pass over the training windows";
+  if (policy_.steps_per_epoch > 0) {
+    epoch_size = "an epoch is " + std::to_string(policy_.steps_per_epoch) + " gradient steps of batch " +
+                 std::to_string(policy_.batch_size);
+  }
+  std::vector<std::string> demos, own;
+  for (const auto& task : c_.tasks) {
+    if (layout_.given_dataset(task)) {
+      own.push_back(task + " from `" + c_.datasets.at(task) + "`");
+    } else {
+      demos.push_back(std::to_string(c_.demos_for(task)) + " (" + task + ")");
+    }
+  }
+  r.setup = (demos.empty() ? "" : "Expert demonstrations: " + join(demos, ", ") + ", seeds from " +
+                                      std::to_string(c_.collect_seed) + "; ") +
+            (own.empty() ? "" : "demonstrations of one's own: " + join(own, ", ") + "; ") + "policy preset `" +
+            c_.preset + "`" + (overrides.empty() ? "" : " with `" + overrides + "`") + "; observation: " +
+            policy::describe(policy_.obs) + "; " + epoch_size + "; " + std::to_string(c_.rollouts) +
+            " rollouts per evaluation on held-out seeds from " + std::to_string(c_.eval_seed) + ", every " +
+            std::to_string(c_.eval_every) + " epochs.";
+  int evals_done = 0, evals_total = 0;
+  for (const auto& task : c_.tasks) {
+    if (layout_.cells_of(task).empty()) continue;
+    analysis::TaskResult t;
+    t.task = task;
+    t.epochs = c_.epochs_for(task);
+    t.demos = c_.demos_for(task);
+    std::map<std::string, double> hfc;
+    const fs::path hfc_file = analysis::frequency_files(layout_.freq_dir(task)).json;
+    if (fs::exists(hfc_file)) {
+      const nlohmann::json parsed = data::read_json_file(hfc_file, "delete its folder and rerun the study");  // outlives the loop
+      for (const auto& s : parsed.at("spaces")) hfc[s.at("space").get<std::string>()] = s.at("hfc").get<double>();
+      t.heatmap = fs::relative(analysis::frequency_files(layout_.freq_dir(task)).heatmap, o_.out).string();
+    }
+    for (const Cell& c : layout_.cells_of(task)) {
+      analysis::CellResult cell;
+      cell.space = c.space;
+      cell.camera = c.camera;
+      cell.dim = spaces::by_name(c.space).dim;
+      cell.hfc = hfc.count(c.space) ? hfc[c.space] : NAN;
+      for (int epoch : c_.eval_epochs(task)) {
+        const fs::path file = layout_.summary(c, epoch);
+        ++evals_total;
+        if (!fs::exists(file)) continue;
+        ++evals_done;
+        cell.evals.push_back(eval_point(file));
+        if (const std::string video = first_video(file, o_.out); !video.empty()) cell.video = video;
+      }
+      for (double hold : holds(c)) {
+        const fs::path file = layout_.summary(c, t.epochs, {true, hold});
+        if (fs::exists(file)) cell.held.push_back({hold, eval_point(file)});
+      }
+      if (fs::exists(layout_.policy_dir(c) / "policy.json")) {
+        cell.policy = shown_path(layout_.policy_dir(c), o_.out);
+        // Exported from a retrain that is another run: its own evaluation.
+        const fs::path own_eval = StudyLayout::summary_in(layout_.retrain_dir(c), t.epochs);
+        if (fs::exists(own_eval)) cell.policy_eval = eval_point(own_eval);
+      }
+      t.cells.push_back(cell);
+    }
+    {
+      const std::lock_guard lock(data_mutex_);
+      if (ablation() && first_view_s_.count(task)) t.first_view_s = first_view_s_.at(task);
+    }
+    r.tasks.push_back(t);
+  }
+  r.timings = progress_.timings();
+  r.config_yaml = read_text(o_.out / "study.yaml");
+  r.config_json = to_json(c_);
+  r.obs = policy::to_string(policy_.obs);
+  r.rerun = "lookat study --config " + (o_.out / "study.yaml").string() + " --out " + o_.out.string();
+  if (evals_done < evals_total) {
+    r.status = "Partial report: " + std::to_string(evals_done) + " of " + std::to_string(evals_total) +
+               " evaluations done; Table I lists the cells that reached their last epoch. The study is running, "
+               "or `" + r.rerun + "` continues it.";
+  }
+  return r;
+}
+
+analysis::StudyReport StudyRunner::write_report() {
+  const std::lock_guard lock(report_mutex_);  // cells finish in parallel; one writer at a time
+  // One cell of a cluster's study leaves the report to the report job:
+  // runners on several hosts would overwrite each other's plots.
+  if (o_.part == StudyPart::cell) return {};
+  analysis::StudyReport report = gather();
+  analysis::write_report(o_.out, report);
+  return report;
+}
+
+}  // namespace lookat::study

@@ -1,0 +1,75 @@
+// Where a study's files lie: its datasets, spectra, runs, evaluations,
+// retrains, exported policies and logs, and the names its cells and stages
+// go by. One place, so that the runner, the report and the tests agree.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "eval/viewpoint.h"
+#include "study/config.h"
+
+namespace lookat::study {
+
+/// A task's demonstrations with one camera's images.
+struct DatasetRef {
+  std::string task, camera;
+  bool operator==(const DatasetRef&) const = default;
+};
+
+class StudyLayout {
+ public:
+  /// The layout of the study in `out` with this configuration (kept by reference).
+  StudyLayout(std::filesystem::path out, const StudyConfig& config);
+
+  const std::filesystem::path& out() const { return out_; }
+  const std::vector<Cell>& cells() const { return cells_; }
+  /// \brief The cells of one task, in the config's order.
+  std::vector<Cell> cells_of(const std::string& task) const;
+
+  /// \brief Whether the config names a dataset of one's own for the task.
+  bool given_dataset(const std::string& task) const;
+  /// \brief The task's demonstrations through a camera: the given dataset, or data/<task>[_<camera>].h5.
+  std::filesystem::path dataset(const std::string& task, const std::string& camera) const;
+  std::filesystem::path dataset(const DatasetRef& d) const { return dataset(d.task, d.camera); }
+  /// \brief The datasets the cells need, each once, in the cells' order.
+  std::vector<DatasetRef> datasets() const;
+  /// \brief The datasets one cell needs: its own, and the one of its task's spectra.
+  std::vector<DatasetRef> datasets_of(const Cell& cell) const;
+  /// \brief The camera whose dataset the task's spectra are taken from: its first cell's.
+  std::string spectra_camera(const std::string& task) const;
+
+  std::filesystem::path freq_dir(const std::string& task) const;
+  std::filesystem::path run_dir(const Cell& cell) const;
+  std::filesystem::path retrain_dir(const Cell& cell) const;
+  std::filesystem::path policy_dir(const Cell& cell) const;
+  std::filesystem::path log(const std::string& name) const;
+  std::filesystem::path lock(const std::string& name) const;
+  /// \brief The summary.json of a run's evaluation at an epoch (with a held viewpoint).
+  static std::filesystem::path summary_in(const std::filesystem::path& run, int epoch,
+                                          const eval::Viewpoint& viewpoint = {});
+  std::filesystem::path summary(const Cell& cell, int epoch, const eval::Viewpoint& viewpoint = {}) const;
+
+  /// \brief "pick_place_L_E", "occluded_pick_M_E_overview": folder and file names.
+  static std::string cell_name(const Cell& cell);
+  /// \brief "pick_place L_E", "occluded_pick M_E @static:overview": what progress shows.
+  static std::string cell_stage(const Cell& cell);
+  static std::string dataset_name(const DatasetRef& d);
+  /// \brief "" for the ego camera (so that studies without explicit cells keep
+  /// their names), else "_overview", "_top", "_wrist".
+  static std::string camera_suffix(const std::string& camera);
+  /// \brief "" for the ego camera, else " @<camera>".
+  static std::string camera_stage(const std::string& camera);
+
+ private:
+  std::filesystem::path out_;
+  const StudyConfig& config_;
+  std::vector<Cell> cells_;
+};
+
+/// \brief A path as a report shows it: from the repository's root when it
+/// lies in a git work tree (results/cpu/policies/...), else from `study`.
+std::string shown_path(const std::filesystem::path& path, const std::filesystem::path& study);
+
+}  // namespace lookat::study

@@ -1,0 +1,77 @@
+#include "study/run_outputs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+
+#include "data/json_file.h"
+
+namespace lookat::study {
+namespace fs = std::filesystem;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+long count_lines(const fs::path& path) {
+  std::ifstream in(path);
+  return std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
+}
+
+std::vector<double> per_epoch(const fs::path& metrics, const std::string& field) {
+  std::ifstream in(metrics);
+  std::vector<double> values;
+  for (std::string line; std::getline(in, line);) {  // a torn last line is skipped
+    const nlohmann::json m = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (m.is_object() && m.contains(field) && m[field].is_number()) values.push_back(m[field].get<double>());
+  }
+  return values;
+}
+
+double seconds_trained(const fs::path& metrics) {
+  const std::vector<double> seconds = per_epoch(metrics, "epoch_s");
+  return std::accumulate(seconds.begin(), seconds.end(), 0.0);
+}
+
+std::string last_line(const fs::path& path) {
+  std::istringstream in(read_text(path));
+  std::string line, last;
+  while (std::getline(in, line)) {
+    const size_t cr = line.find_last_of('\r');  // progress bars redraw with \r
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+analysis::EvalPoint eval_point(const fs::path& file) {
+  const nlohmann::json s = data::read_json_file(file, "delete its eval folder and rerun the study");
+  const auto number = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };  // null: no success
+  analysis::EvalPoint e{s.at("epoch"), s.at("episodes"), s.at("success_rate"), s.at("success_ci95")[0],
+                        s.at("success_ci95")[1], number(s.at("duration_mean_steps")), number(s.at("duration_std_steps"))};
+  if (s.contains("success_rate_within_paper_limit")) e.success_paper_limit = s.at("success_rate_within_paper_limit");
+  if (s.contains("visible_fraction")) e.target_in_view = number(s.at("visible_fraction"));  // newer evaluations
+  return e;
+}
+
+std::string loss_difference(const std::vector<double>& recorded, const std::vector<double>& again) {
+  if (recorded.size() != again.size()) {
+    return std::to_string(again.size()) + " epochs against the study's " + std::to_string(recorded.size());
+  }
+  for (size_t e = 0; e < recorded.size(); ++e) {
+    if (std::abs(again[e] - recorded[e]) > kRetrainLossTolerance * std::abs(recorded[e])) {
+      return "epoch " + std::to_string(e + 1) + " loss " + std::to_string(again[e]) + " against the study's " +
+             std::to_string(recorded[e]);
+    }
+  }
+  return {};
+}
+
+}  // namespace lookat::study

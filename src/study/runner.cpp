@@ -1,0 +1,243 @@
+// The study runner: prepares the study's folder (its configuration checked
+// against the stored one, the binary frozen), schedules the stages (datasets,
+// spectra, cells side by side, exports) for a whole study, one cell or the
+// report, and runs the children that train, evaluate and export.
+#include "study/runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+#include "data/atomic_file.h"
+#include "observation/observation.h"
+#include "policy/config.h"
+#include "robot/mjcf.h"
+#include "spaces/spaces.h"
+#include "study/child_process.h"
+#include "study/run_outputs.h"
+#include "study/worker_pool.h"
+
+namespace lookat::study {
+namespace fs = std::filesystem;
+
+StudyRunner::StudyRunner(const StudyOptions& o, const std::function<void(const StudyEvent&)>& on_event,
+                         const std::function<bool()>& stop)
+    : o_(o),
+      c_(o.config),
+      model_(robot::required(o.model, "lookat study")),
+      stop_(stop),
+      policy_(c_.policy_config()),
+      layout_(o.out, c_),
+      cost_(c_, policy_),
+      progress_(o.out / "timings.json", layout_.lock("timings"), on_event, [this] { return totals(); }) {}
+
+StudyProgress::Totals StudyRunner::totals() const {
+  StudyProgress::Totals t;
+  t.stages = static_cast<int>(layout_.datasets().size() + 2 * c_.tasks.size());  // collects; freq and export per task
+  for (const DatasetRef& d : layout_.datasets()) t.work += collect_cost(d.task);
+  for (const Cell& c : layout_.cells()) {
+    const size_t evals = c_.eval_epochs(c.task).size() + holds(c).size();
+    t.stages += static_cast<int>(1 + evals);
+    t.work += train_cost(c.task) + cost_.eval() * static_cast<double>(evals);
+  }
+  return t;
+}
+
+std::vector<double> StudyRunner::holds(const Cell& cell) const {
+  if (!ablation() || cell.camera != robot::mjcf::kEgoCamera || !spaces::by_name(cell.space).viewpoint_arm) return {};
+  const std::lock_guard lock(data_mutex_);
+  const auto known = first_view_s_.find(cell.task);
+  const double t = known != first_view_s_.end() ? known->second : 2.0;
+  return t > 0 ? std::vector<double>{0.0, t} : std::vector<double>{0.0};
+}
+
+double StudyRunner::train_cost(const std::string& task) const {
+  long steps = 0;
+  {
+    const std::lock_guard lock(data_mutex_);
+    if (const auto known = dataset_steps_.find(task); known != dataset_steps_.end()) steps = known->second;
+  }
+  return cost_.train(task, steps);
+}
+
+bool StudyRunner::evaluated(const Cell& c) const {
+  for (int epoch : c_.eval_epochs(c.task)) {
+    if (!fs::exists(layout_.summary(c, epoch))) return false;
+  }
+  for (double t : holds(c)) {
+    if (!fs::exists(layout_.summary(c, c_.epochs_for(c.task), {true, t}))) return false;
+  }
+  return true;
+}
+
+bool StudyRunner::task_finished(const analysis::TaskResult& t) const {
+  for (const analysis::CellResult& c : t.cells) {
+    if (c.evals.size() != c_.eval_epochs(t.task).size()) return false;
+  }
+  return !t.cells.empty();
+}
+
+fs::path StudyRunner::final_checkpoint(const fs::path& run, const std::string& task) const {
+  return policy::epoch_checkpoint(run, c_.epochs_for(task));
+}
+
+int StudyRunner::cell_threads() const {
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers());
+}
+
+int StudyRunner::workers() const {
+  return std::max(1, std::min<int>(c_.workers, static_cast<int>(layout_.cells().size())));
+}
+
+std::unique_ptr<StageLock> StudyRunner::lock_stage(const std::string& name) {
+  auto lock = StageLock::acquire(layout_.lock(name), stop_, [&](const std::string& holder) {
+    progress_.event(name + ": waiting for " + holder + ", who runs it");
+  });
+  if (!lock) throw Interrupted{};
+  return lock;
+}
+
+void StudyRunner::child(const std::string& stage, double cost, const std::vector<std::string>& args,
+                        const fs::path& log, const std::function<std::pair<std::string, double>()>& status,
+                        double earlier_s) {
+  // What an interrupted child finished before (a resumed training's epochs) is
+  // done, but reused: counting it as this run's work would inflate the rate.
+  const double resumed = cost * std::clamp(status().second, 0.0, 1.0);
+  progress_.add_reused_work(resumed);
+  progress_.event(stage, stage, resumed);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int code = run_child(program_, args, log, /*passive=*/c_.workers > 1, stop_, [&] {
+    const auto [text, fraction] = status();
+    progress_.event(stage + " " + text, stage, cost * std::clamp(fraction, 0.0, 1.0));
+  });
+  if (code == kInterrupted || (stopping() && code != 0)) throw Interrupted{};
+  if (code != 0) {
+    throw std::runtime_error(stage + " failed (exit " + std::to_string(code) + "): " + last_line(log) + " (log: " +
+                             log.string() + ")");
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress_.finished(stage, earlier_s + seconds, false, cost);
+}
+
+void StudyRunner::prepare() {
+  for (const Cell& c : layout_.cells()) {
+    try {
+      observation::check_camera(policy_.obs, spaces::by_name(c.space), c.camera);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("cell {" + c.task + ", " + c.space + ", " + c.camera + "}: " + e.what());
+    }
+  }
+  StudyConfig fixed = c_;
+  fixed.workers = 1;  // how many cells run at once does not change the results
+  const std::string yaml = to_yaml(fixed);
+  const fs::path config = o_.out / "study.yaml";
+  // Compared as settings, not as text: a key added to lookat since the study
+  // began reads as its default and does not stop the study from resuming.
+  const auto stored_yaml = [&] {
+    try {
+      return to_yaml(parse_study_config(read_text(config), config.string()));
+    } catch (const std::invalid_argument&) {
+      return std::string();  // damaged or from an unknown version: another configuration
+    }
+  };
+  if (o_.part == StudyPart::cell || o_.part == StudyPart::report) {
+    // The parts of a cluster's study run on the folder its prepare step made.
+    if (!fs::exists(config)) {
+      throw std::runtime_error(o_.out.string() + " holds no study.yaml: prepare the study first (lookat study --slurm, "
+                               "or a local lookat study run)");
+    }
+    if (o_.force) throw std::invalid_argument("--force cannot be used with --cell or --report");
+  }
+  const int cells = static_cast<int>(layout_.cells().size());
+  if (o_.part == StudyPart::cell && (o_.cell < 0 || o_.cell >= cells)) {
+    throw std::invalid_argument("--cell " + std::to_string(o_.cell) + " is out of range: this study has " +
+                                std::to_string(cells) + " cells, numbered 0 to " + std::to_string(cells - 1));
+  }
+  if (fs::exists(config) && stored_yaml() != yaml) {
+    if (!o_.force) {
+      throw std::runtime_error(o_.out.string() + " holds a study with another configuration (see its study.yaml); "
+                               "use the same config to resume it, another --out, or --force to start it again");
+    }
+    for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "REPORT.md"}) fs::remove_all(o_.out / owned);
+    for (const auto& t : c_.tasks) fs::remove(o_.out / ("success_" + t + ".png"));
+  }
+  for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
+  data::write_file_atomically(config, yaml, true);
+  progress_.load_timings();
+  // The parts run the copy the prepare step froze (copying it again while
+  // other parts run it would race); a whole study freezes its own.
+  const fs::path frozen = o_.out / "bin" / "lookat";
+  const bool part_of_many = o_.part == StudyPart::cell || o_.part == StudyPart::report;
+  program_ = part_of_many && fs::exists(frozen) ? frozen : freeze_program(o_.program, frozen);
+}
+
+void StudyRunner::run_all() {
+  for (const DatasetRef& d : layout_.datasets()) collect(d);
+  for (const auto& task : c_.tasks) {
+    if (!layout_.cells_of(task).empty()) frequency(task);
+  }
+  // Cells in parallel: each worker takes the next cell; libtorch threads are
+  // shared out. After the cells come the tasks' exports, so that a worker whose
+  // cells are done exports (and, in a clone, retrains) a finished task's best
+  // beside the last cells; a task whose cells still run is exported after them.
+  const std::vector<Cell>& cells = layout_.cells();
+  const int threads = cell_threads();
+  run_in_pool(workers(), cells.size() + c_.tasks.size(), [&](size_t i) {
+    if (i < cells.size()) return cell(cells[i], threads);
+    for (const analysis::TaskResult& t : gather().tasks) {
+      if (t.task == c_.tasks[i - cells.size()] && task_finished(t)) export_best(t);
+    }
+  });
+  for (const analysis::TaskResult& t : gather().tasks) export_best(t);  // the rest
+}
+
+StudyResult StudyRunner::run() {
+  StudyResult result;
+  prepare();
+  if (o_.part == StudyPart::prepare) return result;
+  try {
+    switch (o_.part) {
+      case StudyPart::all:
+      case StudyPart::prepare:
+        run_all();
+        break;
+      case StudyPart::cell: {
+        const Cell& c = layout_.cells().at(static_cast<size_t>(o_.cell));
+        for (const DatasetRef& d : layout_.datasets_of(c)) collect(d);
+        frequency(c.task);
+        const int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        cell(c, threads);
+        break;
+      }
+      case StudyPart::report:
+        // T of the ablation is read from the data, as a run of the whole study does.
+        for (const DatasetRef& d : layout_.datasets()) {
+          if (fs::exists(layout_.dataset(d))) collect(d);
+        }
+        for (const analysis::TaskResult& t : gather().tasks) {
+          if (task_finished(t)) export_best(t);
+        }
+        break;
+    }
+  } catch (const Interrupted&) {
+    result.interrupted = true;
+  }
+  const analysis::StudyReport report = write_report();
+  result.stages_run = progress_.stages_run();
+  result.stages_reused = progress_.stages_reused();
+  result.report = o_.out / "REPORT.md";
+  result.table = analysis::table_one_text(report);
+  {
+    const std::lock_guard lock(export_mutex_);
+    result.warnings = warnings_;
+  }
+  return result;
+}
+
+StudyResult run_study(const StudyOptions& options, const std::function<void(const StudyEvent&)>& on_event,
+                      const std::function<bool()>& stop) {
+  return StudyRunner(options, on_event, stop).run();
+}
+
+}  // namespace lookat::study

@@ -1,0 +1,109 @@
+// The study runner's state and its stages, shared by the files that implement
+// them (internal to study): runner.cpp prepares the folder and schedules the
+// stages, stages.cpp runs collection, spectra, training and evaluation,
+// export.cpp exports (and where needed retrains) each task's best cell,
+// gather.cpp reads what is finished into the report.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "analysis/report.h"
+#include "eval/viewpoint.h"
+#include "policy/config.h"
+#include "robot/robot_model.h"
+#include "study/cost_model.h"
+#include "study/layout.h"
+#include "study/progress.h"
+#include "study/stage_lock.h"
+#include "study/study.h"
+
+namespace lookat::study {
+
+class StudyRunner {
+ public:
+  StudyRunner(const StudyOptions& o, const std::function<void(const StudyEvent&)>& on_event,
+              const std::function<bool()>& stop);
+  StudyResult run();
+
+ private:
+  // runner.cpp
+  void prepare();
+  void run_all();
+  StudyProgress::Totals totals() const;
+  /// Holds the stage's lock (study/stage_lock.h) while the returned object
+  /// lives: what another runner finished meanwhile is then found on disk and
+  /// reused. Each stage takes its own, first thing.
+  std::unique_ptr<StageLock> lock_stage(const std::string& name);
+  /// Runs `lookat args` as a child process (killable, resumable) for a stage.
+  /// status: what the child has done, as text and as a fraction of the stage;
+  /// earlier_s: the time an interrupted run of this stage spent before, so
+  /// that its wall time counts every invocation.
+  void child(const std::string& stage, double cost, const std::vector<std::string>& args,
+             const std::filesystem::path& log, const std::function<std::pair<std::string, double>()>& status,
+             double earlier_s = 0);
+
+  // stages.cpp
+  void collect(const DatasetRef& d);
+  void frequency(const std::string& task);
+  void cell(const Cell& c, int threads);
+  void train(const Cell& c, int threads);
+  void train_into(const Cell& c, const std::filesystem::path& run, const std::string& stage, int threads);
+  void evaluate(const Cell& c, int epoch, int threads, const eval::Viewpoint& viewpoint = {});
+  void evaluate_run(const Cell& c, const std::filesystem::path& run, const std::string& stage, int epoch, int threads,
+                    const eval::Viewpoint& viewpoint, int videos);
+
+  // export.cpp
+  void export_best(const analysis::TaskResult& task);
+  std::filesystem::path retrain(const Cell& c);
+
+  // gather.cpp
+  analysis::StudyReport gather() const;
+  analysis::StudyReport write_report();
+
+  /// The viewpoint ablation runs when the policy sees through the moving
+  /// camera: held from the start, and after the demonstrator's first view (T,
+  /// known once the task's data exist; 2 s stands in before). A fixed-camera
+  /// cell has no viewpoint to hold.
+  bool ablation() const { return c_.viewpoint_ablation && policy::through_camera(policy_.obs); }
+  std::vector<double> holds(const Cell& cell) const;
+  /// Whether every evaluation of a cell (each evaluated epoch, each held viewpoint) is done.
+  bool evaluated(const Cell& c) const;
+  /// Whether every evaluation of a task's cells is done.
+  bool task_finished(const analysis::TaskResult& t) const;
+  std::filesystem::path final_checkpoint(const std::filesystem::path& run, const std::string& task) const;
+  /// libtorch threads of a cell when the study's workers share the machine.
+  int cell_threads() const;
+  /// Cells run at once: the config's workers, no more than there are cells.
+  int workers() const;
+  double train_cost(const std::string& task) const;
+  double collect_cost(const std::string& task) const { return cost_.collect(task, layout_.given_dataset(task)); }
+  bool stopping() const { return stop_(); }
+
+  const StudyOptions& o_;
+  const StudyConfig& c_;
+  const robot::RobotModel& model_;
+  const std::function<bool()>& stop_;
+  const policy::PolicyConfig policy_;  // the preset with the overrides
+  const StudyLayout layout_;
+  const CostModel cost_;
+  StudyProgress progress_;
+  // Written while the datasets are collected or read back (data_mutex_ guards them).
+  mutable std::mutex data_mutex_;
+  std::map<std::string, long> dataset_steps_;   // task -> its first dataset's control steps
+  std::map<std::string, double> first_view_s_;  // task -> T of the viewpoint ablation
+  std::mutex report_mutex_;                     // one report writer at a time
+  std::mutex export_mutex_;                     // guards exported_ and warnings_
+  std::set<std::string> exported_;              // tasks whose export this run has seen to
+  std::vector<std::string> warnings_;
+  std::filesystem::path program_;  // the frozen copy of the binary the children run
+};
+
+}  // namespace lookat::study

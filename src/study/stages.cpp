@@ -1,0 +1,172 @@
+// The study's stages of data and of each cell: collecting (or checking) a
+// task's demonstrations, their spectra, and a cell's training and
+// evaluations. Each finds what is finished on disk and reuses it.
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "analysis/frequency.h"
+#include "analysis/viewpoint.h"
+#include "data/dataset.h"
+#include "expert/collect.h"
+#include "robot/mjcf.h"
+#include "sim/world.h"
+#include "study/run_outputs.h"
+#include "study/runner.h"
+#include "study/worker_pool.h"
+
+namespace lookat::study {
+namespace fs = std::filesystem;
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+void StudyRunner::collect(const DatasetRef& d) {
+  const auto lock = lock_stage("collect_" + StudyLayout::dataset_name(d));
+  const std::string& task = d.task;
+  const std::string stage = task + StudyLayout::camera_stage(d.camera) + " collect";
+  const fs::path file = layout_.dataset(d);
+  const auto note_dataset_steps = [&] {
+    const long steps = data::DatasetReader(file).info().total_steps;
+    // T of the ablation: from the demonstrations whose camera moves.
+    const bool moving = d.camera == robot::mjcf::kEgoCamera;
+    const double first_view = ablation() && moving ? analysis::first_view_time_s(file, model_) : 0.0;
+    const std::lock_guard guard(data_mutex_);
+    dataset_steps_.emplace(task, steps);  // the first dataset's; the others' differ little
+    if (moving) first_view_s_[task] = first_view;
+  };
+  if (layout_.given_dataset(task)) {  // one's own: checked, never collected
+    if (!fs::exists(file)) {
+      throw std::runtime_error("datasets: " + file.string() + " (the demonstrations of " + task +
+                               ") does not exist; record it (lookat teleop, lookat collect) or fix the path");
+    }
+    const data::DatasetInfo info = data::DatasetReader(file).info();
+    const auto refuse = [&](const std::string& what) {
+      throw std::runtime_error("datasets: " + file.string() + " " + what);
+    };
+    if (info.task != task) refuse("holds task " + info.task + ", not " + task);
+    if (info.camera != d.camera) refuse("has " + info.camera + " images, and a cell of " + task + " needs " + d.camera);
+    if (policy::through_camera(policy_.obs) && (info.image_width != c_.image_size || info.image_height != c_.image_size)) {
+      refuse("has " + std::to_string(info.image_width) + "x" + std::to_string(info.image_height) +
+             " images, and the study's image_size is " + std::to_string(c_.image_size));
+    }
+    note_dataset_steps();
+    return progress_.finished(stage, 0, true, 0);
+  }
+  if (fs::exists(file)) {
+    note_dataset_steps();
+    return progress_.finished(stage, 0, true, collect_cost(task));
+  }
+  progress_.event(stage);
+  const auto t0 = std::chrono::steady_clock::now();
+  expert::CollectOptions co;
+  co.task = task;
+  co.model = &model_;
+  co.episodes = c_.demos_for(task);
+  co.seed = static_cast<std::uint64_t>(c_.collect_seed);
+  co.out = file;
+  co.camera = sim::parse_view(d.camera);
+  co.image_width = co.image_height = c_.image_size;
+  co.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  co.resume = fs::exists(expert::parts_folder(co.out));
+  const expert::CollectResult r = expert::collect(
+      co,
+      [&](const expert::CollectProgress& p) {
+        progress_.event(stage + " " + std::to_string(p.successes) + "/" + std::to_string(p.target) + " demos", stage,
+                        collect_cost(task) * p.successes / std::max(1, p.target));
+      },
+      stop_);
+  if (r.interrupted) throw Interrupted{};
+  note_dataset_steps();
+  progress_.finished(stage, seconds_since(t0), false, collect_cost(task));
+}
+
+void StudyRunner::frequency(const std::string& task) {
+  const auto lock = lock_stage("freq_" + task);
+  const std::string stage = task + " freq";
+  if (fs::exists(analysis::frequency_files(layout_.freq_dir(task)).json)) return progress_.finished(stage, 0, true, 0);
+  progress_.event(stage);
+  const auto t0 = std::chrono::steady_clock::now();
+  // On the task's first dataset, in the spaces of its cells.
+  std::vector<std::string> task_spaces;
+  for (const Cell& c : layout_.cells_of(task)) {
+    if (std::find(task_spaces.begin(), task_spaces.end(), c.space) == task_spaces.end()) task_spaces.push_back(c.space);
+  }
+  const analysis::FrequencyAnalysis a =
+      analysis::analyse_dataset(layout_.dataset(task, layout_.spectra_camera(task)), task_spaces, model_);
+  // hfc.json is written last (after spectrum.csv): its presence marks the stage finished.
+  analysis::write_frequency_outputs(a, layout_.freq_dir(task), /*force=*/true);
+  progress_.finished(stage, seconds_since(t0), false, 0);
+}
+
+void StudyRunner::cell(const Cell& c, int threads) {
+  const auto lock = lock_stage("cell_" + StudyLayout::cell_name(c));
+  train(c, threads);
+  for (int epoch : c_.eval_epochs(c.task)) evaluate(c, epoch, threads);
+  for (double t : holds(c)) evaluate(c, c_.epochs_for(c.task), threads, {true, t});
+}
+
+void StudyRunner::train(const Cell& cell, int threads) {
+  const std::string stage = StudyLayout::cell_stage(cell) + " train";
+  // A cell evaluated at every point needs no training, even where its
+  // checkpoints are gone (a clone of a study holds its light outputs only).
+  if (fs::exists(final_checkpoint(layout_.run_dir(cell), cell.task)) || evaluated(cell)) {
+    return progress_.finished(stage, 0, true, train_cost(cell.task));
+  }
+  train_into(cell, layout_.run_dir(cell), stage, threads);
+}
+
+void StudyRunner::train_into(const Cell& cell, const fs::path& run, const std::string& stage, int threads) {
+  const std::string& task = cell.task;
+  const int epochs = c_.epochs_for(task);
+  std::vector<std::string> args{"train", "--data", layout_.dataset(task, cell.camera).string(), "--space", cell.space,
+                                "--preset", c_.preset, "--epochs", std::to_string(epochs), "--out", run.string()};
+  double earlier_s = 0;
+  if (policy::can_resume(run)) {
+    args.push_back("--resume");
+    earlier_s = seconds_trained(run / "metrics.jsonl");
+  } else {
+    // Stopped before its first epoch, or its checkpoints are gone (a clone):
+    // nothing to continue, and its old metrics must not count as work done.
+    fs::remove_all(run);
+  }
+  args.insert(args.end(), c_.overrides.begin(), c_.overrides.end());
+  args.push_back("checkpoint_every=" + std::to_string(c_.eval_every));
+  args.push_back("threads=" + std::to_string(threads));
+  child(stage, train_cost(task), args, layout_.log(StudyLayout::cell_name(cell) + "_train"), [&] {
+    const long done = count_lines(run / "metrics.jsonl");
+    return std::pair{std::to_string(done) + "/" + std::to_string(epochs) + " epochs", double(done) / epochs};
+  }, earlier_s);
+}
+
+void StudyRunner::evaluate(const Cell& cell, int epoch, int threads, const eval::Viewpoint& viewpoint) {
+  const std::string stage = StudyLayout::cell_stage(cell) + " eval epoch " + std::to_string(epoch) +
+                            (viewpoint.hold ? " " + eval::to_string(viewpoint) : "");
+  const bool video = epoch == c_.epochs_for(cell.task) && !viewpoint.hold;
+  evaluate_run(cell, layout_.run_dir(cell), stage, epoch, threads, viewpoint, video ? c_.videos : 0);
+}
+
+void StudyRunner::evaluate_run(const Cell& cell, const fs::path& run, const std::string& stage, int epoch, int threads,
+                               const eval::Viewpoint& viewpoint, int videos) {
+  const fs::path file = StudyLayout::summary_in(run, epoch, viewpoint);
+  if (fs::exists(file)) return progress_.finished(stage, 0, true, cost_.eval());
+  const fs::path out = file.parent_path();
+  std::vector<std::string> args{"eval", run.string(), "--checkpoint", std::to_string(epoch),
+                                "--episodes", std::to_string(c_.rollouts), "--seed", std::to_string(c_.eval_seed),
+                                "--workers", std::to_string(threads), "--video", std::to_string(videos),
+                                "--viewpoint", eval::to_string(viewpoint)};
+  if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
+  const std::string log = std::string(run == layout_.run_dir(cell) ? "" : "retrain_") + StudyLayout::cell_name(cell) +
+                          "_eval_" + out.filename().string();
+  child(stage, cost_.eval(), args, layout_.log(log), [&] {
+    const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
+    return std::pair{std::to_string(rows) + "/" + std::to_string(c_.rollouts) + " rollouts", double(rows) / c_.rollouts};
+  });
+  write_report();  // so that a long study's results can be read as they come
+}
+
+}  // namespace lookat::study

@@ -1,0 +1,157 @@
+// The study runner's parts, each without the CLI: where files lie, what a
+// stage costs, how progress and timings.json add up, what the runner reads
+// back from its children's files, and the pool that runs cells side by side.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <stdexcept>
+
+#include "study/cost_model.h"
+#include "study/layout.h"
+#include "study/progress.h"
+#include "study/run_outputs.h"
+#include "study/worker_pool.h"
+#include "support/temp_dir.h"
+
+namespace lookat::study {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+StudyConfig occlusion_like() {
+  StudyConfig c;
+  c.tasks = {"occluded_pick", "pick_place"};
+  c.demos = {{"occluded_pick", 10}, {"pick_place", 20}};
+  c.epochs = {{"occluded_pick", 4}, {"pick_place", 4}};
+  c.cells = {{"occluded_pick", "L_E", "ego"}, {"occluded_pick", "M_E", "static:overview"},
+             {"occluded_pick", "M_E", "wrist"}, {"pick_place", "C", "ego"}};
+  return c;
+}
+
+TEST(StudyLayout, NamesFilesByTaskSpaceAndCamera) {
+  const StudyConfig c = occlusion_like();
+  const StudyLayout layout("/s", c);
+  EXPECT_EQ(layout.cells().size(), 4u);
+  EXPECT_EQ(layout.cells_of("occluded_pick").size(), 3u);
+  EXPECT_EQ(layout.run_dir(c.cells[0]), fs::path("/s/runs/occluded_pick_L_E"));
+  EXPECT_EQ(layout.run_dir(c.cells[1]), fs::path("/s/runs/occluded_pick_M_E_overview"));
+  EXPECT_EQ(StudyLayout::cell_stage(c.cells[1]), "occluded_pick M_E @static:overview");
+  EXPECT_EQ(layout.dataset("occluded_pick", "wrist"), fs::path("/s/data/occluded_pick_wrist.h5"));
+  EXPECT_EQ(layout.dataset("pick_place", "ego"), fs::path("/s/data/pick_place.h5"));
+  // Each dataset once, in the cells' order; a cell needs its own and its task's spectra's.
+  const std::vector<DatasetRef> datasets = layout.datasets();
+  ASSERT_EQ(datasets.size(), 4u);
+  EXPECT_EQ(datasets[1], (DatasetRef{"occluded_pick", "static:overview"}));
+  EXPECT_EQ(layout.spectra_camera("occluded_pick"), "ego");
+  EXPECT_EQ(layout.datasets_of(c.cells[2]), (std::vector<DatasetRef>{{"occluded_pick", "wrist"}, {"occluded_pick", "ego"}}));
+  EXPECT_EQ(layout.datasets_of(c.cells[0]).size(), 1u);
+  EXPECT_EQ(layout.summary(c.cells[3], 4), fs::path("/s/runs/pick_place_C/eval/epoch_4/summary.json"));
+  EXPECT_NE(layout.summary(c.cells[3], 4, {true, 1.0}), layout.summary(c.cells[3], 4));
+  // A dataset of one's own is used where it is.
+  StudyConfig own = c;
+  own.datasets = {{"pick_place", "mine.h5"}};
+  EXPECT_EQ(StudyLayout("/s", own).dataset("pick_place", "ego"), fs::path("mine.h5"));
+}
+
+TEST(CostModel, WeighsImagesDemosAndRollouts) {
+  StudyConfig c = occlusion_like();
+  c.preset = "tiny";
+  policy::PolicyConfig privileged = c.policy_config();
+  privileged.obs = policy::ObsMode::privileged;
+  policy::PolicyConfig image = privileged;
+  image.obs = policy::ObsMode::image;
+  const CostModel p(c, privileged), i(c, image);
+  EXPECT_GT(i.train("pick_place", 5000), 2 * p.train("pick_place", 5000));
+  EXPECT_GT(i.eval(), 2 * p.eval());
+  EXPECT_DOUBLE_EQ(p.collect("pick_place", false), 2 * p.collect("occluded_pick", false));  // 20 demos against 10
+  EXPECT_EQ(p.collect("pick_place", true), 0.0);
+  // Once the dataset's steps are known they replace the estimate: more steps, more samples.
+  EXPECT_GT(p.training_samples("pick_place", 20000), p.training_samples("pick_place", 2000));
+  StudyConfig more = c;
+  more.rollouts = 2 * c.rollouts;
+  EXPECT_DOUBLE_EQ(CostModel(more, privileged).eval(), 2 * p.eval());
+}
+
+TEST(StudyProgress, CountsWorkAndMergesTimingsOfOtherRunners) {
+  TempDir dir;
+  const fs::path timings = dir / "timings.json", lock = dir / "locks" / "timings.lock";
+  std::vector<StudyEvent> events;
+  const auto totals = [] { return StudyProgress::Totals{4, 100.0}; };
+  StudyProgress a(timings, lock, [&](const StudyEvent& e) { events.push_back(e); }, totals);
+  StudyProgress b(timings, lock, [](const StudyEvent&) {}, totals);  // a second runner of the same study
+  a.load_timings();
+  b.load_timings();
+  a.event("collect", "collect", 10.0);
+  ASSERT_FALSE(events.empty());
+  EXPECT_DOUBLE_EQ(events.back().work_done, 10.0);  // a running stage counts what it has done
+  a.finished("collect", 3.0, false, 20.0);
+  a.finished("freq", 0.0, true, 5.0);
+  EXPECT_EQ(events.back().stages_done, 2);
+  EXPECT_EQ(events.back().stages_reused, 1);
+  EXPECT_DOUBLE_EQ(events.back().work_done, 25.0);
+  EXPECT_DOUBLE_EQ(events.back().work_reused, 5.0);
+  a.add_planned_work(50.0);
+  a.event("retrain");
+  EXPECT_DOUBLE_EQ(events.back().work_total, 150.0);
+  EXPECT_EQ(a.stages_run(), 1);
+  EXPECT_EQ(a.stages_reused(), 1);
+  // b started before a wrote; its write keeps a's stage, and a later write of a keeps b's.
+  b.finished("train", 7.0, false, 0.0);
+  a.finished("eval", 2.0, false, 0.0);
+  const std::vector<std::pair<std::string, double>> merged = a.timings();
+  ASSERT_EQ(merged.size(), 3u);
+  EXPECT_EQ(merged[0], (std::pair<std::string, double>{"collect", 3.0}));
+  EXPECT_EQ(merged[1], (std::pair<std::string, double>{"train", 7.0}));
+  EXPECT_EQ(merged[2], (std::pair<std::string, double>{"eval", 2.0}));
+  // A stage run again by another runner: the file's newer time wins over the one read at start.
+  StudyProgress c(timings, lock, [](const StudyEvent&) {}, totals);
+  c.load_timings();
+  b.finished("collect", 9.0, false, 0.0);
+  c.finished("export", 1.0, false, 0.0);
+  EXPECT_EQ(c.timings()[0], (std::pair<std::string, double>{"collect", 9.0}));
+}
+
+TEST(RunOutputs, ReadBackWhatTheChildrenWrote) {
+  TempDir dir;
+  std::ofstream(dir / "metrics.jsonl") << "{\"epoch\":1,\"loss\":0.5,\"epoch_s\":10}\n"
+                                          "{\"epoch\":2,\"loss\":0.25,\"epoch_s\":12.5}\n{\"epoch\":3,\"lo";  // torn line
+  EXPECT_EQ(per_epoch(dir / "metrics.jsonl", "loss"), (std::vector<double>{0.5, 0.25}));
+  EXPECT_DOUBLE_EQ(seconds_trained(dir / "metrics.jsonl"), 22.5);
+  EXPECT_EQ(count_lines(dir / "metrics.jsonl"), 2);
+  EXPECT_EQ(count_lines(dir / "none"), 0);
+  std::ofstream(dir / "log") << "start\nepoch 1 [....]\repoch 1 [####] done\n\n";
+  EXPECT_EQ(last_line(dir / "log"), "epoch 1 [####] done");
+  // A retrain is the same run only when every epoch's loss agrees to 1e-6.
+  EXPECT_EQ(loss_difference({0.5, 0.25}, {0.5, 0.25 * (1 + 5e-7)}), "");
+  EXPECT_NE(loss_difference({0.5, 0.25}, {0.5, 0.25 * (1 + 2e-6)}).find("epoch 2"), std::string::npos);
+  EXPECT_NE(loss_difference({0.5, 0.25}, {0.5}).find("1 epochs against the study's 2"), std::string::npos);
+}
+
+TEST(WorkerPool, RunsEveryItemAndStopsAtTheFirstFailureOrInterruption) {
+  std::atomic<int> sum = 0;
+  run_in_pool(3, 100, [&](size_t i) { sum += static_cast<int>(i); });
+  EXPECT_EQ(sum, 4950);
+  std::atomic<int> ran = 0;
+  try {
+    run_in_pool(1, 10, [&](size_t i) {
+      ++ran;
+      if (i == 3) throw std::invalid_argument("cell 3 failed");
+    });
+    FAIL() << "no failure reported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "cell 3 failed");
+  }
+  EXPECT_EQ(ran, 4);  // one worker: nothing after the failure starts
+  ran = 0;
+  EXPECT_THROW(run_in_pool(1, 10, [&](size_t i) {
+                 ++ran;
+                 if (i == 2) throw Interrupted{};
+               }),
+               Interrupted);
+  EXPECT_EQ(ran, 3);
+}
+
+}  // namespace
+}  // namespace lookat::study
