@@ -177,6 +177,33 @@ target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_p
   CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")
 
+# The Python module (import lookat): pybind11 bindings of the modules' public
+# headers, one file per module, built into build/python/lookat.
+option(LOOKAT_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ON)
+if(LOOKAT_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, with its numpy and h5py (not a pyenv shim on PATH)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG)
+endif()
+if(LOOKAT_PYTHON AND pybind11_FOUND)
+  pybind11_add_module(lookat_python src/python/module.cpp src/python/robot.cpp src/python/ik.cpp src/python/spaces.cpp)
+  set_target_properties(lookat_python PROPERTIES OUTPUT_NAME _lookat
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/lookat)
+  target_include_directories(lookat_python PRIVATE src)
+  target_link_libraries(lookat_python PRIVATE lookat_spaces)
+  # The libraries a shared module links are built position-independent.
+  set_target_properties(lookat_geometry lookat_robot lookat_ik lookat_spaces PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  file(GLOB LOOKAT_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/lookat/*.py)
+  foreach(file ${LOOKAT_PYTHON_SOURCES})
+    get_filename_component(name ${file} NAME)
+    configure_file(${file} ${CMAKE_BINARY_DIR}/python/lookat/${name} COPYONLY)
+  endforeach()
+elseif(LOOKAT_PYTHON)
+  message(WARNING "pybind11 was not found: no Python module (scripts/install-deps.sh installs pybind11-dev)")
+endif()
+
 add_executable(lookat src/cli/main.cpp)
 target_link_libraries(lookat PRIVATE lookat_cli_lib)
 set_target_properties(lookat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

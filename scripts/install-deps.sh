@@ -39,6 +39,10 @@ packages=(
   xdotool               # a test presses keys in the teleoperation window (XTest)
   python3-h5py          # a test reads the datasets the way h5py users will
   python3-zarr          # a test reads lookat convert's zarr stores the way diffusion_policy users will
+  python3-dev           # the Python module's headers (import lookat)
+  pybind11-dev          # the Python module's bindings
+  python3-numpy         # the Python module's arrays
+  python3-pytest        # the Python module's tests
 )
 
 missing=()

@@ -84,3 +84,13 @@ lookat_command_test(Tests.EveryTestHasATimeLimit
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/every_test_has_a_time_limit.py ${CMAKE_CTEST_COMMAND}
           ${CMAKE_BINARY_DIR}
   PASS "tests, each with a time limit" TIMEOUT 60)
+
+# The Python module, as Python users import it (pytest, Debian's Python).
+if(TARGET lookat_python)
+  lookat_command_test(Python.ModuleTests
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python LOOKAT_BIN=$<TARGET_FILE:lookat>
+            PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+    PASS "passed" TIMEOUT 300)
+  set_tests_properties(Python.ModuleTests PROPERTIES FAIL_REGULAR_EXPRESSION "failed|error")
+endif()
+

@@ -1,0 +1,15 @@
+"""lookat from Python: the dual-arm robot of the active-perception study, its
+End-Effector and Look-At IK, and the seven state-action spaces, bound from the
+C++ library (no logic of its own here).
+
+    import numpy as np, lookat
+    robot = lookat.Robot()
+    pose = robot.fk(robot.home)                 # T_world_tcp, T_world_cam (4x4), J_tcp, J_cam (6x8)
+    solver = lookat.ik.LookAtSolver(robot)
+    answer = solver.solve(p_m, R_m, p_v, q_start=robot.home)
+    x = lookat.spaces.encode("L_E", robot.home)  # (10,)
+"""
+
+from ._lookat import CONFIG_DIM, Robot, ik, spaces
+
+__all__ = ["CONFIG_DIM", "Robot", "ik", "spaces"]
