@@ -129,11 +129,15 @@ target_link_libraries(lookat_policy PUBLIC lookat_policy_core lookat_observation
 target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}" USE_C10D_GLOO)
 target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
 
+# env: a task as an environment (actions in a space, observations through the contract).
+add_library(lookat_env src/env/action.cpp src/env/env.cpp)
+target_link_libraries(lookat_env PUBLIC lookat_sim lookat_spaces lookat_observation)
+
 # The viewpoint ablation's names: no libtorch, so the study can use them.
 add_library(lookat_viewpoint src/eval/viewpoint.cpp)
 target_include_directories(lookat_viewpoint PUBLIC src)
 add_library(lookat_eval src/eval/evaluate.cpp)
-target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_viewpoint PRIVATE lookat_observation lookat_policy lookat_data nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_env lookat_viewpoint PRIVATE lookat_observation lookat_policy lookat_data nlohmann_json::nlohmann_json)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
@@ -188,13 +192,15 @@ if(LOOKAT_PYTHON)
   find_package(pybind11 CONFIG)
 endif()
 if(LOOKAT_PYTHON AND pybind11_FOUND)
-  pybind11_add_module(lookat_python src/python/module.cpp src/python/robot.cpp src/python/ik.cpp src/python/spaces.cpp)
+  pybind11_add_module(lookat_python src/python/module.cpp src/python/robot.cpp src/python/ik.cpp src/python/spaces.cpp
+    src/python/env.cpp)
   set_target_properties(lookat_python PROPERTIES OUTPUT_NAME _lookat
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/lookat)
   target_include_directories(lookat_python PRIVATE src)
-  target_link_libraries(lookat_python PRIVATE lookat_spaces)
+  target_link_libraries(lookat_python PRIVATE lookat_spaces lookat_env)
   # The libraries a shared module links are built position-independent.
-  set_target_properties(lookat_geometry lookat_robot lookat_ik lookat_spaces PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(lookat_geometry lookat_robot lookat_ik lookat_spaces lookat_sim lookat_observation lookat_env
+                        PROPERTIES POSITION_INDEPENDENT_CODE ON)
   file(GLOB LOOKAT_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/lookat/*.py)
   foreach(file ${LOOKAT_PYTHON_SOURCES})
     get_filename_component(name ${file} NAME)

@@ -46,6 +46,7 @@ lookat_test(test_policy SOURCES policy/policy_test.cpp policy/data_parallel_test
 target_include_directories(test_policy PRIVATE ${CMAKE_SOURCE_DIR}/src)
 add_dependencies(test_policy lookat)  # the data-parallel tests start ranks of the real binary
 target_compile_definitions(test_policy PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>" LOOKAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+lookat_test(test_env SOURCES env/env_test.cpp LIBS lookat_env lookat_expert)
 lookat_test(test_eval SOURCES eval/evaluate_test.cpp LIBS lookat_eval lookat_expert lookat_policy)
 lookat_test(test_analysis SOURCES analysis/analysis_test.cpp analysis/target_view_test.cpp
             LIBS lookat_analysis lookat_data lookat_expert stb)

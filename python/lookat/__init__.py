@@ -8,8 +8,11 @@ C++ library (no logic of its own here).
     solver = lookat.ik.LookAtSolver(robot)
     answer = solver.solve(p_m, R_m, p_v, q_start=robot.home)
     x = lookat.spaces.encode("L_E", robot.home)  # (10,)
+    env = lookat.make_env("pick_place", space="L_E", obs="image")  # the Gymnasium API
+    obs, info = env.reset(seed=0)
 """
 
-from ._lookat import CONFIG_DIM, Robot, ik, spaces
+from ._lookat import CONFIG_DIM, EnvCore, Robot, ik, spaces
+from .env import LookatEnv, make_env
 
-__all__ = ["CONFIG_DIM", "Robot", "ik", "spaces"]
+__all__ = ["CONFIG_DIM", "EnvCore", "LookatEnv", "Robot", "ik", "make_env", "spaces"]

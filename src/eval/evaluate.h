@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include "env/action.h"
 #include "eval/viewpoint.h"
 #include "ik/ik_solver.h"
 #include "sim/world.h"
@@ -37,23 +38,10 @@ constexpr int kPaperEpisodeLimit = 500;
 /// \brief Wilson score interval for k successes in n trials (z = 1.96: 95 %).
 std::pair<double, double> wilson_interval(int successes, int trials, double z = 1.96);
 
-/// The joint commands that carry out one policy action: its configuration
-/// (decoded warm-started from c_now) reached over `stride` control steps by
-/// linear interpolation from c_now, as the demonstrations move between the
-/// policy's frames.
-struct Move {
-  std::vector<robot::Config> commands;  ///< one per control step; the last is the decoded action
-  bool converged = true;                ///< whether the decode converged
-};
-/// With hold_viewpoint, the viewpoint arm keeps c_now's joints and the
-/// action's camera part is ignored (spaces::decode_gripper_arm).
-Move plan_move(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action,
-               const robot::Config& c_now, int stride, bool hold_viewpoint = false);
-
-/// \brief Executes one policy action (plan_move from the world's command) and
-/// steps the world through it. Returns whether the decode converged.
-bool execute(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action, sim::World& world,
-             int stride = 1);
+// How a policy action is carried out (env/action.h), as evaluation uses it.
+using env::execute;
+using env::Move;
+using env::plan_move;
 
 struct EvalOptions {
   std::filesystem::path run_dir;       ///< a run directory or an exported policy

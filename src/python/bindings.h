@@ -24,6 +24,7 @@ struct Robot {
 void bind_robot(py::module_& m);
 void bind_ik(py::module_ m);
 void bind_spaces(py::module_ m);
+void bind_env(py::module_& m);
 
 /// \brief A configuration c from a float64 array of 17 numbers; throws
 /// ValueError naming `what` and the shape it got.

@@ -1,3 +1,4 @@
+// Child processes of a study: start, watch, interrupt and reap (child_process.h).
 #include "study/child_process.h"
 
 #include <fcntl.h>

@@ -1,3 +1,4 @@
+// The study's settings: embedded configs, YAML, overrides and their checks (config.h).
 #include "study/config.h"
 
 #include <nlohmann/json.hpp>

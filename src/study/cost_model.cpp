@@ -1,3 +1,4 @@
+// What each stage of a study costs, for progress and its ETA (cost_model.h).
 #include "study/cost_model.h"
 
 #include <cmath>

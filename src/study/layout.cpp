@@ -1,3 +1,4 @@
+// Where a study's files lie and what its cells and stages are called (layout.h).
 #include "study/layout.h"
 
 #include <algorithm>

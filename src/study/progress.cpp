@@ -1,3 +1,4 @@
+// A study's progress, its events and its timings.json (progress.h).
 #include "study/progress.h"
 
 #include <algorithm>

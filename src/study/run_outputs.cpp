@@ -1,3 +1,4 @@
+// What the study reads back from its children's files (run_outputs.h).
 #include "study/run_outputs.h"
 
 #include <algorithm>

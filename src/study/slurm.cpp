@@ -1,3 +1,4 @@
+// A study on a Slurm cluster: the array job's scripts and their submission (slurm.h).
 #include "study/slurm.h"
 
 #include <charconv>

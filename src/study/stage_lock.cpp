@@ -1,3 +1,4 @@
+// A stage's lock in a study folder that several runners share (stage_lock.h).
 #include "study/stage_lock.h"
 
 #include <signal.h>

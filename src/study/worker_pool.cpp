@@ -1,3 +1,4 @@
+// The study's cells side by side on a few threads (worker_pool.h).
 #include "study/worker_pool.h"
 
 #include <algorithm>

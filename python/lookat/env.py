@@ -1,0 +1,124 @@
+"""lookat's tasks with the Gymnasium API: make_env(...) -> an environment whose
+reset/step/render follow gymnasium.Env. The simulation, the IK and the
+observations are the C++ library's (lookat.EnvCore); this file only adapts
+their shapes. Spaces are gymnasium's Box and Dict when gymnasium is importable,
+else Box and Dict below, with the same fields."""
+
+import numpy as np
+
+from ._lookat import EnvCore
+
+try:  # gymnasium is optional; Debian 12 does not package it
+    from gymnasium import spaces as _gym_spaces
+except ImportError:  # pragma: no cover - exercised where gymnasium is missing
+    _gym_spaces = None
+
+
+class Box:
+    """A box of numbers, as gymnasium.spaces.Box: low, high, shape, dtype, sample(), contains()."""
+
+    def __init__(self, low, high, shape, dtype, seed=None):
+        self.low = np.broadcast_to(np.asarray(low, dtype=dtype), shape).copy()
+        self.high = np.broadcast_to(np.asarray(high, dtype=dtype), shape).copy()
+        self.shape, self.dtype = tuple(shape), np.dtype(dtype)
+        self._rng = np.random.default_rng(seed)
+
+    def seed(self, seed=None):
+        self._rng = np.random.default_rng(seed)
+
+    def sample(self):
+        if np.issubdtype(self.dtype, np.integer):
+            return self._rng.integers(self.low, self.high, endpoint=True, dtype=self.dtype)
+        low = np.where(np.isfinite(self.low), self.low, -1.0)
+        high = np.where(np.isfinite(self.high), self.high, 1.0)
+        return self._rng.uniform(low, high).astype(self.dtype)
+
+    def contains(self, x):
+        x = np.asarray(x)
+        return x.shape == self.shape and bool(np.all(x >= self.low) and np.all(x <= self.high))
+
+    def __repr__(self):
+        return f"Box({self.low.min()}, {self.high.max()}, {self.shape}, {self.dtype})"
+
+
+class Dict(dict):
+    """A dict of spaces, as gymnasium.spaces.Dict: .spaces, sample(), contains()."""
+
+    @property
+    def spaces(self):
+        return self
+
+    def sample(self):
+        return {k: s.sample() for k, s in self.items()}
+
+    def contains(self, x):
+        return isinstance(x, dict) and x.keys() == self.keys() and all(s.contains(x[k]) for k, s in self.items())
+
+
+def _box(low, high, shape, dtype):
+    if _gym_spaces is not None:
+        return _gym_spaces.Box(low=low, high=high, shape=shape, dtype=dtype)
+    return Box(low, high, shape, dtype)
+
+
+def _dict(entries):
+    return _gym_spaces.Dict(entries) if _gym_spaces is not None else Dict(entries)
+
+
+class LookatEnv:
+    """A lookat task (pick_place, microwave, occluded_pick) with the Gymnasium API.
+
+    Actions are vectors of a state-action space (lookat.spaces), reached through its IK
+    over frame_stride control steps at 50 Hz; observations are {"state", "image"} as
+    lookat's policies see them. info: is_success, target_in_view, target_visible_fraction,
+    steps, ik_converged.
+    """
+
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(self, task, space="L_E", obs="image", camera="ego", image_size=96, seed=None, frame_stride=1,
+                 max_steps=0, robot=None, render_mode="rgb_array"):
+        self.core = EnvCore(task, space=space, obs=obs, camera=camera, image_size=image_size,
+                            frame_stride=frame_stride, max_steps=max_steps, robot=robot)
+        self.task, self.render_mode = task, render_mode
+        self.metadata = dict(self.metadata, render_fps=self.core.control_hz / frame_stride)
+        self._seed = seed
+        self._episode = 0
+        low, high = self.core.action_bounds
+        self.action_space = _box(low, high, (self.core.action_dim,), np.float64)
+        entries = {"state": _box(-np.inf, np.inf, (self.core.state_dim,), np.float64)}
+        if obs == "image":
+            size = self.core.image_size
+            entries["image"] = _box(0, 255, (size, size, 3), np.uint8)
+        self.observation_space = _dict(entries)
+
+    def reset(self, seed=None, options=None):
+        """Starts an episode: of `seed` when given, else the next after the last seed (from make_env's seed, or 0)."""
+        if seed is not None:
+            self._seed, self._episode = seed, 0
+        episode_seed = (self._seed or 0) + self._episode
+        self._episode += 1
+        obs, _, _, _, info = self.core.reset(int(episode_seed))
+        info["seed"] = int(episode_seed)
+        return obs, info
+
+    def step(self, action):
+        return self.core.step(np.asarray(action, dtype=np.float64))
+
+    def render(self):
+        return self.core.render("static:overview", 256, 256)
+
+    def close(self):
+        pass
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def __repr__(self):
+        return f"LookatEnv({self.core!r})"
+
+
+def make_env(task, space="L_E", obs="image", camera="ego", image_size=96, seed=None, **kwargs):
+    """A lookat task as a Gymnasium environment; see LookatEnv."""
+    return LookatEnv(task, space=space, obs=obs, camera=camera, image_size=image_size, seed=seed, **kwargs)

@@ -1,0 +1,64 @@
+"""lookat.make_env: a task with the Gymnasium API, stepped with actions of a space."""
+import numpy as np
+import pytest
+
+import lookat
+
+
+def test_reset_gives_the_observation_a_policy_sees():
+    env = lookat.make_env("pick_place", space="L_E", obs="image", image_size=32)
+    obs, info = env.reset(seed=3)
+    assert obs["state"].shape == (10,) and obs["state"].dtype == np.float64
+    assert obs["image"].shape == (32, 32, 3) and obs["image"].dtype == np.uint8
+    assert env.observation_space.contains(obs)
+    assert info["is_success"] is False and info["steps"] == 0 and info["seed"] == 3
+    assert isinstance(info["target_in_view"], bool)
+    again, _ = lookat.make_env("pick_place", space="L_E", obs="image", image_size=32).reset(seed=3)
+    np.testing.assert_array_equal(again["image"], obs["image"])
+
+
+def test_seeds_place_the_objects_and_follow_each_other():
+    env = lookat.make_env("pick_place", space="C", obs="privileged", seed=10)
+    a, info_a = env.reset()
+    b, info_b = env.reset()
+    assert (info_a["seed"], info_b["seed"]) == (10, 11)
+    assert a["state"].shape == (env.core.state_dim,) and "image" not in a
+    assert not np.array_equal(a["state"][17:], b["state"][17:])  # the cube lies elsewhere
+    assert info_a["target_in_view"] is None  # privileged: no camera
+    c, _ = env.reset(seed=10)
+    np.testing.assert_array_equal(a["state"], c["state"])
+
+
+def test_holding_still_keeps_the_robot_and_truncates_at_max_steps():
+    env = lookat.make_env("microwave", space="L_E", obs="privileged", max_steps=6, frame_stride=3)
+    obs, _ = env.reset(seed=1)
+    hold = obs["state"][:10]  # where the robot starts, in L_E
+    assert env.action_space.contains(hold)
+    obs1, reward, terminated, truncated, info = env.step(hold)
+    assert info["steps"] == 3 and reward == 0.0 and not terminated and not truncated
+    obs2, reward, terminated, truncated, info = env.step(hold)
+    assert truncated and not terminated and info["steps"] == 6
+    # The gripper stays (the camera may turn to look at it: Look-At IK aims it anew).
+    gripper = [0, 1, 2, 3, 4, 5, 9]
+    np.testing.assert_allclose(obs2["state"][gripper], hold[gripper], atol=5e-3)
+
+
+def test_bad_actions_and_choices_are_named():
+    env = lookat.make_env("pick_place", space="L_E", obs="image", image_size=32)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action must be a float64 array of shape \(10,\)"):
+        env.step(np.zeros(7))
+    with pytest.raises(ValueError, match="obs must be image, privileged or visible"):
+        lookat.make_env("pick_place", obs="pixels")
+    with pytest.raises(ValueError, match="ego"):
+        lookat.make_env("pick_place", space="L_E", camera="static:overview")
+    with pytest.raises(ValueError):
+        lookat.make_env("stack_cups")
+
+
+def test_render_shows_the_scene():
+    env = lookat.make_env("pick_place", space="L_E", obs="privileged")
+    env.reset(seed=2)
+    frame = env.render()
+    assert frame.shape == (256, 256, 3) and frame.dtype == np.uint8
+    assert frame.std() > 10 and len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
