@@ -130,7 +130,7 @@ target_compile_definitions(lookat_policy PRIVATE LOOKAT_VERSION="${PROJECT_VERSI
 target_compile_options(lookat_policy PRIVATE -Wno-unused-parameter)
 
 # env: a task as an environment (actions in a space, observations through the contract).
-add_library(lookat_env src/env/action.cpp src/env/env.cpp)
+add_library(lookat_env src/env/action.cpp src/env/env.cpp src/env/vector_env.cpp)
 target_link_libraries(lookat_env PUBLIC lookat_sim lookat_spaces lookat_observation)
 
 # The viewpoint ablation's names: no libtorch, so the study can use them.

@@ -12,7 +12,8 @@ C++ library (no logic of its own here).
     obs, info = env.reset(seed=0)
 """
 
-from ._lookat import CONFIG_DIM, EnvCore, Robot, ik, spaces
-from .env import LookatEnv, make_env
+from ._lookat import CONFIG_DIM, EnvCore, Robot, VectorEnvCore, ik, spaces
+from .env import LookatEnv, LookatVectorEnv, make_env, make_vec_env
 
-__all__ = ["CONFIG_DIM", "EnvCore", "LookatEnv", "Robot", "ik", "make_env", "spaces"]
+__all__ = ["CONFIG_DIM", "EnvCore", "LookatEnv", "LookatVectorEnv", "Robot", "VectorEnvCore", "ik", "make_env",
+           "make_vec_env", "spaces"]

@@ -7,6 +7,7 @@ else Box and Dict below, with the same fields."""
 import numpy as np
 
 from ._lookat import EnvCore
+from ._lookat import VectorEnvCore as lookat_core_vector
 
 try:  # gymnasium is optional; Debian 12 does not package it
     from gymnasium import spaces as _gym_spaces
@@ -122,3 +123,49 @@ class LookatEnv:
 def make_env(task, space="L_E", obs="image", camera="ego", image_size=96, seed=None, **kwargs):
     """A lookat task as a Gymnasium environment; see LookatEnv."""
     return LookatEnv(task, space=space, obs=obs, camera=camera, image_size=image_size, seed=seed, **kwargs)
+
+
+class LookatVectorEnv:
+    """num_envs environments of one task stepped together on worker threads (lookat.VectorEnvCore).
+
+    reset(seed=s) starts environment i at seed s + i; step(actions) takes an array of shape
+    (num_envs, action_dim) and answers arrays with a leading axis of num_envs. An environment
+    whose episode ended is reset at the next step (its action ignored) with its seed + num_envs,
+    as Gymnasium's vector environments do ("next-step" autoreset).
+    """
+
+    def __init__(self, task, num_envs, space="L_E", obs="image", camera="ego", image_size=96, seed=None,
+                 frame_stride=1, max_steps=0, threads=0, robot=None):
+        self.core = lookat_core_vector(task, num_envs, space=space, obs=obs, camera=camera, image_size=image_size,
+                                       frame_stride=frame_stride, max_steps=max_steps, threads=threads, robot=robot)
+        self.num_envs, self._seed = num_envs, seed
+        low, high = self.core.action_bounds
+        self.single_action_space = _box(low, high, (self.core.action_dim,), np.float64)
+        self.action_space = _box(np.tile(low, (num_envs, 1)), np.tile(high, (num_envs, 1)),
+                                 (num_envs, self.core.action_dim), np.float64)
+        entries = {"state": _box(-np.inf, np.inf, (num_envs, self.core.state_dim), np.float64)}
+        if obs == "image":
+            entries["image"] = _box(0, 255, (num_envs, image_size, image_size, 3), np.uint8)
+        self.observation_space = _dict(entries)
+
+    def reset(self, seed=None, options=None):
+        if seed is not None:
+            self._seed = seed
+        base = int(self._seed or 0)
+        obs, _, _, _, info = self.core.reset([base + i for i in range(self.num_envs)])
+        info["seed"] = np.array(self.core.seeds)
+        return obs, info
+
+    def step(self, actions):
+        obs, rewards, terminated, truncated, info = self.core.step(np.asarray(actions, dtype=np.float64))
+        info["seed"] = np.array(self.core.seeds)
+        return obs, rewards, terminated, truncated, info
+
+    def close(self):
+        pass
+
+
+def make_vec_env(task, num_envs, space="L_E", obs="image", camera="ego", image_size=96, seed=None, **kwargs):
+    """num_envs lookat environments stepped together; see LookatVectorEnv."""
+    return LookatVectorEnv(task, num_envs, space=space, obs=obs, camera=camera, image_size=image_size, seed=seed,
+                           **kwargs)

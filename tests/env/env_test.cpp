@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "env/vector_env.h"
 #include "expert/expert.h"
 
 namespace lookat::env {
@@ -94,6 +95,31 @@ TEST(Env, BadOptionsAndActionsAreNamed) {
   EnvOptions bad_task = o;
   bad_task.task = "stack_cups";
   EXPECT_THROW(Env{bad_task}, std::invalid_argument);
+}
+
+TEST(VectorEnv, StepsAsItsEnvironmentsDoOnAnyThreadsAndRestartsEndedEpisodes) {
+  EnvOptions o = options("microwave", "L_E", observation::ObsMode::image);
+  o.max_steps = 2;
+  std::vector<std::vector<EnvStep>> runs;
+  for (int threads : {1, 3}) {
+    VectorEnv v(o, 3, threads);
+    std::vector<EnvStep> steps = v.reset({20, 21, 22});
+    std::vector<Eigen::VectorXd> hold;
+    for (const EnvStep& s : steps) hold.push_back(s.observation.state);
+    steps = v.step(hold);
+    steps = v.step(hold);  // truncated now (2 control steps)
+    for (const EnvStep& s : steps) EXPECT_TRUE(s.truncated);
+    steps = v.step(hold);  // restarted, with seed + num_envs
+    EXPECT_EQ(v.seeds(), (std::vector<std::uint64_t>{23, 24, 25}));
+    for (const EnvStep& s : steps) EXPECT_EQ(s.steps, 0);
+    runs.push_back(steps);
+  }
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(runs[0][i].observation.rgb, runs[1][i].observation.rgb);
+  Env single(o);
+  EXPECT_EQ(single.reset(24).observation.rgb, runs[0][1].observation.rgb);
+  VectorEnv v(o, 2);
+  EXPECT_THROW(v.step({Eigen::VectorXd::Zero(10), Eigen::VectorXd::Zero(10)}), std::logic_error);  // before reset
+  EXPECT_THROW(v.reset({1}), std::invalid_argument);
 }
 
 }  // namespace

@@ -62,3 +62,28 @@ def test_render_shows_the_scene():
     frame = env.render()
     assert frame.shape == (256, 256, 3) and frame.dtype == np.uint8
     assert frame.std() > 10 and len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
+
+
+def test_a_vector_env_steps_as_its_single_envs_do_on_any_number_of_threads():
+    kwargs = dict(space="L_E", obs="image", image_size=24, max_steps=4, frame_stride=2)
+    runs = []
+    for threads in (1, 3):
+        venv = lookat.make_vec_env("pick_place", 3, threads=threads, **kwargs)
+        obs, info = venv.reset(seed=5)
+        assert obs["state"].shape == (3, 10) and obs["image"].shape == (3, 24, 24, 3)
+        assert list(info["seed"]) == [5, 6, 7]
+        hold = obs["state"].copy()
+        history = [obs["image"].copy()]
+        for _ in range(3):  # the third step resets the truncated episodes
+            obs, rewards, terminated, truncated, info = venv.step(hold)
+            history.append(obs["image"].copy())
+        runs.append((history, info))
+    for a, b in zip(runs[0][0], runs[1][0]):
+        np.testing.assert_array_equal(a, b)
+    info = runs[0][1]
+    assert list(info["seed"]) == [8, 9, 10] and list(info["steps"]) == [0, 0, 0]  # new episodes: seed + num_envs
+    single = lookat.make_env("pick_place", **kwargs)
+    first, _ = single.reset(seed=6)
+    np.testing.assert_array_equal(runs[0][0][0][1], first["image"])
+    with pytest.raises(ValueError, match=r"shape \(3, 10\)"):
+        lookat.make_vec_env("pick_place", 3, **kwargs).step(np.zeros((2, 10)))
