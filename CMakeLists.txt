@@ -136,7 +136,7 @@ target_link_libraries(lookat_env PUBLIC lookat_sim lookat_spaces lookat_observat
 # The viewpoint ablation's names: no libtorch, so the study can use them.
 add_library(lookat_viewpoint src/eval/viewpoint.cpp)
 target_include_directories(lookat_viewpoint PUBLIC src)
-add_library(lookat_eval src/eval/evaluate.cpp)
+add_library(lookat_eval src/eval/rollouts.cpp src/eval/evaluate.cpp)
 target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_env lookat_viewpoint PRIVATE lookat_observation lookat_policy lookat_data nlohmann_json::nlohmann_json)
 
 find_package(PkgConfig REQUIRED)
@@ -173,7 +173,7 @@ target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_an
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_view.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_env.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_view.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
 target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study lookat_teleop lookat_view
@@ -193,13 +193,16 @@ if(LOOKAT_PYTHON)
 endif()
 if(LOOKAT_PYTHON AND pybind11_FOUND)
   pybind11_add_module(lookat_python src/python/module.cpp src/python/robot.cpp src/python/ik.cpp src/python/spaces.cpp
-    src/python/env.cpp)
+    src/python/observation.cpp src/python/env.cpp src/python/expert.cpp src/python/data.cpp src/python/policy.cpp
+    src/python/eval.cpp)
   set_target_properties(lookat_python PROPERTIES OUTPUT_NAME _lookat
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/lookat)
   target_include_directories(lookat_python PRIVATE src)
-  target_link_libraries(lookat_python PRIVATE lookat_spaces lookat_env)
+  target_link_libraries(lookat_python PRIVATE lookat_spaces lookat_env lookat_expert lookat_data lookat_policy lookat_eval)
   # The libraries a shared module links are built position-independent.
   set_target_properties(lookat_geometry lookat_robot lookat_ik lookat_spaces lookat_sim lookat_observation lookat_env
+                        lookat_expert lookat_data lookat_policy_config lookat_policy_core lookat_policy lookat_viewpoint
+                        lookat_eval
                         PROPERTIES POSITION_INDEPENDENT_CODE ON)
   file(GLOB LOOKAT_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/lookat/*.py)
   foreach(file ${LOOKAT_PYTHON_SOURCES})

@@ -43,6 +43,8 @@ packages=(
   pybind11-dev          # the Python module's bindings
   python3-numpy         # the Python module's arrays
   python3-pytest        # the Python module's tests
+  python3-pytest-timeout  # a time limit on each of them
+  python3-torch         # the Python example that trains a policy in PyTorch on lookat data
 )
 
 missing=()

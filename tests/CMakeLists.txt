@@ -86,12 +86,24 @@ lookat_command_test(Tests.EveryTestHasATimeLimit
           ${CMAKE_BINARY_DIR}
   PASS "tests, each with a time limit" TIMEOUT 60)
 
-# The Python module, as Python users import it (pytest, Debian's Python).
+# The Python module, as Python users import it (pytest, Debian's Python), each
+# test with a time limit (pytest-timeout), and the two examples at a tiny size.
 if(TARGET lookat_python)
+  set(LOOKAT_PYTHON_ENV ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python LOOKAT_BIN=$<TARGET_FILE:lookat>
+      PYTHONDONTWRITEBYTECODE=1)
   lookat_command_test(Python.ModuleTests
-    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python LOOKAT_BIN=$<TARGET_FILE:lookat>
-            PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+    COMMAND ${LOOKAT_PYTHON_ENV} /usr/bin/python3 -m pytest -q -p no:cacheprovider --timeout=240
+            ${CMAKE_CURRENT_SOURCE_DIR}/python
     PASS "passed" TIMEOUT 300)
   set_tests_properties(Python.ModuleTests PROPERTIES FAIL_REGULAR_EXPRESSION "failed|error")
+  lookat_command_test(Python.ExampleEvaluatesAShippedPolicyAsLookatEvalDoes
+    COMMAND ${LOOKAT_PYTHON_ENV} /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/python/evaluate_shipped.py
+            ${CMAKE_SOURCE_DIR}/results/cpu/policies/pick_place_L_E --seed 3000000 --episodes 2
+            --lookat $<TARGET_FILE:lookat>
+    PASS "lookat eval agrees on 2 of 2 rollouts" TIMEOUT 300)
+  lookat_command_test(Python.ExampleTrainsInPyTorchAndEvaluatesInAVectorEnv
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/bc_example.sh $<TARGET_FILE:lookat> /usr/bin/python3
+            ${CMAKE_BINARY_DIR}/python ${CMAKE_SOURCE_DIR}/examples/python/train_bc.py
+    PASS "BC: success [0-2]/2 in a lookat VectorEnv" TIMEOUT 300)
 endif()
 

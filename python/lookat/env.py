@@ -66,13 +66,33 @@ def _dict(entries):
     return _gym_spaces.Dict(entries) if _gym_spaces is not None else Dict(entries)
 
 
+def _observation_space(core, lead):
+    """The observation dict's spaces (lead: () for one environment, (num_envs,) for a vector)."""
+    entries = {"agent_pos": _box(-np.inf, np.inf, lead + (core.agent_dim,), np.float64)}
+    extra = core.state_dim - core.agent_dim
+    if core.obs == "privileged":
+        entries["environment_state"] = _box(-np.inf, np.inf, lead + (extra,), np.float64)
+    if core.obs == "visible":
+        entries["visible"] = _box(-np.inf, np.inf, lead + (extra,), np.float64)
+    if core.obs == "image":
+        size = core.image_size
+        entries["pixels"] = _dict({core.camera: _box(0, 255, lead + (size, size, 3), np.uint8)})
+    return _dict(entries)
+
+
 class LookatEnv:
     """A lookat task (pick_place, microwave, occluded_pick) with the Gymnasium API.
 
     Actions are vectors of a state-action space (lookat.spaces), reached through its IK
-    over frame_stride control steps at 50 Hz; observations are {"state", "image"} as
-    lookat's policies see them. info: is_success, target_in_view, target_visible_fraction,
-    steps, ik_converged.
+    over frame_stride control steps at 50 Hz (one step() is one policy action, as lookat eval
+    carries it out); an episode is truncated after max_steps control steps (0: the task's
+    limit). Observations follow LeRobot's gym_aloha convention: {"agent_pos": the robot state
+    in the space, "pixels": {camera: uint8 (H, W, 3)}} in image mode, "environment_state" in
+    privileged mode, "visible" in visible mode. info: is_success, target_in_view,
+    target_visible_fraction, steps, ik_converged, qpos. An action outside action_space is
+    carried out as lookat eval carries it out: a C-space action is clamped to the joint limits,
+    an IK space's target is reached as far as the joint limits allow, and info["ik_converged"]
+    is False for that step.
     """
 
     metadata = {"render_modes": ["rgb_array"]}
@@ -87,11 +107,7 @@ class LookatEnv:
         self._episode = 0
         low, high = self.core.action_bounds
         self.action_space = _box(low, high, (self.core.action_dim,), np.float64)
-        entries = {"state": _box(-np.inf, np.inf, (self.core.state_dim,), np.float64)}
-        if obs == "image":
-            size = self.core.image_size
-            entries["image"] = _box(0, 255, (size, size, 3), np.uint8)
-        self.observation_space = _dict(entries)
+        self.observation_space = _observation_space(self.core, ())
 
     def reset(self, seed=None, options=None):
         """Starts an episode: of `seed` when given, else the next after the last seed (from make_env's seed, or 0)."""
@@ -104,13 +120,19 @@ class LookatEnv:
         return obs, info
 
     def step(self, action):
+        """One action of the space -> (obs, reward, terminated, truncated, info)."""
         return self.core.step(np.asarray(action, dtype=np.float64))
 
+    def step_command(self, command):
+        """One control step commanding a configuration (17,) directly, as lookat.Expert does."""
+        return self.core.step_command(np.asarray(command, dtype=np.float64))
+
     def render(self):
+        """The overview camera's picture, uint8 (256, 256, 3)."""
         return self.core.render("static:overview", 256, 256)
 
     def close(self):
-        pass
+        """Nothing to release early: the worlds go with the object."""
 
     @property
     def unwrapped(self):
@@ -143,12 +165,10 @@ class LookatVectorEnv:
         self.single_action_space = _box(low, high, (self.core.action_dim,), np.float64)
         self.action_space = _box(np.tile(low, (num_envs, 1)), np.tile(high, (num_envs, 1)),
                                  (num_envs, self.core.action_dim), np.float64)
-        entries = {"state": _box(-np.inf, np.inf, (num_envs, self.core.state_dim), np.float64)}
-        if obs == "image":
-            entries["image"] = _box(0, 255, (num_envs, image_size, image_size, 3), np.uint8)
-        self.observation_space = _dict(entries)
+        self.observation_space = _observation_space(self.core, (num_envs,))
 
     def reset(self, seed=None, options=None):
+        """Starts environment i at seed + i (seed: the last one given, else 0) -> (obs, info)."""
         if seed is not None:
             self._seed = seed
         base = int(self._seed or 0)
@@ -157,12 +177,13 @@ class LookatVectorEnv:
         return obs, info
 
     def step(self, actions):
+        """Actions (num_envs, action_dim) -> batched (obs, rewards, terminated, truncated, info)."""
         obs, rewards, terminated, truncated, info = self.core.step(np.asarray(actions, dtype=np.float64))
         info["seed"] = np.array(self.core.seeds)
         return obs, rewards, terminated, truncated, info
 
     def close(self):
-        pass
+        """Nothing to release early: the worlds go with the object."""
 
 
 def make_vec_env(task, num_envs, space="L_E", obs="image", camera="ego", image_size=96, seed=None, **kwargs):

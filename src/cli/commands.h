@@ -17,6 +17,7 @@ void add_fk_command(CLI::App& app, Action& action);
 void add_ik_command(CLI::App& app, Action& action);
 void add_bench_ik_command(CLI::App& bench, Action& action);
 void add_bench_sim_command(CLI::App& bench, Action& action);
+void add_bench_env_command(CLI::App& bench, Action& action);
 void add_bench_policy_command(CLI::App& bench, Action& action);
 void add_mjcf_command(CLI::App& app, Action& action);
 void add_data_commands(CLI::App& app, Action& action);  ///< collect, inspect, video

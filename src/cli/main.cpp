@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1, 1);
   add_bench_ik_command(*bench, action);
   add_bench_sim_command(*bench, action);
+  add_bench_env_command(*bench, action);
   add_bench_policy_command(*bench, action);
   // Name an unknown command instead of CLI11's "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-' && app.get_subcommands([&](CLI::App* sub) { return sub->get_name() == argv[1]; }).empty()) {

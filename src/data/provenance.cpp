@@ -1,5 +1,7 @@
 #include "data/provenance.h"
 
+#include <stdexcept>
+
 #include "data/fnv1a.h"
 #include "lookat_commit.h"  // generated at every build: LOOKAT_COMMIT
 
@@ -27,6 +29,16 @@ std::string robot_model_hash(const robot::RobotModel& model) {
   numbers(&model.camera_fovy_deg, 1);
   numbers(&model.gripper_max_width, 1);
   return hash.text();
+}
+
+void require_same_robot(const std::string& recorded, const robot::RobotModel& model, const std::string& what,
+                        const std::string& remedy) {
+  if (recorded.empty()) return;
+  const std::string ours = robot_model_hash(model);
+  if (recorded != ours) {
+    throw std::invalid_argument(what + " another robot (robot_model_hash " + recorded + ", this robot's is " + ours +
+                                "); " + remedy);
+  }
 }
 
 }  // namespace lookat::data

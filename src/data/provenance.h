@@ -19,4 +19,11 @@ std::string lookat_commit();
 /// Datasets, run.json and exported policies record it as robot_model_hash.
 std::string robot_model_hash(const robot::RobotModel& model);
 
+/// \brief Throws std::invalid_argument when `recorded` (a robot_model_hash, or
+/// "" for files older than it, which pass) is not `model`'s. The message is
+/// "<what> another robot (robot_model_hash ..., this robot's is ...); <remedy>",
+/// e.g. what = "x.hdf5 was recorded with".
+void require_same_robot(const std::string& recorded, const robot::RobotModel& model, const std::string& what,
+                        const std::string& remedy);
+
 }  // namespace lookat::data

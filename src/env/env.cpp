@@ -14,7 +14,8 @@ struct Env::Impl {
   EnvOptions o;
   sim::World world;
   ik::Solver solver;
-  bool running = false;
+  bool running = false;  // between reset and the end of the episode (step())
+  bool started = false;  // reset at least once (step_command())
   Impl(const EnvOptions& options, const robot::RobotModel& model)
       : o(options), world(options.task, model, sim::WorldSettings{options.image_size, options.image_size, false}),
         solver(model) {}
@@ -28,6 +29,7 @@ struct Env::Impl {
     if (observation::uses_image(mode)) image = world.render(o.camera);
     const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state(o.camera) : std::vector<double>();
     s.observation = observation::observe(mode, *o.space, world.model(), {q, objects, image.rgb, visible});
+    s.qpos = q;
     s.success = world.success();
     s.steps = world.step_count();
     if (observation::through_camera(mode)) {
@@ -57,7 +59,7 @@ Env::Env(Env&&) noexcept = default;
 
 EnvStep Env::reset(std::uint64_t seed) {
   impl_->world.reset(seed);
-  impl_->running = true;
+  impl_->running = impl_->started = true;
   return impl_->observe();
 }
 
@@ -79,6 +81,22 @@ EnvStep Env::step(const Eigen::VectorXd& action) {
   out.terminated = succeeded;
   out.reward = succeeded ? 1.0 : 0.0;
   out.truncated = !succeeded && out.steps >= max_steps();
+  s.running = !out.terminated && !out.truncated;
+  return out;
+}
+
+EnvStep Env::step_command(const robot::Config& command) {
+  Impl& s = *impl_;
+  if (!s.started) throw std::logic_error("step_command() needs reset() first");
+  if (s.world.step_count() >= max_steps()) {
+    throw std::logic_error("the episode reached max_steps (" + std::to_string(max_steps()) + "): reset() it");
+  }
+  const bool had_succeeded = s.world.success();
+  s.world.step(command);
+  EnvStep out = s.observe();
+  out.terminated = out.success;
+  out.reward = out.success && !had_succeeded ? 1.0 : 0.0;
+  out.truncated = !out.success && out.steps >= max_steps();
   s.running = !out.terminated && !out.truncated;
   return out;
 }

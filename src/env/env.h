@@ -34,6 +34,7 @@ struct EnvOptions {
 /// What reset and step return.
 struct EnvStep {
   observation::Observation observation;  ///< state in the space (+ object or keypoints), image in image mode
+  robot::Config qpos{};                  ///< the measured configuration c (what datasets store as obs/qpos)
   double reward = 0;                     ///< 1 at the step the task succeeds, else 0
   bool terminated = false;               ///< the task succeeded
   bool truncated = false;                ///< max_steps reached without success
@@ -60,6 +61,11 @@ class Env {
   /// steps; throws std::invalid_argument for a wrong size, std::logic_error
   /// before reset or after the episode ended.
   EnvStep step(const Eigen::VectorXd& action);
+  /// \brief One control step commanding the configuration as it is, as the
+  /// scripted expert and teleoperation do (no IK). Unlike step() it goes on
+  /// after success, as demonstrations record a short tail; throws
+  /// std::logic_error before reset or once max_steps are reached.
+  EnvStep step_command(const robot::Config& command);
   /// \brief A picture for a person: the overview camera, or another view.
   sim::Image render(sim::View view = sim::View::overview, int width = 0, int height = 0);
 

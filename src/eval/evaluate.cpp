@@ -4,39 +4,22 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
-#include <atomic>
-#include <deque>
-#include <exception>
 #include <fstream>
 #include <limits>
 #include <map>
-#include <mutex>
-#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "data/atomic_file.h"
 #include "data/dataset.h"
 #include "data/kill_point.h"
 #include "data/provenance.h"
-#include "observation/observation.h"
-#include "policy/clock.h"
 #include "policy/policy.h"
 #include "sim/media.h"
 
 namespace lookat::eval {
 namespace fs = std::filesystem;
-
-std::pair<double, double> wilson_interval(int k, int n, double z) {
-  if (n <= 0) return {0.0, 1.0};
-  const double p = static_cast<double>(k) / n, z2 = z * z;
-  const double denominator = 1.0 + z2 / n;
-  const double centre = (p + z2 / (2.0 * n)) / denominator;
-  const double half = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / denominator;
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
 
 namespace {
 
@@ -116,87 +99,6 @@ void save_rollouts_dataset(const fs::path& out, const std::map<std::uint64_t, Ro
   fs::remove_all(out / "rollouts.parts");
 }
 
-// A rollout's record keeps each chunk as the policy predicted it.
-void keep_chunk(data::PredictedChunks& kept, const spaces::Space& space, long step,
-                const std::vector<Eigen::VectorXd>& chunk) {
-  if (kept.empty()) {
-    kept.space = std::string(space.name);
-    kept.horizon = static_cast<int>(chunk.size());
-    kept.dim = chunk.empty() ? 0 : static_cast<int>(chunk.front().size());
-  }
-  kept.steps.push_back(step);
-  for (const Eigen::VectorXd& action : chunk) kept.actions.insert(kept.actions.end(), action.begin(), action.end());
-}
-
-// One rollout in closed loop: observe every `stride` control steps (every
-// step into the video), ask the network when the chunk has run out, reach
-// each action over `stride` steps. Returns nothing when stopped.
-std::optional<Rollout> run_rollout(policy::Policy& net, const spaces::Space& space, const robot::RobotModel& model,
-                                   sim::World& world,
-                                   ik::Solver& solver, std::uint64_t seed, const Viewpoint& viewpoint,
-                                   sim::Mp4Writer* video, const std::function<bool()>& stop,
-                                   data::Episode* record) {
-  // The control step from which the viewpoint arm holds its pose.
-  const long hold_from = viewpoint.hold ? std::lround(viewpoint.hold_after_s * sim::kControlHz)
-                                        : std::numeric_limits<long>::max();
-  const policy::ObsMode mode = net.config().obs;
-  const bool image_mode = observation::uses_image(mode);
-  const sim::View camera = sim::parse_view(net.camera());  // the policy's: ego, or a fixed-camera baseline's
-  const bool sees_through_camera = policy::through_camera(mode);
-  const policy::PolicyClock clock(net.config());
-  Rollout rollout{seed, false, 0, 0};
-  std::vector<double> target_fractions;  // at each policy frame
-  policy::ObservationHistory<policy::Observation> history(clock);
-  std::deque<Eigen::VectorXd> queued;  // actions of the current chunk still to execute
-  std::deque<robot::Config> commands;  // control steps of the current action still to send
-  world.reset(seed);
-  const auto observe = [&] {
-    const bool policy_frame = clock.is_policy_frame(rollout.steps);
-    if (!policy_frame && !video) return;
-    // One render of the policy's camera serves the policy and the video.
-    sim::Image seen;
-    if ((image_mode && policy_frame) || video) seen = world.render(camera);
-    if (video) video->add(sim::video_frame(seen, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
-    if (!policy_frame) return;
-    // Only where the policy sees through the camera: privileged rollouts render nothing (and need no GL).
-    if (sees_through_camera) target_fractions.push_back(world.target_visible_fraction(camera));
-    const std::vector<double> objects = world.object_state();
-    const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state(camera) : std::vector<double>();
-    const std::span<const std::uint8_t> image = image_mode ? std::span<const std::uint8_t>(seen.rgb) : std::span<const std::uint8_t>();
-    history.push(observation::observe(mode, space, model, {world.configuration(), objects, image, visible}));
-  };
-  observe();
-  for (int chunk = 0;; ) {
-    if (stop()) return std::nullopt;
-    if (queued.empty() && commands.empty()) {
-      const std::uint64_t noise_seed = seed * 1000003ULL + static_cast<std::uint64_t>(chunk++);
-      const auto chunks = net.act({history.frames()}, {noise_seed});
-      queued.assign(chunks[0].begin(), chunks[0].end());
-      if (record) keep_chunk(record->chunks, space, rollout.steps, chunks[0]);
-    }
-    if (commands.empty()) {
-      const Move m = plan_move(space, solver, queued.front(), world.command(), clock.stride(), rollout.steps >= hold_from);
-      queued.pop_front();
-      rollout.ik_failures += !m.converged;
-      commands.assign(m.commands.begin(), m.commands.end());
-    }
-    if (record) {
-      record->qpos.push_back(world.configuration());
-      record->object.push_back(world.object_state());
-      record->actions.push_back(commands.front());
-    }
-    world.step(commands.front());
-    commands.pop_front();
-    ++rollout.steps;
-    if (world.success() || rollout.steps >= world.episode_limit()) {
-      rollout.success = world.success();
-      if (sees_through_camera) rollout.target_in_view = sim::summarise_target_in_view(target_fractions).in_view_share();
-      return rollout;
-    }
-    observe();
-  }
-}
-
 }  // namespace
 
 Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgress&)>& on_rollout,
@@ -205,20 +107,10 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   if (o.workers <= 0) throw std::invalid_argument("--workers must be at least 1");
   const robot::RobotModel& model = robot::required(o.model, "lookat eval");
   policy::Policy net(o.run_dir, o.checkpoint);
-  if (const std::string trained_for = net.robot_model_hash();
-      !trained_for.empty() && trained_for != data::robot_model_hash(model)) {
-    throw std::invalid_argument(o.run_dir.string() + " was trained for another robot (robot_model_hash " + trained_for +
-                                ", this robot's is " + data::robot_model_hash(model) +
-                                "); evaluate it with the robot it was trained for, or train it again on this one");
-  }
-  const spaces::Space& space = net.space();
+  std::vector<std::uint64_t> seeds;
+  for (int i = 0; i < o.episodes; ++i) seeds.push_back(o.first_seed + i);
+  const Actor actor = actor_of(net, model, seeds, o.run_dir.string());  // refuses another robot's, and training seeds
   const std::string checkpoint_name = o.checkpoint == "latest" ? "latest" : "epoch_" + o.checkpoint;
-  for (std::uint64_t seed : net.train_seeds()) {
-    if (seed >= o.first_seed && seed < o.first_seed + o.episodes) {
-      throw std::invalid_argument("seed " + std::to_string(seed) + " was used to collect the training data; choose "
-                                  "--seed so that the evaluation seeds are held out");
-    }
-  }
   const fs::path out = o.out.empty() ? o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.viewpoint) : o.out;
   const fs::path csv = out / "rollouts.csv";
   data::refuse_to_overwrite(out / "summary.json", o.force, "evaluate again");
@@ -249,114 +141,56 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::uint64_t> pending;
-  for (int i = 0; i < o.episodes; ++i) {
-    if (!finished.count(o.first_seed + i)) pending.push_back(o.first_seed + i);
+  for (std::uint64_t seed : seeds) {
+    if (!finished.count(seed)) pending.push_back(seed);
   }
-  std::reverse(pending.begin(), pending.end());  // pop_back gives them in order
-  sim::WorldSettings settings;
-  if (observation::uses_image(net.config().obs)) settings = {net.image_width(), net.image_height(), false};
-
-  // Workers take the next seed until none is left; each has its own world and
-  // solver and one libtorch thread, and the network is only read, so a
-  // rollout's result does not depend on the number of workers.
-  std::mutex mutex;  // guards pending, finished, csv_out, progress, on_rollout, failure
-  std::exception_ptr failure;
-  std::atomic<bool> stopped = false, failed = false;  // read by every worker at each step, without the lock
-  const auto work = [&] {
-    try {
-      policy::set_thread_count(1);
-      sim::World world(net.task(), model, settings);
-      ik::Solver solver(model);
-      for (;;) {
-        std::uint64_t seed = 0;
-        {
-          const std::lock_guard lock(mutex);
-          if (pending.empty() || failed || stopped) return;
-          seed = pending.back();
-          pending.pop_back();
-        }
-        std::unique_ptr<sim::Mp4Writer> video;
-        if (seed - o.first_seed < static_cast<std::uint64_t>(o.videos)) {
-          fs::create_directories(out / "videos");
-          video = std::make_unique<sim::Mp4Writer>(out / "videos" / ("seed_" + std::to_string(seed) + ".mp4"),
-                                                   sim::kControlHz);
-        }
-        const auto stop_now = [&] { return stopped || failed || stop(); };
-        data::Episode record;
-        record.seed = seed;
-        record.source = "policy";
-        record.camera = net.camera();
-        const std::optional<Rollout> r = run_rollout(net, space, model, world, solver, seed, o.viewpoint,
-                                                     video.get(), stop_now, o.save_rollouts ? &record : nullptr);
-        if (!r) {
-          stopped = true;
-          return;
-        }
-        if (video) video->finish();
-        if (o.save_rollouts) {
-          record.success = r->success;
-          data::write_episode_file(rollout_part(out, seed), record);  // before its row: a kept row has its part
-        }
-        const std::lock_guard lock(mutex);
-        finished[seed] = *r;
-        csv_out << rollout_row(*r) << std::flush;
-        if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
-        data::kill_point("eval-rollout");
-        progress.last = *r;
-        ++progress.done;
-        progress.successes += r->success;
-        on_rollout(progress);
-      }
-    } catch (...) {
-      const std::lock_guard lock(mutex);
-      if (!failure) failure = std::current_exception();
-      failed = true;
+  const auto recording = [&](std::uint64_t seed) {
+    Recording r;
+    if (seed - o.first_seed < static_cast<std::uint64_t>(o.videos)) {
+      fs::create_directories(out / "videos");
+      r.video = std::make_unique<sim::Mp4Writer>(out / "videos" / ("seed_" + std::to_string(seed) + ".mp4"),
+                                                 sim::kControlHz);
     }
+    r.keep_episode = o.save_rollouts;
+    r.episode.seed = seed;
+    r.episode.source = "policy";
+    r.episode.camera = net.camera();
+    return r;
   };
-  {
-    std::vector<std::jthread> workers;
-    for (int i = 1; i < std::min<int>(o.workers, static_cast<int>(pending.size())); ++i) workers.emplace_back(work);
-    work();
-  }
-  if (failure) std::rethrow_exception(failure);
-  if (interrupted) *interrupted = stopped;
+  const auto on_finished = [&](const Rollout& r, Recording& record) {
+    if (o.save_rollouts) {
+      record.episode.success = r.success;
+      data::write_episode_file(rollout_part(out, r.seed), record.episode);  // before its row: a kept row has its part
+    }
+    finished[r.seed] = r;
+    csv_out << rollout_row(r) << std::flush;
+    if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
+    data::kill_point("eval-rollout");
+    progress.last = r;
+    ++progress.done;
+    progress.successes += r.success;
+    on_rollout(progress);
+  };
+  const bool complete = run_rollouts(actor, model, pending, o.workers, o.viewpoint, recording, on_finished, stop);
+  if (interrupted) *interrupted = !complete;
   Summary s;
   s.task = net.task();
   s.space = std::string(net.space().name);
   s.checkpoint = checkpoint_name;
   s.first_seed = o.first_seed;
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (stopped) return s;
+  if (!complete) return s;
   // Finished: the rows in seed order, whatever order the workers ended in.
   std::string rows = kRolloutsHeader;
   for (const auto& [seed, r] : finished) rows += rollout_row(r);
   csv_out.close();
   data::write_file_atomically(csv, rows, /*force=*/true);
   if (o.save_rollouts) save_rollouts_dataset(out, finished, net, o);
-  int successes = 0, early_successes = 0, measured = 0;
-  double sum = 0, sum_sq = 0, in_view = 0;
-  for (int i = 0; i < o.episodes; ++i) {
-    const Rollout& r = finished.at(o.first_seed + i);
-    if (std::isfinite(r.target_in_view)) {
-      ++measured;
-      in_view += r.target_in_view;
-    }
-    if (r.success) {
-      ++successes;
-      early_successes += r.steps <= kPaperEpisodeLimit;
-      sum += r.steps;
-      sum_sq += static_cast<double>(r.steps) * r.steps;
-    }
-  }
-  s.episodes = o.episodes;
-  s.success_rate = static_cast<double>(successes) / o.episodes;
-  s.success_ci95 = wilson_interval(successes, o.episodes);
-  s.success_rate_paper_limit = static_cast<double>(early_successes) / o.episodes;
-  s.visible_fraction = measured ? in_view / measured : std::numeric_limits<double>::quiet_NaN();
-  if (successes > 0) {
-    s.duration_mean_steps = sum / successes;
-    s.duration_std_steps = std::sqrt(std::max(0.0, sum_sq / successes - s.duration_mean_steps * s.duration_mean_steps));
-  }
+  std::vector<Rollout> all;
+  for (int i = 0; i < o.episodes; ++i) all.push_back(finished.at(o.first_seed + i));
+  static_cast<Outcome&>(s) = outcome_of(all);
+  const int successes = s.successes;
+  const bool measured = std::isfinite(s.visible_fraction);
   const nlohmann::json summary = {{"task", s.task},
                                   {"space", s.space},
                                   {"checkpoint", s.checkpoint},

@@ -23,20 +23,13 @@
 #include <Eigen/Core>
 
 #include "env/action.h"
+#include "eval/rollouts.h"
 #include "eval/viewpoint.h"
 #include "ik/ik_solver.h"
 #include "sim/world.h"
 #include "spaces/spaces.h"
 
 namespace lookat::eval {
-
-/// The episode limit of the paper's release, in control steps: its durations
-/// come from episodes of at most this many steps (ours run to the task's
-/// limit), so each evaluation also counts the successes within it.
-constexpr int kPaperEpisodeLimit = 500;
-
-/// \brief Wilson score interval for k successes in n trials (z = 1.96: 95 %).
-std::pair<double, double> wilson_interval(int successes, int trials, double z = 1.96);
 
 // How a policy action is carried out (env/action.h), as evaluation uses it.
 using env::execute;
@@ -64,26 +57,10 @@ struct EvalOptions {
   bool resume = false;
 };
 
-struct Rollout {
-  std::uint64_t seed = 0;
-  bool success = false;
-  int steps = 0;
-  int ik_failures = 0;
-  /// Policy frames at which the policy's camera had the task's target in view
-  /// (sim::kTargetInViewFraction), over all its policy frames; NaN in rows
-  /// written before it was measured.
-  double target_in_view = std::numeric_limits<double>::quiet_NaN();
-};
-
-struct Summary {
+/// An evaluation's outcome (outcome_of its rollouts, once finished), and what it evaluated.
+struct Summary : Outcome {
   std::string task, space, checkpoint;
-  int episodes = 0;
   std::uint64_t first_seed = 0;
-  double success_rate = 0;
-  std::pair<double, double> success_ci95;
-  double success_rate_paper_limit = 0;  ///< successes within kPaperEpisodeLimit steps, over all rollouts
-  double duration_mean_steps = 0, duration_std_steps = 0;  ///< successful rollouts only
-  double visible_fraction = 0;  ///< Rollout::target_in_view's mean (over rollouts that have it)
   double wall_s = 0;
 };
 

@@ -208,11 +208,13 @@ void Expert::begin(const sim::World& world, std::uint64_t seed) {
   plan_ = make_plan(world, rng);
   command_ = world.command();
   step_ = 0;
+  success_steps_ = 0;
   ik_failures_ = 0;
 }
 
-Config Expert::act(const sim::World&) {
+Config Expert::act(const sim::World& world) {
   ++step_;
+  success_steps_ += world.success();  // the steps since success, for finished()'s tail
   const Waypoint w = plan_.at(step_ / sim::kControlHz);
   const ik::Result r = settings_.park_viewpoint ? solver_.solve_gripper_arm(w.p_m, w.R_m, command_)
                                                 : solver_.solve(ik::LookAtTarget{w.p_m, w.R_m, w.p_v}, command_);
@@ -246,19 +248,20 @@ data::Episode record_episode(sim::World& world, Expert& expert, std::uint64_t se
     episode.image_width = world.settings().image_width;
     episode.image_height = world.settings().image_height;
   }
-  int success_steps = 0;
-  const int tail_steps = static_cast<int>(std::lround(expert.settings().tail_s * sim::kControlHz));
   while (world.step_count() < world.episode_limit() && !expert.finished(world)) {
     record_observation(world, episode);
     const Config action = expert.act(world);
     episode.actions.push_back(action);
     world.step(action);
-    if (world.success() && ++success_steps > tail_steps) break;
   }
   episode.success = world.success();
   return episode;
 }
 
-bool Expert::finished(const sim::World&) const { return step_ / sim::kControlHz > plan_.duration() + settings_.tail_s; }
+bool Expert::finished(const sim::World& world) const {
+  const int tail_steps = static_cast<int>(std::lround(settings_.tail_s * sim::kControlHz));
+  return step_ / sim::kControlHz > plan_.duration() + settings_.tail_s ||
+         success_steps_ + static_cast<int>(world.success()) > tail_steps;
+}
 
 }  // namespace lookat::expert

@@ -92,7 +92,8 @@ class Expert {
   void begin(const sim::World& world, std::uint64_t seed);
   /// \brief The commanded configuration for the next control step.
   Config act(const sim::World& world);
-  /// \brief The plan has run out (the episode should end).
+  /// \brief The demonstration should end: the plan has run out, or the task
+  /// has succeeded Settings::tail_s ago (the world as act() last saw it, stepped once).
   bool finished(const sim::World& world) const;
   int ik_failures() const { return ik_failures_; }
   const Settings& settings() const { return settings_; }
@@ -104,6 +105,7 @@ class Expert {
   Plan plan_;
   Config command_;
   int step_ = 0;
+  int success_steps_ = 0;  ///< act() calls that found the task done
   int ik_failures_ = 0;
 };
 

@@ -182,7 +182,6 @@ std::string to_string(const Device& d) {
   if (!d.cuda) return "cpu";
   return d.index < 0 ? "cuda" : "cuda:" + std::to_string(d.index);
 }
-ObsMode parse_obs_mode(const std::string& name) { return parse_choice<ObsMode>(name); }
 std::string describe(ObsMode mode) { return mode == ObsMode::privileged ? "privileged state" : to_string(mode); }
 
 std::vector<std::string> preset_names() {

@@ -29,7 +29,7 @@ std::string to_string(Inference inference);
 std::string to_string(const Device& device);
 /// \brief Parses a mode by name ("state" is read as privileged); throws
 /// std::invalid_argument naming the choices.
-ObsMode parse_obs_mode(const std::string& name);
+using observation::parse_obs_mode;
 /// \brief What a result's title says of its observation ("privileged state" for privileged).
 std::string describe(ObsMode mode);
 

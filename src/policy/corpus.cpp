@@ -1,7 +1,6 @@
 #include "policy/corpus.h"
 
 #include <cstring>
-#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>

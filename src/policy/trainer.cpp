@@ -121,11 +121,8 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
   torch::manual_seed(config.seed);  // the initial weights
   const Corpus corpus = load_corpus(o.data, space, config.obs, robot_model);
   const std::string robot_hash = data::robot_model_hash(robot_model);
-  if (!corpus.robot_model_hash.empty() && corpus.robot_model_hash != robot_hash) {
-    throw std::invalid_argument(o.data.string() + " was recorded with another robot (robot_model_hash " +
-                                corpus.robot_model_hash + ", this robot's is " + robot_hash +
-                                "); train on data of this robot, or with the robot it was recorded with");
-  }
+  data::require_same_robot(corpus.robot_model_hash, robot_model, o.data.string() + " was recorded with",
+                           "train on data of this robot, or with the robot it was recorded with");
   const data::Normalizer state_norm = data::Normalizer::fit(corpus.states), action_norm = data::Normalizer::fit(corpus.actions);
   const torch::Tensor states_n = normalized_rows(corpus.states, state_norm);
   const torch::Tensor actions_n = normalized_rows(corpus.actions, action_norm);

@@ -1,10 +1,10 @@
 // Python bindings of env/: a task as an environment, stepped with actions of a
 // state-action space (lookat.make_env wraps it in the Gymnasium API).
+// Observations are dicts in LeRobot's gym_aloha convention (python/observation.cpp).
 #include <pybind11/stl.h>
 
 #include <cmath>
 
-#include "env/env.h"
 #include "env/vector_env.h"
 #include "observation/mode.h"
 #include "python/bindings.h"
@@ -14,51 +14,10 @@ namespace {
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-struct EnvHandle {
-  std::shared_ptr<Robot> robot;  // the Env keeps a reference to its model
-  std::unique_ptr<env::Env> env;
-};
-
 struct VectorEnvHandle {
   std::shared_ptr<Robot> robot;
   std::unique_ptr<env::VectorEnv> env;
-  int image_size = 0;
 };
-
-env::EnvOptions env_options(const std::string& task, const std::string& space, const std::string& obs,
-                            const std::string& camera, int image_size, int frame_stride, int max_steps,
-                            std::shared_ptr<Robot>& robot);
-
-observation::ObsMode parse_obs(const std::string& name) {
-  for (const auto& [text, mode] : observation::kObsModeNames) {
-    if (name == text) return mode;
-  }
-  throw py::value_error("obs must be image, privileged or visible, got '" + name + "'");
-}
-
-py::array_t<std::uint8_t> image_array(const std::vector<std::uint8_t>& rgb, int height, int width) {
-  py::array_t<std::uint8_t> a({height, width, 3});
-  std::copy(rgb.begin(), rgb.end(), a.mutable_data());
-  return a;
-}
-
-// (observation dict, reward, terminated, truncated, info dict)
-py::tuple step_tuple(const EnvHandle& h, const env::EnvStep& s) {
-  py::dict obs;
-  obs["state"] = s.observation.state;
-  if (!s.observation.rgb.empty()) {
-    const int size = h.env->options().image_size;
-    obs["image"] = image_array(s.observation.rgb, size, size);
-  }
-  py::dict info;
-  info["is_success"] = s.success;
-  info["steps"] = s.steps;
-  info["ik_converged"] = s.ik_converged;
-  info["target_in_view"] = std::isnan(s.target_visible_fraction) ? py::object(py::none()) : py::bool_(s.target_in_view);
-  info["target_visible_fraction"] = s.target_visible_fraction;
-  return py::make_tuple(obs, s.reward, s.terminated, s.truncated, info);
-}
-
 
 env::EnvOptions env_options(const std::string& task, const std::string& space, const std::string& obs,
                             const std::string& camera, int image_size, int frame_stride, int max_steps,
@@ -68,7 +27,7 @@ env::EnvOptions env_options(const std::string& task, const std::string& space, c
   o.task = task;
   o.model = &robot->model;
   o.space = &spaces::by_name(space);
-  o.obs = parse_obs(obs);
+  o.obs = observation::parse_obs_mode(obs);
   o.camera = sim::parse_view(camera);
   o.image_size = image_size;
   o.frame_stride = frame_stride;
@@ -76,52 +35,91 @@ env::EnvOptions env_options(const std::string& task, const std::string& space, c
   return o;
 }
 
-// The answers of all environments as arrays with a leading axis of num_envs.
-py::tuple batched_tuple(const std::vector<env::EnvStep>& steps, int image_size) {
+
+// (observation, reward, terminated, truncated, info) of one environment, or of
+// several with a leading axis of num_envs.
+py::tuple answer(const std::vector<env::EnvStep>& steps, const env::EnvOptions& o, bool batched) {
   const long n = static_cast<long>(steps.size());
-  const long state_dim = steps.front().observation.state.size();
-  py::array_t<double> states({n, state_dim});
-  py::array_t<double> rewards(n), fractions(n);
-  py::array_t<bool> terminated(n), truncated(n), success(n), in_view(n), converged(n);
-  py::array_t<long> step_counts(n);
-  const bool images = !steps.front().observation.rgb.empty();
-  py::array_t<std::uint8_t> rgb = images ? py::array_t<std::uint8_t>({n, static_cast<long>(image_size),
-                                                                      static_cast<long>(image_size), 3L})
-                                         : py::array_t<std::uint8_t>();
-  for (long i = 0; i < n; ++i) {
-    const env::EnvStep& s = steps[static_cast<size_t>(i)];
-    std::copy(s.observation.state.data(), s.observation.state.data() + state_dim, states.mutable_data(i, 0));
-    if (images) std::copy(s.observation.rgb.begin(), s.observation.rgb.end(), rgb.mutable_data(i, 0, 0, 0));
-    rewards.mutable_at(i) = s.reward;
-    terminated.mutable_at(i) = s.terminated;
-    truncated.mutable_at(i) = s.truncated;
-    success.mutable_at(i) = s.success;
-    in_view.mutable_at(i) = s.target_in_view;
-    fractions.mutable_at(i) = s.target_visible_fraction;
-    converged.mutable_at(i) = s.ik_converged;
-    step_counts.mutable_at(i) = s.steps;
-  }
-  py::dict obs;
-  obs["state"] = states;
-  if (images) obs["image"] = rgb;
+  const auto at = [&steps](long i) -> const env::EnvStep& { return steps[static_cast<size_t>(i)]; };
+  std::vector<const observation::Observation*> observations;
+  for (const env::EnvStep& s : steps) observations.push_back(&s.observation);
+  const long extra_dim = steps.front().observation.state.size() - o.space->dim;
+  const py::dict obs = observation_dict(
+      observations, layout_of(*o.space, o.obs, o.camera, o.image_size, o.image_size, extra_dim), batched);
+  const auto flags = [&](auto field) {
+    return rows<bool>(n, {}, batched, [&](long i, bool* out) { *out = field(at(i)); });
+  };
+  const auto numbers = [&](auto field) {
+    return rows<double>(n, {}, batched, [&](long i, double* out) { *out = field(at(i)); });
+  };
   py::dict info;
-  info["is_success"] = success;
-  info["steps"] = step_counts;
-  info["ik_converged"] = converged;
-  info["target_in_view"] = in_view;
-  info["target_visible_fraction"] = fractions;
-  return py::make_tuple(obs, rewards, terminated, truncated, info);
+  info["qpos"] = rows<double>(n, {robot::kConfigDim}, batched, [&](long i, double* out) {
+    std::copy_n(at(i).qpos.data(), robot::kConfigDim, out);
+  });
+  if (batched) {
+    info["is_success"] = flags([](const env::EnvStep& s) { return s.success; });
+    info["steps"] = rows<long>(n, {}, true, [&](long i, long* out) { *out = at(i).steps; });
+    info["ik_converged"] = flags([](const env::EnvStep& s) { return s.ik_converged; });
+    info["target_in_view"] = flags([](const env::EnvStep& s) { return s.target_in_view; });
+    info["target_visible_fraction"] = numbers([](const env::EnvStep& s) { return s.target_visible_fraction; });
+    return py::make_tuple(obs, numbers([](const env::EnvStep& s) { return s.reward; }),
+                          flags([](const env::EnvStep& s) { return s.terminated; }),
+                          flags([](const env::EnvStep& s) { return s.truncated; }), info);
+  }
+  const env::EnvStep& s = steps.front();
+  info["is_success"] = s.success;
+  info["steps"] = s.steps;
+  info["ik_converged"] = s.ik_converged;
+  info["target_in_view"] = std::isnan(s.target_visible_fraction) ? py::object(py::none()) : py::bool_(s.target_in_view);
+  info["target_visible_fraction"] = s.target_visible_fraction;
+  return py::make_tuple(obs, s.reward, s.terminated, s.truncated, info);
+}
+
+py::tuple answer(const env::EnvStep& step, const env::EnvOptions& o) { return answer({step}, o, false); }
+
+py::array_t<std::uint8_t> image_array(const sim::Image& image) {
+  py::array_t<std::uint8_t> a({image.height, image.width, 3});
+  std::copy(image.rgb.begin(), image.rgb.end(), a.mutable_data());
+  return a;
+}
+
+// What both environments say of themselves.
+template <typename Class, typename EnvOf>
+void describe(Class& c, const EnvOf& env_of) {
+  using H = typename Class::type;
+  c.def_property_readonly("task", [env_of](const H& h) { return env_of(h).options().task; })
+      .def_property_readonly("space", [env_of](const H& h) { return std::string(env_of(h).options().space->name); },
+                             "The state-action space of the actions and of agent_pos (lookat.spaces).")
+      .def_property_readonly("obs", [env_of](const H& h) { return observation::name_of(env_of(h).options().obs); })
+      .def_property_readonly("camera", [env_of](const H& h) { return sim::view_name(env_of(h).options().camera); },
+                             "The camera the observations see through (a key of obs['pixels']).")
+      .def_property_readonly("image_size", [env_of](const H& h) { return env_of(h).options().image_size; })
+      .def_property_readonly("frame_stride", [env_of](const H& h) { return env_of(h).options().frame_stride; },
+                             "Control steps per action.")
+      .def_property_readonly("action_dim", [env_of](const H& h) { return env_of(h).action_dim(); })
+      .def_property_readonly("agent_dim", [env_of](const H& h) { return env_of(h).options().space->dim; })
+      .def_property_readonly("state_dim", [env_of](const H& h) { return env_of(h).state_dim(); },
+                             "agent_pos and environment_state (or visible) together, as lookat's policies see them.")
+      .def_property_readonly("state_labels", [env_of](const H& h) { return env_of(h).state_labels(); })
+      .def_property_readonly("max_steps", [env_of](const H& h) { return env_of(h).max_steps(); },
+                             "Control steps before an episode is truncated (max_steps, or the task's episode limit).")
+      .def_property_readonly("action_bounds", [env_of](const H& h) {
+             const spaces::Bounds b = env_of(h).action_bounds();
+             return py::make_tuple(b.lower, b.upper);
+           }, "(lower, upper): every reachable action lies within them.")
+      .def_property_readonly("control_hz", [](const H&) { return sim::kControlHz; });
 }
 
 }  // namespace
 
 void bind_env(py::module_& m) {
-  py::class_<EnvHandle>(m, "EnvCore", R"(A task as an environment (use lookat.make_env, which adds the Gymnasium API).
+  py::class_<EnvHandle> core(m, "EnvCore", R"(A task as an environment (use lookat.make_env, which adds the Gymnasium API).
 
-reset(seed) and step(action) return (observation, reward, terminated, truncated, info): observation is
-{"state": float64 (state_dim,), "image": uint8 (H, W, 3) in image mode}; info holds is_success, steps,
-ik_converged, target_in_view (None without a camera) and target_visible_fraction.)")
-      .def(py::init([](const std::string& task, const std::string& space, const std::string& obs,
+reset(seed) and step(action) return (observation, reward, terminated, truncated, info). observation:
+{"agent_pos": float64 (space dim,), "pixels": {camera: uint8 (H, W, 3)} in image mode,
+"environment_state": float64 in privileged mode, "visible": float64 in visible mode}. info: is_success,
+steps, ik_converged, target_in_view (None without a camera), target_visible_fraction, qpos (17).)");
+  core.def(py::init([](const std::string& task, const std::string& space, const std::string& obs,
                        const std::string& camera, int image_size, int frame_stride, int max_steps,
                        std::shared_ptr<Robot> robot) {
              const env::EnvOptions o = env_options(task, space, obs, camera, image_size, frame_stride, max_steps, robot);
@@ -136,7 +134,7 @@ ik_converged, target_in_view (None without a camera) and target_visible_fraction
                py::gil_scoped_release release;
                s = h.env->reset(seed);
              }
-             return step_tuple(h, s);
+             return answer(s, h.env->options());
            }, py::arg("seed"), "Starts the episode of this seed (the same seed, the same episode).")
       .def("step", [](EnvHandle& h, const Array& action) {
              const Eigen::VectorXd a = vector_from(action, h.env->action_dim(), "action");
@@ -145,61 +143,63 @@ ik_converged, target_in_view (None without a camera) and target_visible_fraction
                py::gil_scoped_release release;
                s = h.env->step(a);
              }
-             return step_tuple(h, s);
-           }, py::arg("action"), "One action in the space, reached over frame_stride control steps.")
+             return answer(s, h.env->options());
+           }, py::arg("action"), "One action in the space, reached through its IK over frame_stride control steps.")
+      .def("step_command", [](EnvHandle& h, const Array& command) {
+             const robot::Config c = config_from(command, "command");
+             env::EnvStep s;
+             {
+               py::gil_scoped_release release;
+               s = h.env->step_command(c);
+             }
+             return answer(s, h.env->options());
+           }, py::arg("command"), R"(One control step commanding a configuration (17 numbers, no IK), as lookat.Expert
+and teleoperation do; it goes on after success (a demonstration's tail) until max_steps.)")
       .def("render", [](EnvHandle& h, const std::string& camera, int width, int height) {
              sim::Image image;
              {
                py::gil_scoped_release release;
                image = h.env->render(sim::parse_view(camera), width, height);
              }
-             return image_array(image.rgb, image.height, image.width);
+             return image_array(image);
            }, py::arg("camera") = "static:overview", py::arg("width") = 256, py::arg("height") = 256,
            "An RGB picture (uint8, H x W x 3) from a camera of the scene.")
-      .def_property_readonly("action_dim", [](const EnvHandle& h) { return h.env->action_dim(); })
-      .def_property_readonly("state_dim", [](const EnvHandle& h) { return h.env->state_dim(); })
-      .def_property_readonly("state_labels", [](const EnvHandle& h) { return h.env->state_labels(); })
-      .def_property_readonly("max_steps", [](const EnvHandle& h) { return h.env->max_steps(); },
-                             "Control steps before an episode is truncated.")
-      .def_property_readonly("action_bounds", [](const EnvHandle& h) {
-             const spaces::Bounds b = h.env->action_bounds();
-             return py::make_tuple(b.lower, b.upper);
-           }, "(lower, upper): every reachable action lies within them.")
-      .def_property_readonly("image_size", [](const EnvHandle& h) { return h.env->options().image_size; })
-      .def_property_readonly("control_hz", [](const EnvHandle&) { return sim::kControlHz; })
       .def("__repr__", [](const EnvHandle& h) {
         const env::EnvOptions& o = h.env->options();
-        return "lookat.EnvCore(task='" + o.task + "', space='" + std::string(o.space->name) + "', camera='" +
-               sim::view_name(o.camera) + "', image_size=" + std::to_string(o.image_size) + ")";
+        return "lookat.EnvCore(task='" + o.task + "', space='" + std::string(o.space->name) + "', obs='" +
+               observation::name_of(o.obs) + "', camera='" + sim::view_name(o.camera) +
+               "', image_size=" + std::to_string(o.image_size) + ")";
       });
+  describe(core, [](const EnvHandle& h) -> const env::Env& { return *h.env; });
 
-  py::class_<VectorEnvHandle>(m, "VectorEnvCore", R"(num_envs environments of one task stepped together on worker
-threads (use lookat.make_vec_env). reset(seeds) and step(actions (num_envs, dim)) return arrays with a leading
-axis of num_envs; an environment whose episode ended is reset at the next step (its action ignored) with its
-seed + num_envs, and that step answers its new first observation.)")
-      .def(py::init([](const std::string& task, int num_envs, const std::string& space, const std::string& obs,
-                       const std::string& camera, int image_size, int frame_stride, int max_steps, int threads,
-                       std::shared_ptr<Robot> robot) {
-             const env::EnvOptions o = env_options(task, space, obs, camera, image_size, frame_stride, max_steps, robot);
-             return VectorEnvHandle{robot, std::make_unique<env::VectorEnv>(o, num_envs, threads), image_size};
-           }),
-           py::arg("task"), py::arg("num_envs"), py::arg("space") = "L_E", py::arg("obs") = "image",
-           py::arg("camera") = "ego", py::arg("image_size") = 96, py::arg("frame_stride") = 1, py::arg("max_steps") = 0,
-           py::arg("threads") = 0, py::arg("robot") = nullptr)
+  py::class_<VectorEnvHandle> vector(m, "VectorEnvCore", R"(num_envs environments of one task stepped together on
+worker threads (use lookat.make_vec_env). reset(seeds) and step(actions (num_envs, dim)) answer EnvCore's
+observation and info with a leading axis of num_envs; an environment whose episode ended is reset at the next
+step (its action ignored) with its seed + num_envs, and that step answers its new first observation.)");
+  vector.def(py::init([](const std::string& task, int num_envs, const std::string& space, const std::string& obs,
+                         const std::string& camera, int image_size, int frame_stride, int max_steps, int threads,
+                         std::shared_ptr<Robot> robot) {
+               const env::EnvOptions o = env_options(task, space, obs, camera, image_size, frame_stride, max_steps, robot);
+               return VectorEnvHandle{robot, std::make_unique<env::VectorEnv>(o, num_envs, threads)};
+             }),
+             py::arg("task"), py::arg("num_envs"), py::arg("space") = "L_E", py::arg("obs") = "image",
+             py::arg("camera") = "ego", py::arg("image_size") = 96, py::arg("frame_stride") = 1,
+             py::arg("max_steps") = 0, py::arg("threads") = 0, py::arg("robot") = nullptr)
       .def("reset", [](VectorEnvHandle& h, const std::vector<std::uint64_t>& seeds) {
              std::vector<env::EnvStep> steps;
              {
                py::gil_scoped_release release;
                steps = h.env->reset(seeds);
              }
-             return batched_tuple(steps, h.image_size);
+             return answer(steps, h.env->env(0).options(), true);
            }, py::arg("seeds"), "Resets environment i to seeds[i].")
-      .def("step", [](VectorEnvHandle& h, const py::array_t<double, py::array::c_style | py::array::forcecast>& actions) {
+      .def("step", [](VectorEnvHandle& h, const Array& actions) {
              const int n = h.env->num_envs(), dim = h.env->env(0).action_dim();
              if (actions.ndim() != 2 || actions.shape(0) != n || actions.shape(1) != dim) {
                throw py::value_error("actions must be a float64 array of shape (" + std::to_string(n) + ", " +
                                      std::to_string(dim) + ")");
              }
+             require_finite(Eigen::Map<const Eigen::VectorXd>(actions.data(), actions.size()), "actions");
              std::vector<Eigen::VectorXd> rows;
              for (int i = 0; i < n; ++i) rows.emplace_back(Eigen::Map<const Eigen::VectorXd>(actions.data(i, 0), dim));
              std::vector<env::EnvStep> steps;
@@ -207,20 +207,17 @@ seed + num_envs, and that step answers its new first observation.)")
                py::gil_scoped_release release;
                steps = h.env->step(rows);
              }
-             return batched_tuple(steps, h.image_size);
+             return answer(steps, h.env->env(0).options(), true);
            }, py::arg("actions"), "One action per environment, on the worker threads.")
       .def_property_readonly("num_envs", [](const VectorEnvHandle& h) { return h.env->num_envs(); })
       .def_property_readonly("seeds", [](const VectorEnvHandle& h) { return h.env->seeds(); },
                              "Each environment's current episode's seed.")
-      .def_property_readonly("action_dim", [](const VectorEnvHandle& h) { return h.env->env(0).action_dim(); })
-      .def_property_readonly("state_dim", [](const VectorEnvHandle& h) { return h.env->env(0).state_dim(); })
-      .def_property_readonly("action_bounds", [](const VectorEnvHandle& h) {
-             const spaces::Bounds b = h.env->env(0).action_bounds();
-             return py::make_tuple(b.lower, b.upper);
-           })
       .def("__repr__", [](const VectorEnvHandle& h) {
-        return "lookat.VectorEnvCore(num_envs=" + std::to_string(h.env->num_envs()) + ")";
+        const env::EnvOptions& o = h.env->env(0).options();
+        return "lookat.VectorEnvCore(task='" + o.task + "', num_envs=" + std::to_string(h.env->num_envs()) +
+               ", space='" + std::string(o.space->name) + "', obs='" + observation::name_of(o.obs) + "')";
       });
+  describe(vector, [](const VectorEnvHandle& h) -> const env::Env& { return h.env->env(0); });
 }
 
 }  // namespace lookat::python

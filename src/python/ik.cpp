@@ -46,6 +46,7 @@ geometry::Mat3 rotation_from(const Array& a, const char* what) {
   if (a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3) {
     throw py::value_error(std::string(what) + " must be a 3x3 rotation matrix (float64)");
   }
+  require_finite(Eigen::Map<const Eigen::VectorXd>(a.data(), 9), what);
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(a.data());
 }
 
@@ -57,6 +58,7 @@ struct Rows {
   const double* row(long i) const { return data + (broadcast ? 0 : i) * size; }
 };
 Rows rows_of(const Array& a, long size, int single_ndim, const char* what) {
+  require_finite(Eigen::Map<const Eigen::VectorXd>(a.data(), a.size()), what);
   if (a.ndim() == single_ndim && a.size() == size) return {a.data(), 1, size, true};
   if (a.ndim() == single_ndim + 1 && a.size() == a.shape(0) * size) return {a.data(), static_cast<long>(a.shape(0)), size, false};
   throw py::value_error(std::string(what) + " must hold " + std::to_string(size) + " numbers per target, as shape (N, ...) "

@@ -1,5 +1,5 @@
 // The Python module `lookat._lookat`: one binding file per module of the
-// library (robot, ik, spaces, env), registered here. Python users import `lookat`
+// library (robot, ik, spaces, observation, env, expert, data, policy, eval), registered here. Python users import `lookat`
 // (python/lookat/__init__.py), which re-exports these.
 #include <pybind11/pybind11.h>
 
@@ -12,4 +12,8 @@ PYBIND11_MODULE(_lookat, m) {
   lookat::python::bind_ik(m.def_submodule("ik", "End-Effector and Look-At IK (NLopt SLSQP, analytic gradients)."));
   lookat::python::bind_spaces(m.def_submodule("spaces", "The seven state-action spaces of the paper, and M_C, M_E."));
   lookat::python::bind_env(m);
+  lookat::python::bind_expert(m);
+  lookat::python::bind_data(m);
+  lookat::python::bind_policy(m);
+  lookat::python::bind_eval(m);
 }

@@ -2,6 +2,8 @@
 // TCP and camera mounts) and its forward kinematics with Jacobians.
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "python/bindings.h"
@@ -15,7 +17,24 @@ robot::Config config_from(const py::array_t<double, py::array::c_style | py::arr
     for (py::ssize_t i = 0; i < a.ndim(); ++i) shape << (i ? ", " : "") << a.shape(i);
     throw py::value_error(std::string(what) + " must be a float64 array of shape (17,), got shape (" + shape.str() + ")");
   }
-  return Eigen::Map<const robot::Config>(a.data());
+  const robot::Config c = Eigen::Map<const robot::Config>(a.data());
+  require_finite(c, what);
+  return c;
+}
+
+void require_exists(const std::string& path, const std::string& remedy) {
+  if (std::filesystem::exists(path)) return;
+  PyErr_SetString(PyExc_FileNotFoundError, (path + ": " + remedy).c_str());
+  throw py::error_already_set();
+}
+
+void require_finite(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) {
+      throw py::value_error(std::string(what) + " must be finite, got " + std::to_string(v[i]) + " at index " +
+                            std::to_string(i));
+    }
+  }
 }
 
 Eigen::VectorXd vector_from(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, long n,
@@ -24,7 +43,9 @@ Eigen::VectorXd vector_from(const py::array_t<double, py::array::c_style | py::a
     throw py::value_error(std::string(what) + " must be a float64 array of shape (" + std::to_string(n) + ",), got " +
                           std::to_string(a.ndim()) + " dimension(s) of size " + std::to_string(a.size()));
   }
-  return Eigen::Map<const Eigen::VectorXd>(a.data(), n);
+  Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(a.data(), n);
+  require_finite(v, what);
+  return v;
 }
 
 Eigen::Matrix4d transform(const geometry::Vec3& p, const geometry::Mat3& R) {

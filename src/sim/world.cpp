@@ -75,8 +75,16 @@ class Renderer {
   }
   ~Renderer() {
     const auto lock = lock_gl();
-    gl_->make_current();
-    mjr_freeContext(&context_);
+    // A context still current on another thread cannot be made current here
+    // (EGL refuses); its GL objects then go with the context, and a
+    // destructor must not throw.
+    bool current = true;
+    try {
+      gl_->make_current();
+    } catch (const std::exception&) {
+      current = false;
+    }
+    if (current) mjr_freeContext(&context_);
     mjv_freeScene(&scene_);
     gl_.reset();
   }

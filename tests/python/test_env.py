@@ -8,13 +8,15 @@ import lookat
 def test_reset_gives_the_observation_a_policy_sees():
     env = lookat.make_env("pick_place", space="L_E", obs="image", image_size=32)
     obs, info = env.reset(seed=3)
-    assert obs["state"].shape == (10,) and obs["state"].dtype == np.float64
-    assert obs["image"].shape == (32, 32, 3) and obs["image"].dtype == np.uint8
+    assert set(obs) == {"agent_pos", "pixels"}  # LeRobot's gym_aloha convention
+    assert obs["agent_pos"].shape == (10,) and obs["agent_pos"].dtype == np.float64
+    assert obs["pixels"]["ego"].shape == (32, 32, 3) and obs["pixels"]["ego"].dtype == np.uint8
     assert env.observation_space.contains(obs)
     assert info["is_success"] is False and info["steps"] == 0 and info["seed"] == 3
     assert isinstance(info["target_in_view"], bool)
+    np.testing.assert_allclose(obs["agent_pos"], lookat.spaces.encode("L_E", info["qpos"]), atol=1e-12)
     again, _ = lookat.make_env("pick_place", space="L_E", obs="image", image_size=32).reset(seed=3)
-    np.testing.assert_array_equal(again["image"], obs["image"])
+    np.testing.assert_array_equal(again["pixels"]["ego"], obs["pixels"]["ego"])
 
 
 def test_seeds_place_the_objects_and_follow_each_other():
@@ -22,17 +24,19 @@ def test_seeds_place_the_objects_and_follow_each_other():
     a, info_a = env.reset()
     b, info_b = env.reset()
     assert (info_a["seed"], info_b["seed"]) == (10, 11)
-    assert a["state"].shape == (env.core.state_dim,) and "image" not in a
-    assert not np.array_equal(a["state"][17:], b["state"][17:])  # the cube lies elsewhere
+    assert set(a) == {"agent_pos", "environment_state"}
+    assert a["agent_pos"].shape == (17,) and len(a["environment_state"]) == env.core.state_dim - 17
+    assert env.observation_space.contains(a)
+    assert not np.array_equal(a["environment_state"], b["environment_state"])  # the cube lies elsewhere
     assert info_a["target_in_view"] is None  # privileged: no camera
     c, _ = env.reset(seed=10)
-    np.testing.assert_array_equal(a["state"], c["state"])
+    np.testing.assert_array_equal(a["environment_state"], c["environment_state"])
 
 
 def test_holding_still_keeps_the_robot_and_truncates_at_max_steps():
     env = lookat.make_env("microwave", space="L_E", obs="privileged", max_steps=6, frame_stride=3)
     obs, _ = env.reset(seed=1)
-    hold = obs["state"][:10]  # where the robot starts, in L_E
+    hold = obs["agent_pos"]  # where the robot starts, in L_E
     assert env.action_space.contains(hold)
     obs1, reward, terminated, truncated, info = env.step(hold)
     assert info["steps"] == 3 and reward == 0.0 and not terminated and not truncated
@@ -40,7 +44,7 @@ def test_holding_still_keeps_the_robot_and_truncates_at_max_steps():
     assert truncated and not terminated and info["steps"] == 6
     # The gripper stays (the camera may turn to look at it: Look-At IK aims it anew).
     gripper = [0, 1, 2, 3, 4, 5, 9]
-    np.testing.assert_allclose(obs2["state"][gripper], hold[gripper], atol=5e-3)
+    np.testing.assert_allclose(obs2["agent_pos"][gripper], hold[gripper], atol=5e-3)
 
 
 def test_bad_actions_and_choices_are_named():
@@ -48,7 +52,7 @@ def test_bad_actions_and_choices_are_named():
     env.reset(seed=0)
     with pytest.raises(ValueError, match=r"action must be a float64 array of shape \(10,\)"):
         env.step(np.zeros(7))
-    with pytest.raises(ValueError, match="obs must be image, privileged or visible"):
+    with pytest.raises(ValueError, match="obs must be image or privileged or visible"):
         lookat.make_env("pick_place", obs="pixels")
     with pytest.raises(ValueError, match="ego"):
         lookat.make_env("pick_place", space="L_E", camera="static:overview")
@@ -70,13 +74,14 @@ def test_a_vector_env_steps_as_its_single_envs_do_on_any_number_of_threads():
     for threads in (1, 3):
         venv = lookat.make_vec_env("pick_place", 3, threads=threads, **kwargs)
         obs, info = venv.reset(seed=5)
-        assert obs["state"].shape == (3, 10) and obs["image"].shape == (3, 24, 24, 3)
+        assert obs["agent_pos"].shape == (3, 10) and obs["pixels"]["ego"].shape == (3, 24, 24, 3)
+        assert venv.observation_space.contains(obs)
         assert list(info["seed"]) == [5, 6, 7]
-        hold = obs["state"].copy()
-        history = [obs["image"].copy()]
+        hold = obs["agent_pos"].copy()
+        history = [obs["pixels"]["ego"]]
         for _ in range(3):  # the third step resets the truncated episodes
             obs, rewards, terminated, truncated, info = venv.step(hold)
-            history.append(obs["image"].copy())
+            history.append(obs["pixels"]["ego"])  # a new array each step: no copy needed
         runs.append((history, info))
     for a, b in zip(runs[0][0], runs[1][0]):
         np.testing.assert_array_equal(a, b)
@@ -84,6 +89,6 @@ def test_a_vector_env_steps_as_its_single_envs_do_on_any_number_of_threads():
     assert list(info["seed"]) == [8, 9, 10] and list(info["steps"]) == [0, 0, 0]  # new episodes: seed + num_envs
     single = lookat.make_env("pick_place", **kwargs)
     first, _ = single.reset(seed=6)
-    np.testing.assert_array_equal(runs[0][0][0][1], first["image"])
+    np.testing.assert_array_equal(runs[0][0][0][1], first["pixels"]["ego"])
     with pytest.raises(ValueError, match=r"shape \(3, 10\)"):
         lookat.make_vec_env("pick_place", 3, **kwargs).step(np.zeros((2, 10)))

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <future>
+#include <memory>
 #include <set>
+#include <thread>
 
 #include "ik/ik_solver.h"
 #include "robot/kinematics.h"
@@ -244,6 +247,28 @@ TEST(World, IsBuiltFromTheRobotItIsGiven) {
   long differing = 0;
   for (size_t i = 0; i < a.rgb.size(); ++i) differing += a.rgb[i] != b.rgb[i];
   EXPECT_GT(differing, static_cast<long>(a.rgb.size() / 10));  // ... another picture
+}
+
+// A world whose GL context is still current on the thread that rendered it
+// can be destroyed on another (EGL refuses to make it current there): no
+// throw from the destructor, and rendering goes on working.
+TEST(World, IsDestroyedOnAnotherThreadThanTheOneThatRendered) {
+  std::unique_ptr<World> world;
+  std::promise<void> rendered, may_exit;
+  std::thread renderer([&] {
+    world = std::make_unique<World>("pick_place", robot::default_model(), WorldSettings{32, 32, false});
+    world->reset(0);
+    world->render(View::ego);
+    rendered.set_value();
+    may_exit.get_future().wait();  // keeps its context current meanwhile
+  });
+  rendered.get_future().wait();
+  world.reset();
+  World here("pick_place", robot::default_model(), {32, 32, false});
+  here.reset(0);
+  EXPECT_GT(find_green(here.render(View::overview, 64, 48)).count, 0);
+  may_exit.set_value();
+  renderer.join();
 }
 
 }  // namespace

@@ -1,0 +1,121 @@
+"""Thin Python faces of the C++ expert, datasets, policies and evaluation
+(lookat.ExpertCore, DatasetCore, PolicyCore, evaluate_policy/evaluate_callable)."""
+
+from . import _lookat
+
+
+class Expert:
+    """lookat collect's scripted expert driving an environment (make_env's or an EnvCore).
+
+        expert = lookat.Expert(env)
+        obs, info = expert.reset(seed=7)        # resets env with the seed and plans its episode
+        while not expert.finished:
+            command = expert.act()              # configuration to command (17,), as collect records it
+            obs, reward, terminated, truncated, info = env.step_command(command)
+
+    info["qpos"] before each act() and the commands are collect's obs/qpos and actions for that seed.
+    """
+
+    def __init__(self, env, max_joint_speed=2.0, tail_s=0.1):
+        self.env = env
+        self.core = _lookat.ExpertCore(getattr(env, "core", env), max_joint_speed=max_joint_speed, tail_s=tail_s)
+
+    def reset(self, seed):
+        """Resets the environment with `seed` and plans its episode; returns reset's (obs, info)."""
+        if hasattr(self.env, "core"):
+            answer = self.env.reset(seed=seed)
+        else:  # an EnvCore answers (obs, reward, terminated, truncated, info)
+            obs, _, _, _, info = self.env.reset(int(seed))
+            answer = (obs, info)
+        self.core.begin(int(seed))
+        return answer
+
+    def act(self):
+        """The configuration (17,) to command for the next control step (env.step_command)."""
+        return self.core.act()
+
+    @property
+    def finished(self):
+        return self.core.finished
+
+    def __repr__(self):
+        return f"Expert({self.env!r})"
+
+
+class Dataset:
+    """The episodes of a lookat dataset (lookat collect, teleop, eval --save-rollouts) as numpy arrays.
+
+    len(ds), ds[i] (an episode dict: seed, success, qpos, actions, object, visible, images, chunks),
+    ds.episode(i, images=False), and the file's task, camera, image_size, control_hz and labels.
+    """
+
+    def __init__(self, path):
+        self.path = str(path)
+        self.core = _lookat.DatasetCore(self.path)
+
+    def __len__(self):
+        return len(self.core)
+
+    def __getitem__(self, i):
+        if i < 0:
+            i += len(self)
+        return self.core.episode(i)
+
+    def __iter__(self):
+        return (self.core.episode(i) for i in range(len(self)))
+
+    def episode(self, i, images=True):
+        """Episode i as a dict of arrays; images=False skips decoding the images (faster)."""
+        return self.core.episode(i, images=images)
+
+    def __getattr__(self, name):  # task, camera, image_size, control_hz, object_labels, env_args, ...
+        if name == "core":
+            raise AttributeError(name)
+        return getattr(self.core, name)
+
+    def __repr__(self):
+        return f"Dataset({self.path!r}, task={self.core.task!r}, episodes={len(self)})"
+
+
+class Policy:
+    """A trained lookat policy: Policy.load(run_dir or exported folder).predict(history)."""
+
+    def __init__(self, core):
+        self.core = core
+
+    @classmethod
+    def load(cls, path, checkpoint="latest"):
+        """A run directory of lookat train (its EMA weights at `checkpoint`) or a policy of lookat export."""
+        return cls(_lookat.PolicyCore(str(path), checkpoint=str(checkpoint)))
+
+    def predict(self, history, noise_seeds=None):
+        """history: the last n_obs_steps observations, oldest first -> (n_action_steps, dim) actions
+        (or (N, n_action_steps, dim) for a vector environment's observations)."""
+        return self.core.predict(list(history), None if noise_seeds is None else [int(s) for s in noise_seeds])
+
+    def __getattr__(self, name):  # task, space, obs, camera, n_obs_steps, n_action_steps, frame_stride, ...
+        if name == "core":
+            raise AttributeError(name)
+        return getattr(self.core, name)
+
+    def __repr__(self):
+        return repr(self.core).replace("lookat.PolicyCore", "lookat.Policy")
+
+
+def evaluate(policy, seeds, task=None, space=None, workers=1, viewpoint="follow", robot=None, **observing):
+    """Closed-loop rollouts on `seeds`, reporting what lookat eval reports (success_rate, success_ci95,
+    duration_mean_steps, visible_fraction, ...) and `rollouts`: seed, success, steps, ik_failures, target_in_view.
+
+    policy: a loaded Policy (the code path of lookat eval: the same outcome and steps per seed), or any
+    callable history -> actions (k, dim) in `space`, given task, space and how it observes
+    (obs="image", camera="ego", image_size=96, n_obs_steps=2, frame_stride=1)."""
+    seeds = [int(s) for s in seeds]
+    core = policy.core if isinstance(policy, Policy) else policy
+    if isinstance(core, _lookat.PolicyCore):
+        if observing or (task not in (None, core.task)) or (space not in (None, core.space)):
+            raise ValueError("a loaded policy brings its own task, space and observation settings")
+        return _lookat.evaluate_policy(core, seeds, workers=workers, viewpoint=viewpoint, robot=robot)
+    if not callable(policy) or task is None or space is None:
+        raise ValueError("policy must be a lookat.Policy, or a callable with task= and space= given")
+    return _lookat.evaluate_callable(policy, task, space, seeds, workers=workers, viewpoint=viewpoint, robot=robot,
+                                     **observing)

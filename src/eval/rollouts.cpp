@@ -1,0 +1,248 @@
+// Closed-loop rollouts of an actor on worker threads (rollouts.h).
+#include "eval/rollouts.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <set>
+#include <thread>
+
+#include "data/provenance.h"
+#include "env/action.h"
+#include "ik/ik_solver.h"
+#include "policy/clock.h"
+#include "policy/policy.h"
+
+namespace lookat::eval {
+
+std::pair<double, double> wilson_interval(int k, int n, double z) {
+  if (n <= 0) return {0.0, 1.0};
+  const double p = static_cast<double>(k) / n, z2 = z * z;
+  const double denominator = 1.0 + z2 / n;
+  const double centre = (p + z2 / (2.0 * n)) / denominator;
+  const double half = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / denominator;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+Actor actor_of(policy::Policy& net, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
+               const std::string& name) {
+  data::require_same_robot(net.robot_model_hash(), model, name + " was trained for",
+                           "evaluate it with the robot it was trained for, or train it again on this one");
+  const std::set<std::uint64_t> evaluated(seeds.begin(), seeds.end());
+  for (std::uint64_t seed : net.train_seeds()) {
+    if (evaluated.count(seed)) {
+      throw std::invalid_argument("seed " + std::to_string(seed) + " was used to collect the training data; choose "
+                                  "evaluation seeds held out from them (lookat eval --seed)");
+    }
+  }
+  Actor a;
+  a.task = net.task();
+  a.space = &net.space();
+  a.obs = net.config().obs;
+  a.camera = sim::parse_view(net.camera());  // the policy's: ego, or a fixed-camera baseline's
+  if (observation::uses_image(a.obs)) {
+    a.image_width = net.image_width();
+    a.image_height = net.image_height();
+  }
+  a.n_obs_steps = net.config().n_obs_steps;
+  a.frame_stride = net.config().frame_stride;
+  a.act = [&net](const std::vector<observation::Observation>& history, std::uint64_t noise_seed) {
+    return net.act({history}, {noise_seed})[0];
+  };
+  a.on_worker_start = [] { policy::set_thread_count(1); };
+  return a;
+}
+
+namespace {
+
+// A rollout's record keeps each chunk as the actor answered it.
+void keep_chunk(data::PredictedChunks& kept, const spaces::Space& space, long step,
+                const std::vector<Eigen::VectorXd>& chunk) {
+  if (kept.empty()) {
+    kept.space = std::string(space.name);
+    kept.horizon = static_cast<int>(chunk.size());
+    kept.dim = chunk.empty() ? 0 : static_cast<int>(chunk.front().size());
+  }
+  kept.steps.push_back(step);
+  for (const Eigen::VectorXd& action : chunk) kept.actions.insert(kept.actions.end(), action.begin(), action.end());
+}
+
+// The actor's clock: PolicyClock over the settings an actor has.
+policy::PolicyClock clock_of(const Actor& actor) {
+  policy::PolicyConfig config;
+  config.n_obs_steps = actor.n_obs_steps;
+  config.frame_stride = actor.frame_stride;
+  return policy::PolicyClock(config);
+}
+
+// One rollout in closed loop: observe every `stride` control steps (every
+// step into the video), ask the actor when its actions have run out, reach
+// each action over `stride` steps. Returns nothing when stopped.
+std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& model, sim::World& world,
+                                   ik::Solver& solver, std::uint64_t seed, const Viewpoint& viewpoint,
+                                   Recording& recording, const std::function<bool()>& stop) {
+  // The control step from which the viewpoint arm holds its pose.
+  const long hold_from = viewpoint.hold ? std::lround(viewpoint.hold_after_s * sim::kControlHz)
+                                        : std::numeric_limits<long>::max();
+  const spaces::Space& space = *actor.space;
+  const observation::ObsMode mode = actor.obs;
+  const bool image_mode = observation::uses_image(mode);
+  const bool sees_through_camera = observation::through_camera(mode);
+  sim::Mp4Writer* video = recording.video.get();
+  data::Episode* record = recording.keep_episode ? &recording.episode : nullptr;
+  const policy::PolicyClock clock = clock_of(actor);
+  Rollout rollout{seed, false, 0, 0};
+  std::vector<double> target_fractions;  // at each policy frame
+  policy::ObservationHistory<observation::Observation> history(clock);
+  std::deque<Eigen::VectorXd> queued;  // actions of the current answer still to execute
+  std::deque<robot::Config> commands;  // control steps of the current action still to send
+  world.reset(seed);
+  const auto observe = [&] {
+    const bool policy_frame = clock.is_policy_frame(rollout.steps);
+    if (!policy_frame && !video) return;
+    // One render of the actor's camera serves the actor and the video.
+    sim::Image seen;
+    if ((image_mode && policy_frame) || video) seen = world.render(actor.camera);
+    if (video) video->add(sim::video_frame(seen, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
+    if (!policy_frame) return;
+    // Only where the actor sees through the camera: privileged rollouts render nothing (and need no GL).
+    if (sees_through_camera) target_fractions.push_back(world.target_visible_fraction(actor.camera));
+    const std::vector<double> objects = world.object_state();
+    const std::vector<double> visible =
+        observation::uses_visible(mode) ? world.visible_state(actor.camera) : std::vector<double>();
+    const std::span<const std::uint8_t> image =
+        image_mode ? std::span<const std::uint8_t>(seen.rgb) : std::span<const std::uint8_t>();
+    history.push(observation::observe(mode, space, model, {world.configuration(), objects, image, visible}));
+  };
+  observe();
+  for (int chunk = 0;;) {
+    if (stop()) return std::nullopt;
+    if (queued.empty() && commands.empty()) {
+      const std::uint64_t noise_seed = seed * 1000003ULL + static_cast<std::uint64_t>(chunk++);
+      const std::vector<Eigen::VectorXd> actions = actor.act(history.frames(), noise_seed);
+      if (actions.empty()) throw std::runtime_error("the actor answered no actions");
+      for (const Eigen::VectorXd& a : actions) {
+        if (a.size() != space.dim) {
+          throw std::invalid_argument("the actor's actions must have " + std::to_string(space.dim) + " numbers (space " +
+                                      std::string(space.name) + "), got " + std::to_string(a.size()));
+        }
+      }
+      queued.assign(actions.begin(), actions.end());
+      if (record) keep_chunk(record->chunks, space, rollout.steps, actions);
+    }
+    if (commands.empty()) {
+      const env::Move m =
+          env::plan_move(space, solver, queued.front(), world.command(), clock.stride(), rollout.steps >= hold_from);
+      queued.pop_front();
+      rollout.ik_failures += !m.converged;
+      commands.assign(m.commands.begin(), m.commands.end());
+    }
+    if (record) {
+      record->qpos.push_back(world.configuration());
+      record->object.push_back(world.object_state());
+      record->actions.push_back(commands.front());
+    }
+    world.step(commands.front());
+    commands.pop_front();
+    ++rollout.steps;
+    if (world.success() || rollout.steps >= world.episode_limit()) {
+      rollout.success = world.success();
+      if (sees_through_camera) rollout.target_in_view = sim::summarise_target_in_view(target_fractions).in_view_share();
+      return rollout;
+    }
+    observe();
+  }
+}
+
+}  // namespace
+
+bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
+                  int workers, const Viewpoint& viewpoint, const std::function<Recording(std::uint64_t)>& recording,
+                  const std::function<void(const Rollout&, Recording&)>& finished, const std::function<bool()>& stop) {
+  if (actor.space == nullptr || !actor.act) throw std::invalid_argument("an actor needs a space and an act function");
+  if (workers <= 0) throw std::invalid_argument("workers must be at least 1");
+  if (actor.n_obs_steps < 1 || actor.frame_stride < 1) {
+    throw std::invalid_argument("an actor's n_obs_steps and frame_stride must be at least 1");
+  }
+  observation::check_camera(actor.obs, *actor.space, sim::view_name(actor.camera));
+  std::vector<std::uint64_t> pending(seeds.rbegin(), seeds.rend());  // pop_back gives them in order
+  sim::WorldSettings settings;
+  if (observation::uses_image(actor.obs)) settings = {actor.image_width, actor.image_height, false};
+
+  std::mutex mutex;  // guards pending, finished, failure
+  std::exception_ptr failure;
+  std::atomic<bool> stopped = false, failed = false;  // read by every worker at each step, without the lock
+  const auto work = [&] {
+    try {
+      if (actor.on_worker_start) actor.on_worker_start();
+      sim::World world(actor.task, model, settings);
+      ik::Solver solver(model);
+      for (;;) {
+        std::uint64_t seed = 0;
+        {
+          const std::lock_guard lock(mutex);
+          if (pending.empty() || failed || stopped) return;
+          seed = pending.back();
+          pending.pop_back();
+        }
+        Recording record = recording ? recording(seed) : Recording{};
+        const auto stop_now = [&] { return stopped || failed || stop(); };
+        const std::optional<Rollout> r = run_rollout(actor, model, world, solver, seed, viewpoint, record, stop_now);
+        if (!r) {
+          stopped = true;
+          return;
+        }
+        if (record.video) record.video->finish();
+        const std::lock_guard lock(mutex);
+        finished(*r, record);
+      }
+    } catch (...) {
+      const std::lock_guard lock(mutex);
+      if (!failure) failure = std::current_exception();
+      failed = true;
+    }
+  };
+  {
+    std::vector<std::jthread> threads;
+    for (int i = 1; i < std::min<int>(workers, static_cast<int>(pending.size())); ++i) threads.emplace_back(work);
+    work();
+  }
+  if (failure) std::rethrow_exception(failure);
+  return !stopped;
+}
+
+Outcome outcome_of(const std::vector<Rollout>& rollouts) {
+  Outcome s;
+  int early_successes = 0, measured = 0;
+  double sum = 0, sum_sq = 0, in_view = 0;
+  for (const Rollout& r : rollouts) {
+    if (std::isfinite(r.target_in_view)) {
+      ++measured;
+      in_view += r.target_in_view;
+    }
+    if (r.success) {
+      ++s.successes;
+      early_successes += r.steps <= kPaperEpisodeLimit;
+      sum += r.steps;
+      sum_sq += static_cast<double>(r.steps) * r.steps;
+    }
+  }
+  s.episodes = static_cast<int>(rollouts.size());
+  if (s.episodes == 0) return s;
+  s.success_rate = static_cast<double>(s.successes) / s.episodes;
+  s.success_ci95 = wilson_interval(s.successes, s.episodes);
+  s.success_rate_paper_limit = static_cast<double>(early_successes) / s.episodes;
+  if (measured) s.visible_fraction = in_view / measured;
+  if (s.successes > 0) {
+    s.duration_mean_steps = sum / s.successes;
+    s.duration_std_steps = std::sqrt(std::max(0.0, sum_sq / s.successes - s.duration_mean_steps * s.duration_mean_steps));
+  }
+  return s;
+}
+
+}  // namespace lookat::eval

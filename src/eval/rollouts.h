@@ -1,0 +1,110 @@
+// Closed-loop rollouts, the loop of lookat eval, for any actor: a trained
+// policy (actor_of) or any function from an observation history to actions
+// (the Python module's evaluate). Each rollout keeps the actor's last
+// n_obs_steps observations (one every frame_stride control steps), asks for
+// actions when the last ones have run out, and executes each through its
+// space's inverse (identity, EE IK or Look-At IK, warm-started from the
+// current command) over frame_stride control steps, until success or the
+// episode limit. Rollouts run on worker threads, each with its own world and
+// solver; a rollout's world and all its actor's noise come from its seed, so
+// the results do not depend on the number of workers.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "data/episode.h"
+#include "eval/viewpoint.h"
+#include "observation/observation.h"
+#include "robot/robot_model.h"
+#include "sim/media.h"
+#include "sim/world.h"
+#include "spaces/spaces.h"
+
+namespace lookat::policy {
+class Policy;
+}
+
+namespace lookat::eval {
+
+/// The episode limit of the paper's release, in control steps: its durations
+/// come from episodes of at most this many steps (ours run to the task's
+/// limit), so each evaluation also counts the successes within it.
+constexpr int kPaperEpisodeLimit = 500;
+
+/// What acts in a rollout: how it observes and what it answers.
+struct Actor {
+  std::string task;
+  const spaces::Space* space = nullptr;  ///< required: its actions' and its state's space
+  observation::ObsMode obs = observation::ObsMode::image;
+  sim::View camera = sim::View::ego;  ///< the camera it sees through (image and visible modes)
+  int image_width = 96, image_height = 96;
+  int n_obs_steps = 2;   ///< observations it is shown
+  int frame_stride = 1;  ///< control steps between them, and per action
+  /// One rollout's last n_obs_steps observations (oldest first; the first
+  /// stands in for frames before the episode) -> the actions to execute next,
+  /// in the space. noise_seed: what this answer's randomness comes from.
+  std::function<std::vector<Eigen::VectorXd>(const std::vector<observation::Observation>& history,
+                                             std::uint64_t noise_seed)>
+      act;
+  /// Called once on each worker thread before its first rollout.
+  std::function<void()> on_worker_start;
+};
+
+/// \brief A trained policy (named `name` in messages) as an actor for these
+/// seeds, one libtorch thread per worker; it keeps a reference to `net`.
+/// Throws std::invalid_argument when the policy was trained for another robot
+/// or a seed is one of its training demonstrations'.
+Actor actor_of(policy::Policy& net, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
+               const std::string& name);
+
+struct Rollout {
+  std::uint64_t seed = 0;
+  bool success = false;
+  int steps = 0;
+  int ik_failures = 0;
+  /// Policy frames at which the actor's camera had the task's target in view
+  /// (sim::kTargetInViewFraction), over all its policy frames; NaN where no
+  /// camera is seen through (and in rows written before it was measured).
+  double target_in_view = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// What a rollout may write besides its result.
+struct Recording {
+  std::unique_ptr<sim::Mp4Writer> video;  ///< every control step: the actor's camera beside the overview
+  bool keep_episode = false;              ///< fill `episode` with states, commands and the predicted chunks
+  data::Episode episode;
+};
+
+/// \brief Runs a rollout per seed on `workers` threads. `recording(seed)`, when
+/// given, says what a rollout records; `finished(rollout, recording)` is
+/// called after each, one at a time (under a lock), in the order they end.
+/// Stops at the next control step when `stop` returns true (returning false)
+/// or when a rollout throws (rethrown here).
+bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
+                  int workers, const Viewpoint& viewpoint, const std::function<Recording(std::uint64_t)>& recording,
+                  const std::function<void(const Rollout&, Recording&)>& finished, const std::function<bool()>& stop);
+
+/// \brief Wilson score interval for k successes in n trials (z = 1.96: 95 %).
+std::pair<double, double> wilson_interval(int successes, int trials, double z = 1.96);
+
+/// What the rollouts of an evaluation come to.
+struct Outcome {
+  int episodes = 0;
+  double success_rate = 0;
+  std::pair<double, double> success_ci95;
+  double success_rate_paper_limit = 0;  ///< successes within kPaperEpisodeLimit steps, over all rollouts
+  int successes = 0;
+  double duration_mean_steps = 0, duration_std_steps = 0;  ///< successful rollouts only (0 without any)
+  double visible_fraction = std::numeric_limits<double>::quiet_NaN();  ///< mean target_in_view, NaN if none measured
+};
+
+/// \brief Success, its interval, durations and target in view of rollouts.
+Outcome outcome_of(const std::vector<Rollout>& rollouts);
+
+}  // namespace lookat::eval

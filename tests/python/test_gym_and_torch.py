@@ -1,0 +1,32 @@
+"""lookat.gym.register against a stand-in gymnasium, and torch imported before or after lookat."""
+import os
+import subprocess
+import sys
+import types
+
+import pytest
+
+import lookat
+
+
+def test_register_names_every_task_and_space_with_make_env():
+    calls = []
+    standin = types.SimpleNamespace(register=lambda **kwargs: calls.append(kwargs))
+    ids = lookat.gym.register(standin)
+    assert len(ids) == len(calls) == 3 * len(lookat.spaces.names())
+    assert "lookat/PickPlace-L_E-v0" in ids and "lookat/OccludedPick-C-v0" in ids
+    entry = calls[ids.index("lookat/Microwave-L_AA-v0")]
+    assert entry["kwargs"] == {"task": "microwave", "space": "L_AA"}
+    module, name = entry["entry_point"].split(":")
+    maker = getattr(__import__(module, fromlist=[name]), name)
+    env = maker(**entry["kwargs"], obs="privileged")
+    assert env.core.task == "microwave" and env.core.space == "L_AA"
+
+
+@pytest.mark.parametrize("order", ["import torch, lookat", "import lookat, torch"])
+def test_torch_and_lookat_import_together(order):
+    pytest.importorskip("torch")
+    code = f"{order}; import numpy as np; t = torch.ones(3) * 2; print(float(t.sum()), lookat.Robot().home.shape)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=os.environ)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split()[0] == "6.0"
