@@ -2,6 +2,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "data/cpu.h"
 #include "policy/diffusion.h"
 #include "policy/policy.h"
 
@@ -15,6 +16,30 @@ Shapes shapes_for(const PolicyConfig& c, int state_dim, int action_dim, int imag
   Shapes s{state_dim, action_dim, 0, 0};
   if (c.obs == ObsMode::image) s.image_height = s.image_width = image_size;
   return s;
+}
+
+// The machine's rates for the kernels a training step is made of, at the
+// threads configured: an fp32 GEMM (OpenBLAS through libtorch) and a 3x3
+// convolution forward (oneDNN), in GFLOP/s.
+double measured_gemm_gflops() {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor a = torch::rand({1024, 1024}), b = torch::rand({1024, 1024});
+  (void)torch::mm(a, b);
+  const int repeats = 10;
+  const auto t0 = Clock::now();
+  for (int i = 0; i < repeats; ++i) (void)torch::mm(a, b);
+  return repeats * 2.0 * 1024 * 1024 * 1024 / (ms_since(t0) * 1e6);
+}
+
+double measured_conv2d_gflops() {
+  torch::NoGradGuard no_grad;
+  torch::nn::Conv2d conv(torch::nn::Conv2dOptions(64, 64, 3).padding(1).bias(false));
+  const torch::Tensor x = torch::rand({32, 64, 42, 42});
+  (void)conv(x);
+  const int repeats = 5;
+  const auto t0 = Clock::now();
+  for (int i = 0; i < repeats; ++i) (void)conv(x);
+  return repeats * 2.0 * 32 * 64 * 42 * 42 * 64 * 9 / (ms_since(t0) * 1e6);
 }
 
 }  // namespace
@@ -56,11 +81,53 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   const int steps = 20;
   auto t0 = Clock::now();
   for (int i = 0; i < steps; ++i) train_step();
+  const double step_ms = ms_since(t0) / steps;
+  // The same step in its parts, each timed on its own. The U-Net's backward
+  // stops at the condition (a leaf of its own), whose gradient the encoder's
+  // backward then takes: the gradients of the whole step, in two pieces.
   BenchResult r;
+  const auto part = [&r](const char* name, Clock::time_point since) {
+    for (auto& [n, ms] : r.step_parts_ms) {
+      if (n == name) return void(ms += ms_since(since));
+    }
+    r.step_parts_ms.emplace_back(name, ms_since(since));
+  };
+  for (int i = 0; i < steps; ++i) {
+    auto t = Clock::now();
+    std::vector<std::uint64_t> keys(batch);
+    for (auto& k : keys) k = next_key++;
+    const TrainingDraws draws = draw_training(c, shapes, keys);
+    part("draws", t);
+    t = Clock::now();
+    optimizer.zero_grad();
+    const torch::Tensor cond = model->condition(images, states, draws.crop_offsets);
+    part("encoder_forward", t);
+    t = Clock::now();
+    const torch::Tensor cond_leaf = cond.detach().requires_grad_(cond.requires_grad());
+    const torch::Tensor loss = model->denoising_loss(cond_leaf, actions, draws);
+    part("unet_forward", t);
+    t = Clock::now();
+    loss.backward();
+    part("unet_backward", t);
+    t = Clock::now();
+    if (cond.requires_grad()) cond.backward(cond_leaf.grad());
+    part("encoder_backward", t);
+    t = Clock::now();
+    optimizer.step();
+    part("optimizer", t);
+    t = Clock::now();
+    averager.update(++step);
+    (void)loss.item<double>();
+    part("ema", t);
+  }
+  for (auto& [name, ms] : r.step_parts_ms) ms /= steps;
+  r.step_ms = step_ms;
+  r.gemm_gflops = measured_gemm_gflops();
+  r.conv2d_gflops = measured_conv2d_gflops();
   r.preset = preset_name;
   r.obs = to_string(c.obs);
   r.params = count_parameters(*model);
-  r.train_samples_per_s = steps * batch / (ms_since(t0) / 1000.0);
+  r.train_samples_per_s = batch / (step_ms / 1000.0);
   r.batch = batch;
   r.threads = c.threads;
   r.image_size = shapes.image_height;
@@ -82,7 +149,17 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
 }
 
 std::string to_json(const BenchResult& r) {
+  const auto round2 = [](double v) { return std::round(v * 100) / 100; };
+  nlohmann::json parts = nlohmann::json::object();
+  for (const auto& [name, ms] : r.step_parts_ms) parts[name] = round2(ms);
+  const data::CpuDescription& cpu = data::this_cpu();
   return nlohmann::json{{"preset", r.preset},
+                        {"step_ms", round2(r.step_ms)},
+                        {"step_parts_ms", parts},
+                        {"precision", r.precision},
+                        {"cpu", {{"model", cpu.model}, {"cores", cpu.cores}, {"features", cpu.features}}},
+                        {"machine_gflops", {{"gemm_fp32_1024", std::round(r.gemm_gflops)},
+                                            {"conv2d_fp32_3x3_64ch", std::round(r.conv2d_gflops)}}},
                         {"obs", r.obs},
                         {"params", r.params},
                         {"train_samples_per_s", std::round(r.train_samples_per_s * 10) / 10},

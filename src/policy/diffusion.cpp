@@ -71,8 +71,12 @@ torch::Tensor DiffusionPolicyImpl::condition(const torch::Tensor& images, const 
 
 torch::Tensor DiffusionPolicyImpl::loss(const torch::Tensor& images, const torch::Tensor& states,
                                         const torch::Tensor& actions, const TrainingDraws& draws) {
+  return denoising_loss(condition(images, states, draws.crop_offsets), actions, draws);
+}
+
+torch::Tensor DiffusionPolicyImpl::denoising_loss(const torch::Tensor& cond, const torch::Tensor& actions,
+                                                  const TrainingDraws& draws) {
   const int64_t B = actions.size(0);
-  const torch::Tensor cond = condition(images, states, draws.crop_offsets);
   const torch::Tensor clean = actions.to(device);
   const torch::Tensor noise = draws.noise.to(device);
   const torch::Tensor steps = draws.timesteps.to(device);

@@ -36,6 +36,8 @@ struct DiffusionPolicyImpl : torch::nn::Module {
   /// Mean squared error of the predicted noise; actions (B, horizon, action_dim), normalised.
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& states, const torch::Tensor& actions,
                      const TrainingDraws& draws);
+  /// The U-Net's part of loss(): loss = denoising_loss(condition(...), actions, draws).
+  torch::Tensor denoising_loss(const torch::Tensor& cond, const torch::Tensor& actions, const TrainingDraws& draws);
   /// Denoises a chunk (B, horizon, action_dim) from Gaussian noise. With one
   /// generator per batch row, all its noise (the start, and DDPM's at each
   /// step) comes from that row's generator; else from the global one.

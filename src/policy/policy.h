@@ -24,6 +24,12 @@ struct BenchResult {
   int threads = 0;
   int image_size = 0;            ///< 0 without images
   std::string device = "cpu";
+  double step_ms = 0;  ///< one training step, end to end
+  /// The step's parts, each timed on its own (ms): draws, encoder_forward,
+  /// unet_forward, unet_backward, encoder_backward, optimizer, ema.
+  std::vector<std::pair<std::string, double>> step_parts_ms;
+  std::string precision = "fp32";
+  double gemm_gflops = 0, conv2d_gflops = 0;  ///< the machine's measured kernel rates at these threads
 };
 
 /// \brief Trains and samples on synthetic data of the right shapes: robot state

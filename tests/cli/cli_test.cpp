@@ -244,6 +244,32 @@ TEST(Cli, MjcfNeverOverwritesWithoutForce) {
   fs::remove_all(dir);
 }
 
+// bench policy says where a training step goes: its parts, timed one by one,
+// add up to about the whole step, beside the CPU and its measured kernel rates.
+TEST(Cli, BenchPolicyBreaksTheTrainingStepDown) {
+  const Invocation r = lookat("bench policy --preset tiny --obs image --batch 8 --image 32 --json threads=1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["threads"], 1);
+  EXPECT_EQ(j["precision"], "fp32");
+  EXPECT_FALSE(j["cpu"]["model"].get<std::string>().empty());
+  EXPECT_TRUE(j["cpu"]["features"].is_array());
+  EXPECT_GT(j["machine_gflops"]["gemm_fp32_1024"].get<double>(), 0.0);
+  EXPECT_GT(j["machine_gflops"]["conv2d_fp32_3x3_64ch"].get<double>(), 0.0);
+  double sum = 0;
+  for (const char* part : {"draws", "encoder_forward", "unet_forward", "unet_backward", "encoder_backward", "optimizer",
+                           "ema"}) {
+    ASSERT_TRUE(j["step_parts_ms"].contains(part)) << part;
+    EXPECT_GE(j["step_parts_ms"][part].get<double>(), 0.0) << part;
+    sum += j["step_parts_ms"][part].get<double>();
+  }
+  const double step = j["step_ms"].get<double>();
+  EXPECT_GT(j["step_parts_ms"]["unet_backward"].get<double>(), 0.0);
+  EXPECT_GT(j["step_parts_ms"]["encoder_forward"].get<double>(), 0.0);  // --obs image: an encoder to time
+  EXPECT_NEAR(sum, step, 0.5 * step) << r.out;
+  EXPECT_NEAR(j["train_samples_per_s"].get<double>(), 8 / (step / 1000), 0.01 * 8 / (step / 1000) + 0.1);
+}
+
 TEST(Cli, BenchIkPrintsJsonPerRun) {
   const Invocation r = lookat("bench ik --json --steps 50 --targets 10");
   ASSERT_EQ(r.exit_code, 0) << r.err;
