@@ -92,3 +92,18 @@ def test_a_vector_env_steps_as_its_single_envs_do_on_any_number_of_threads():
     np.testing.assert_array_equal(runs[0][0][0][1], first["pixels"]["ego"])
     with pytest.raises(ValueError, match=r"shape \(3, 10\)"):
         lookat.make_vec_env("pick_place", 3, **kwargs).step(np.zeros((2, 10)))
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: lookat.make_env("pick_place", space="X"), "unknown space 'X'; choose one of C, E_E"),
+    (lambda: lookat.make_env("pick_place", camera="nose"), "unknown camera 'nose'; choose one of ego"),
+    (lambda: lookat.make_env("cook"), "unknown task 'cook'; choose one of pick_place"),
+    (lambda: lookat.make_env("pick_place", image_size=3), r"image_size must be within \[8, 1024\]"),
+    (lambda: lookat.Robot().fk(np.full(17, np.nan)), "q must be finite, got nan at index 0"),
+    (lambda: lookat.spaces.encode("L_E", np.zeros(5)), r"q must be a float64 array of shape \(17,\)"),
+    (lambda: lookat.make_vec_env("microwave", 2, obs="privileged").step(np.full((2, 10), np.inf)),
+     "actions must be finite"),
+])
+def test_bad_input_raises_a_value_error_that_names_it(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
