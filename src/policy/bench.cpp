@@ -122,6 +122,7 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   }
   for (auto& [name, ms] : r.step_parts_ms) ms /= steps;
   r.step_ms = step_ms;
+  r.precision = to_string(resolved_precision(c));
   r.gemm_gflops = measured_gemm_gflops();
   r.conv2d_gflops = measured_conv2d_gflops();
   r.preset = preset_name;

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <variant>
 
+#include "data/cpu.h"
 #include "policy/yaml_settings.h"
 #include "policy/presets.h"  // generated: kPresets {name, yaml}
 
@@ -28,6 +29,12 @@ template <>
 struct Choices<Encoder> {
   static constexpr const char* key = "encoder";
   static constexpr std::pair<const char*, Encoder> list[] = {{"small", Encoder::small}, {"flat", Encoder::flat}, {"resnet18", Encoder::resnet18}};
+};
+template <>
+struct Choices<Precision> {
+  static constexpr const char* key = "precision";
+  static constexpr std::pair<const char*, Precision> list[] = {
+      {"fp32", Precision::fp32}, {"bf16", Precision::bf16}, {"auto", Precision::automatic}};
 };
 template <>
 struct Choices<Inference> {
@@ -77,7 +84,7 @@ T parse_text(const std::string& text) {
 
 using Member = std::variant<int PolicyConfig::*, double PolicyConfig::*, bool PolicyConfig::*,
                             std::vector<int> PolicyConfig::*, ObsMode PolicyConfig::*, Encoder PolicyConfig::*,
-                            Inference PolicyConfig::*, Device PolicyConfig::*>;
+                            Inference PolicyConfig::*, Device PolicyConfig::*, Precision PolicyConfig::*>;
 
 struct Key {
   const char* name;
@@ -115,6 +122,7 @@ const std::vector<Key>& keys() {
       {"seed", &PolicyConfig::seed},
       {"device", &PolicyConfig::device},
       {"threads", &PolicyConfig::threads},
+      {"precision", &PolicyConfig::precision},
   };
   return table;
 }
@@ -178,6 +186,13 @@ void require(bool ok, const std::string& message) {
 std::string to_string(ObsMode mode) { return name_of(mode); }
 std::string to_string(Encoder encoder) { return name_of(encoder); }
 std::string to_string(Inference inference) { return name_of(inference); }
+std::string to_string(Precision precision) { return name_of(precision); }
+
+Precision resolved_precision(const PolicyConfig& c) {
+  if (c.precision != Precision::automatic) return c.precision;
+  if (c.device.cuda) return Precision::fp32;
+  return data::cpu_has("avx512_bf16") || data::cpu_has("amx_bf16") ? Precision::bf16 : Precision::fp32;
+}
 std::string to_string(const Device& d) {
   if (!d.cuda) return "cpu";
   return d.index < 0 ? "cuda" : "cuda:" + std::to_string(d.index);
@@ -225,6 +240,7 @@ void apply_override(PolicyConfig& config, const std::string& assignment) {
 
 void validate(const PolicyConfig& c) {
   require(c.n_obs_steps >= 1, "n_obs_steps must be at least 1");
+  require(!(c.precision == Precision::bf16 && c.device.cuda), "precision bf16 is the CPU's; use fp32 or auto on CUDA");
   require(!c.down_dims.empty(), "down_dims must not be empty");
   require(c.n_groups >= 1, "n_groups must be at least 1");  // before it divides, below
   for (int d : c.down_dims) require(d > 0 && d % c.n_groups == 0, "each of down_dims must be a positive multiple of n_groups");

@@ -16,6 +16,10 @@ using observation::ObsMode;
 using observation::through_camera;
 enum class Encoder { small, flat, resnet18 };
 enum class Inference { ddim, ddpm };
+/// The arithmetic of the image encoder's convolutions on the CPU: fp32, bf16
+/// (libtorch's CPU autocast: oneDNN's bf16 kernels, fast where the CPU has
+/// AVX512_BF16 or AMX), or automatic: bf16 where the CPU has them, else fp32.
+enum class Precision { fp32, bf16, automatic };
 /// "cpu", "cuda" (the current CUDA device) or "cuda:N".
 struct Device {
   bool cuda = false;
@@ -26,6 +30,7 @@ struct Device {
 std::string to_string(ObsMode mode);
 std::string to_string(Encoder encoder);
 std::string to_string(Inference inference);
+std::string to_string(Precision precision);
 std::string to_string(const Device& device);
 /// \brief Parses a mode by name ("state" is read as privileged); throws
 /// std::invalid_argument naming the choices.
@@ -67,7 +72,12 @@ struct PolicyConfig {
   int seed = 0;
   Device device;
   int threads = 2;
+  Precision precision = Precision::fp32;
 };
+
+/// \brief What a configuration's precision comes to on this machine: fp32 or
+/// bf16 (automatic: bf16 on a CPU with AVX512_BF16 or AMX-BF16; a CUDA device: fp32).
+Precision resolved_precision(const PolicyConfig& config);
 
 /// \brief Names of the embedded presets: cpu, paper, tiny.
 std::vector<std::string> preset_names();

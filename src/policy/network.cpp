@@ -1,5 +1,7 @@
 #include "policy/network.h"
 
+#include <ATen/autocast_mode.h>
+
 #include <cmath>
 
 namespace lookat::policy {
@@ -146,7 +148,8 @@ constexpr int kSmallKeypoints = 64;
 
 }  // namespace
 
-ImageEncoderImpl::ImageEncoderImpl(const PolicyConfig& c, int height, int width) {
+ImageEncoderImpl::ImageEncoderImpl(const PolicyConfig& c, int height, int width)
+    : bf16(resolved_precision(c) == Precision::bf16 && c.encoder != Encoder::resnet18 && !c.device.cuda) {
   if (c.encoder == Encoder::resnet18) {
     body = register_module("body", resnet18_group_norm());
     feature_dim = 512;
@@ -163,8 +166,42 @@ ImageEncoderImpl::ImageEncoderImpl(const PolicyConfig& c, int height, int width)
   head = register_module("head", nn::Linear(inputs, c.image_feature_dim));
 }
 
+namespace {
+
+// libtorch's CPU autocast to bf16 while it lives (thread-local, as Python's torch.autocast).
+class CpuAutocast {
+ public:
+  explicit CpuAutocast(bool on) : on_(on) {
+    if (!on_) return;
+    was_enabled_ = at::autocast::is_cpu_enabled();
+    was_dtype_ = at::autocast::get_autocast_cpu_dtype();
+    at::autocast::set_cpu_enabled(true);
+    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+    at::autocast::increment_nesting();
+  }
+  ~CpuAutocast() {
+    if (!on_) return;
+    if (at::autocast::decrement_nesting() == 0) at::autocast::clear_cache();
+    at::autocast::set_cpu_enabled(was_enabled_);
+    at::autocast::set_autocast_cpu_dtype(was_dtype_);
+  }
+  CpuAutocast(const CpuAutocast&) = delete;
+  CpuAutocast& operator=(const CpuAutocast&) = delete;
+
+ private:
+  bool on_, was_enabled_ = false;
+  at::ScalarType was_dtype_ = at::kBFloat16;
+};
+
+}  // namespace
+
 torch::Tensor ImageEncoderImpl::forward(const torch::Tensor& images) {
-  torch::Tensor features = body->forward(images);
+  torch::Tensor features;
+  {
+    const CpuAutocast autocast(bf16 && images.device().is_cpu());
+    features = body->forward(images);
+  }
+  features = features.to(torch::kFloat);
   features = keypoints ? spatial_softmax(features) : features.flatten(1);
   return head ? head(features) : features;
 }

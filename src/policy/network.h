@@ -68,6 +68,10 @@ struct ImageEncoderImpl : torch::nn::Module {
   torch::nn::Sequential body{nullptr};
   torch::nn::Linear head{nullptr};
   bool keypoints = false;  ///< spatial softmax after the body
+  /// The body's convolutions in bf16 (CPU autocast; resolved_precision), the
+  /// head in fp32. Only the small and flat bodies (convolutions and ReLUs):
+  /// libtorch 1.13's CPU autocast cannot mix GroupNorm (resnet18) with bf16.
+  bool bf16 = false;
 };
 TORCH_MODULE(ImageEncoder);
 

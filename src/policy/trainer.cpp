@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "data/atomic_file.h"
+#include "data/cpu.h"
 #include "data/fnv1a.h"
 #include "data/json_file.h"
 #include "data/kill_point.h"
@@ -168,6 +169,8 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                                 {"fingerprint_version", kFingerprintVersion},
                                 {"robot_model_hash", robot_hash},
                                 {"obs", to_string(config.obs)},
+                                {"precision", to_string(resolved_precision(config))},
+                                {"cpu", {{"model", data::this_cpu().model}, {"features", data::this_cpu().features}}},
                                 {"camera", corpus.camera},
                                 {"state_dim", shapes.state_dim},
                                 {"action_dim", shapes.action_dim},

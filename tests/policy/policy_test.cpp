@@ -12,6 +12,7 @@
 #include <numbers>
 #include <nlohmann/json.hpp>
 
+#include "data/cpu.h"
 #include "data/dataset.h"
 #include "data/json_file.h"
 #include "policy/batches.h"
@@ -123,6 +124,47 @@ TEST(Diffusion, OutputShapesForEveryPreset) {
       EXPECT_EQ(chunk.sizes(), (std::vector<int64_t>{2, c.horizon, 10})) << name << " " << to_string(obs);
     }
   }
+}
+
+// precision: bf16 runs the image encoder's convolutions in bf16 (CPU
+// autocast) and keeps the loss to float tolerance of fp32's on the same batch
+// and weights; auto picks bf16 only where the CPU has bf16 instructions.
+TEST(Diffusion, Bf16EncoderKeepsTheLossOfFp32) {
+  PolicyConfig c = load_config("cpu");
+  c.threads = 1;
+  const Shapes shapes{12, 10, 48, 48};
+  c.precision = Precision::fp32;
+  torch::manual_seed(3);
+  DiffusionPolicy fp32(c, shapes);
+  c.precision = Precision::bf16;
+  torch::manual_seed(3);
+  DiffusionPolicy bf16(c, shapes);
+  ASSERT_FALSE(fp32->encoder->bf16);
+  ASSERT_TRUE(bf16->encoder->bf16);
+  torch::manual_seed(4);
+  const torch::Tensor images = torch::randint(0, 256, {4, c.n_obs_steps, 48, 48, 3}, torch::kUInt8);
+  const torch::Tensor states = torch::randn({4, c.n_obs_steps, 12});
+  const torch::Tensor actions = torch::randn({4, c.horizon, 10}).clamp(-1, 1);
+  const TrainingDraws draws = draw_training(c, shapes, {1, 2, 3, 4});
+  const torch::Tensor a = fp32->loss(images, states, actions, draws), b = bf16->loss(images, states, actions, draws);
+  EXPECT_EQ(b.scalar_type(), torch::kFloat);
+  EXPECT_NEAR(b.item<double>(), a.item<double>(), 0.02 * a.item<double>());
+  // bf16 is really in effect: the features differ, a little.
+  const torch::Tensor fa = fp32->condition(images, states, draws.crop_offsets);
+  const torch::Tensor fb = bf16->condition(images, states, draws.crop_offsets);
+  const double rel = ((fa - fb).abs().max() / fa.abs().max()).item<double>();
+  EXPECT_GT(rel, 0.0);
+  EXPECT_LT(rel, 0.05);
+  a.backward();
+  b.backward();
+  const torch::Tensor ga = fp32->encoder->head->weight.grad(), gb = bf16->encoder->head->weight.grad();
+  EXPECT_GT(torch::cosine_similarity(ga.flatten(), gb.flatten(), 0).item<double>(), 0.98);
+  c.precision = Precision::automatic;
+  const bool bf16_cpu = data::cpu_has("avx512_bf16") || data::cpu_has("amx_bf16");
+  EXPECT_EQ(resolved_precision(c), bf16_cpu ? Precision::bf16 : Precision::fp32);
+  apply_override(c, "precision=fp32");
+  EXPECT_EQ(c.precision, Precision::fp32);
+  EXPECT_THROW(apply_override(c, "precision=half"), std::invalid_argument);
 }
 
 TEST(Diffusion, ASamplesDrawsDependOnItsKeyAloneNotOnItsBatch) {
