@@ -165,7 +165,8 @@ set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
 lookat_embed_yaml(study ${LOOKAT_STUDY_HEADER} lookat::study kStudyConfigs)
 add_library(lookat_study src/study/config.cpp src/study/child_process.cpp src/study/stage_lock.cpp src/study/layout.cpp
   src/study/cost_model.cpp src/study/progress.cpp src/study/run_outputs.cpp src/study/worker_pool.cpp src/study/runner.cpp
-  src/study/stages.cpp src/study/export.cpp src/study/gather.cpp src/study/slurm.cpp ${LOOKAT_STUDY_HEADER})
+  src/study/stages.cpp src/study/export.cpp src/study/gather.cpp src/study/slurm.cpp src/study/binary.cpp
+  ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_viewpoint lookat_expert lookat_data
   lookat_sim lookat_spaces lookat_observation yaml-cpp nlohmann_json::nlohmann_json)

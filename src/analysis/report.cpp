@@ -198,7 +198,8 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
   }
   const nlohmann::ordered_json summary = {
       {"config", report.config_json.empty() ? nlohmann::ordered_json::object() : nlohmann::ordered_json::parse(report.config_json)},
-      {"cells", cells}};
+      {"cells", cells},
+      {"provenance", report.provenance}};
   data::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n", /*force=*/true);
 }
 
@@ -456,6 +457,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     total += seconds;
   }
   md << "| sum over the stages (cells in parallel overlap) | " << fixed(total, 1) << " |\n\n";
+  if (!report.provenance.empty()) md << "## Binary\n\n" << report.provenance << "\n\n";
   md << "## Configuration\n\nReproduce with `" << report.rerun << "`.\n\n```yaml\n" << report.config_yaml << "```\n";
   const fs::path path = dir / "REPORT.md";
   data::write_file_atomically(path, md.str(), /*force=*/true);

@@ -61,6 +61,7 @@ struct StudyReport {
   std::string config_yaml;
   std::string config_json;       ///< the same configuration as a JSON object
   std::string rerun;             ///< the command that reproduces the study
+  std::string provenance;        ///< which binary on which CPU produced the stages (study/binary.h)
 };
 
 /// \brief The paper's success rate for a simulated task and space (its Table I:

@@ -27,6 +27,7 @@ struct StudyArgs {
   std::vector<std::string> overrides;
   int workers = 0;  // 0: the config's
   bool force = false;
+  bool allow_binary_change = false;
   int cell = -1;    // --cell
   int threads = 0;  // --threads; 0: SLURM_CPUS_PER_TASK, else every core
   bool report = false, slurm = false;
@@ -42,6 +43,7 @@ study::StudyOptions study_options(const StudyArgs& a) {
   if (a.workers > 0) o.config.workers = a.workers;
   o.out = a.out;
   o.force = a.force;
+  o.allow_binary_change = a.allow_binary_change;
   if ((a.cell >= 0) + a.report + a.slurm > 1) throw std::invalid_argument("choose one of --cell, --report and --slurm");
   const study::SlurmOptions& so = a.slurm_options;
   if (!a.slurm && (!so.partition.empty() || !so.time_limit.empty() || so.max_parallel != 0 || so.gpus_per_cell != 0 ||
@@ -202,6 +204,9 @@ int evaluate_shipped(const ShippedArgs& a, const std::filesystem::path& out) {
 void add_common(CLI::App* cmd, StudyArgs& a) {
   cmd->add_option("--workers", a.workers, "cells (task x space) trained and evaluated at once (default: the config's)");
   cmd->add_flag("--force", a.force, "start again over a study made with another configuration");
+  cmd->add_flag("--allow-binary-change", a.allow_binary_change,
+                "resume with another lookat binary, or on a CPU with other features, than the study's frozen one "
+                "(bin/lookat); the report marks the stages made so");
   cmd->add_option("overrides", a.overrides, "study settings as key=value, e.g. rollouts=20 spaces=[L_E,C]");
 }
 

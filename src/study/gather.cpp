@@ -8,6 +8,7 @@
 #include "analysis/frequency.h"
 #include "data/json_file.h"
 #include "spaces/spaces.h"
+#include "study/binary.h"
 #include "study/run_outputs.h"
 #include "study/runner.h"
 
@@ -111,6 +112,7 @@ analysis::StudyReport StudyRunner::gather() const {
   r.config_json = to_json(c_);
   r.obs = policy::to_string(policy_.obs);
   r.rerun = "lookat study --config " + (o_.out / "study.yaml").string() + " --out " + o_.out.string();
+  r.provenance = provenance_summary(o_.out);
   if (evals_done < evals_total) {
     r.status = "Partial report: " + std::to_string(evals_done) + " of " + std::to_string(evals_total) +
                " evaluations done; Table I lists the cells that reached their last epoch. The study is running, "

@@ -27,6 +27,12 @@ void StudyProgress::load_timings() {
   if (fs::exists(timings_file_)) timings_ = data::read_json_file<nlohmann::ordered_json>(timings_file_, kTimingsRemedy);
 }
 
+void StudyProgress::stamp_stages(fs::path file, nlohmann::ordered_json stamp) {
+  const std::lock_guard lock(mutex_);
+  stamps_file_ = std::move(file);
+  stamp_ = std::move(stamp);
+}
+
 void StudyProgress::event(const std::string& message, const std::string& running_stage, double running_work) {
   const std::lock_guard lock(mutex_);
   if (!running_stage.empty()) running_[running_stage] = running_work;
@@ -98,6 +104,12 @@ void StudyProgress::record_timing(const std::string& stage, double seconds) {
   }
   timings_[stage] = seconds;
   data::write_file_atomically(timings_file_, timings_.dump(2) + "\n", true);
+  if (!stamps_file_.empty()) {
+    nlohmann::ordered_json stamps = nlohmann::ordered_json::object();
+    if (fs::exists(stamps_file_)) stamps = data::read_json_file<nlohmann::ordered_json>(stamps_file_, kTimingsRemedy);
+    stamps[stage] = stamp_;
+    data::write_file_atomically(stamps_file_, stamps.dump(2) + "\n", true);
+  }
 }
 
 }  // namespace lookat::study

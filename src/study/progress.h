@@ -33,6 +33,9 @@ class StudyProgress {
 
   /// \brief Reads the timings an earlier run of the study recorded.
   void load_timings();
+  /// \brief From now on, each computed stage is also recorded in `file`
+  /// (stages.json) as stage -> `stamp` (what made it: the binary's identity).
+  void stamp_stages(std::filesystem::path file, nlohmann::ordered_json stamp);
   /// \brief Tells the front end; with `running_stage`, also the work that
   /// stage has done so far (cells in parallel each count theirs).
   void event(const std::string& message, const std::string& running_stage = "", double running_work = 0);
@@ -52,7 +55,8 @@ class StudyProgress {
  private:
   void record_timing(const std::string& stage, double seconds);  // callers hold mutex_
 
-  std::filesystem::path timings_file_, lock_file_;
+  std::filesystem::path timings_file_, lock_file_, stamps_file_;
+  nlohmann::ordered_json stamp_;
   std::function<void(const StudyEvent&)> on_event_;
   std::function<Totals()> totals_;
   mutable std::mutex mutex_;

@@ -14,6 +14,7 @@
 #include "policy/config.h"
 #include "robot/mjcf.h"
 #include "spaces/spaces.h"
+#include "study/binary.h"
 #include "study/child_process.h"
 #include "study/run_outputs.h"
 #include "study/worker_pool.h"
@@ -159,7 +160,7 @@ void StudyRunner::prepare() {
       throw std::runtime_error(o_.out.string() + " holds a study with another configuration (see its study.yaml); "
                                "use the same config to resume it, another --out, or --force to start it again");
     }
-    for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "REPORT.md"}) fs::remove_all(o_.out / owned);
+    for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "stages.json", "bin", "REPORT.md"}) fs::remove_all(o_.out / owned);
     for (const auto& t : c_.tasks) fs::remove(o_.out / ("success_" + t + ".png"));
   }
   for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
@@ -169,7 +170,15 @@ void StudyRunner::prepare() {
   // other parts run it would race); a whole study freezes its own.
   const fs::path frozen = o_.out / "bin" / "lookat";
   const bool part_of_many = o_.part == StudyPart::cell || o_.part == StudyPart::report;
-  program_ = part_of_many && fs::exists(frozen) ? frozen : freeze_program(o_.program, frozen);
+  if (part_of_many && fs::exists(frozen)) {
+    program_ = frozen;
+    progress_.stamp_stages(o_.out / "stages.json", identify(frozen).to_json());  // this host's CPU
+  } else {
+    const std::string resume = "study --config " + (o_.out / "study.yaml").string() + " --out " + o_.out.string();
+    const auto [copy, identity] = freeze_binary(o_.program, o_.out / "bin", o_.allow_binary_change, resume);
+    program_ = copy;
+    progress_.stamp_stages(o_.out / "stages.json", identity.to_json());
+  }
 }
 
 void StudyRunner::run_all() {

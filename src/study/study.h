@@ -46,6 +46,9 @@ struct StudyOptions {
   const robot::RobotModel* model = nullptr;  ///< required: the robot of every cell (the children run the default one)
   std::filesystem::path program = "/proc/self/exe";  ///< the lookat binary the children run
   bool force = false;  ///< start again over an existing study with another configuration
+  /// Go on with another binary, or on a CPU with other features, than the
+  /// study's frozen one (study/binary.h); the report marks the stages it makes.
+  bool allow_binary_change = false;
   StudyPart part = StudyPart::all;
   int cell = -1;       ///< with StudyPart::cell: its index in the config's cell list
   int threads = 0;     ///< with StudyPart::cell: libtorch threads (0: every core)

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <nlohmann/json.hpp>
 #include <fstream>
 #include <stdexcept>
 
+#include "study/binary.h"
 #include "study/cost_model.h"
 #include "study/layout.h"
 #include "study/progress.h"
@@ -151,6 +153,55 @@ TEST(WorkerPool, RunsEveryItemAndStopsAtTheFirstFailureOrInterruption) {
                }),
                Interrupted);
   EXPECT_EQ(ran, 3);
+}
+
+
+// One binary per study: frozen at the start; a resume by another binary (or
+// on a CPU with other features) is refused unless allowed, and the report
+// then names the stages that binary made.
+TEST(StudyBinary, IsFrozenOnceAndAnotherIsRefusedUnlessAllowed) {
+  TempDir dir;
+  const fs::path program = dir / "lookat-a", other = dir / "lookat-b", bin = dir / "study" / "bin";
+  std::ofstream(program) << "binary A";
+  std::ofstream(other) << "binary B";
+  const auto [copy, first] = freeze_binary(program, bin, false, "study --out x");
+  EXPECT_EQ(copy, bin / "lookat");
+  EXPECT_EQ(identify(copy).hash, identify(program).hash);
+  EXPECT_EQ(freeze_binary(program, bin, false, "study --out x").second, first);  // the same: resumed as it is
+  EXPECT_EQ(freeze_binary(copy, bin, false, "study --out x").second, first);     // run from the frozen copy
+  try {
+    freeze_binary(other, bin, false, "study --out x");
+    FAIL() << "another binary was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("another lookat binary"), std::string::npos) << what;
+    EXPECT_NE(what.find((bin / "lookat").string() + " study --out x"), std::string::npos) << what;
+    EXPECT_NE(what.find("--allow-binary-change"), std::string::npos) << what;
+  }
+  EXPECT_EQ(identify(bin / "lookat").hash, first.hash);  // the refused binary replaced nothing
+  const auto [copy2, second] = freeze_binary(other, bin, true, "study --out x");
+  EXPECT_NE(second.hash, first.hash);
+  EXPECT_EQ(identify(copy2).hash, second.hash);
+  ASSERT_EQ(frozen_binaries(bin).size(), 2u);
+  EXPECT_EQ(frozen_binaries(bin).front(), first);
+  BinaryIdentity elsewhere = first;
+  elsewhere.cpu_features.push_back("amx_bf16");
+  EXPECT_NE(difference(first, elsewhere).find("a CPU with other features"), std::string::npos);
+  elsewhere = first;
+  elsewhere.cpu_model = "another model";
+  EXPECT_EQ(difference(first, elsewhere), "");  // the features decide, not the name
+
+  // The report's paragraph: the stage made by the second binary is named.
+  const fs::path out = dir / "study";
+  std::ofstream(out / "stages.json") << nlohmann::json{{"collect pick_place", first.to_json()},
+                                                       {"train pick_place L_E", second.to_json()}}.dump();
+  std::ofstream(out / "timings.json") << R"({"collect pick_place": 3, "train pick_place L_E": 9, "eval old": 1})";
+  const std::string text = provenance_summary(out);
+  EXPECT_NE(text.find("hash " + first.hash), std::string::npos) << text;
+  EXPECT_NE(text.find("1 stages were made otherwise"), std::string::npos) << text;
+  EXPECT_NE(text.find("- train pick_place L_E: commit"), std::string::npos) << text;
+  EXPECT_EQ(text.find("- collect pick_place"), std::string::npos) << text;
+  EXPECT_NE(text.find("1 stages were made before binaries were recorded: eval old."), std::string::npos) << text;
 }
 
 }  // namespace
