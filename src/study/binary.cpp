@@ -70,16 +70,16 @@ std::string difference(const BinaryIdentity& frozen, const BinaryIdentity& now) 
   return "";
 }
 
-std::vector<BinaryIdentity> frozen_binaries(const fs::path& dir) {
+std::vector<BinaryIdentity> frozen_binaries(const fs::path& out) {
   std::vector<BinaryIdentity> ids;
-  if (!fs::exists(dir / kIdentityFile)) return ids;
-  const auto j = data::read_json_file<nlohmann::json>(dir / kIdentityFile, "start the study again with --force");
+  if (!fs::exists(out / kIdentityFile)) return ids;
+  const auto j = data::read_json_file<nlohmann::json>(out / kIdentityFile, "start the study again with --force");
   for (const auto& h : j.at("history")) ids.push_back(BinaryIdentity::from_json(h));
   return ids;
 }
 
 std::string provenance_summary(const fs::path& out) {
-  const std::vector<BinaryIdentity> ids = frozen_binaries(out / "bin");
+  const std::vector<BinaryIdentity> ids = frozen_binaries(out);
   if (ids.empty()) return "";
   const auto describe = [](const BinaryIdentity& id) {
     std::string features;
@@ -88,7 +88,7 @@ std::string provenance_summary(const fs::path& out) {
            (features.empty() ? std::string("no AVX2") : features) + ")";
   };
   const BinaryIdentity& first = ids.front();
-  std::string text = "The study's binary, frozen in bin/lookat: " + describe(first) + ".";
+  std::string text = "The study's binary (binary.json; its copy: bin/lookat): " + describe(first) + ".";
   const auto read = [&out](const char* name) {
     return fs::exists(out / name) ? data::read_json_file<nlohmann::ordered_json>(out / name, "delete it")
                                   : nlohmann::ordered_json::object();
@@ -115,26 +115,31 @@ std::string provenance_summary(const fs::path& out) {
   return text;
 }
 
-std::pair<fs::path, BinaryIdentity> freeze_binary(const fs::path& program, const fs::path& dir, bool allow_change,
+std::pair<fs::path, BinaryIdentity> freeze_binary(const fs::path& program, const fs::path& out, bool allow_change,
                                                   const std::string& resume_command) {
-  const fs::path copy = dir / "lookat";
-  std::vector<BinaryIdentity> ids = frozen_binaries(dir);
-  BinaryIdentity now = identify(program);
-  if (ids.empty() || !fs::exists(copy)) {  // a new study (or one from before binary.json)
+  const fs::path copy = out / "bin" / "lookat";
+  std::vector<BinaryIdentity> ids = frozen_binaries(out);
+  const BinaryIdentity now = identify(program);
+  if (ids.empty()) {  // a new study (or one from before binary.json)
     freeze_program(program, copy);
-    write_identities(dir, {now});
+    write_identities(out, {now});
     return {copy, now};
   }
   const std::string why = difference(ids.back(), now);
-  if (why.empty()) return {copy, ids.back()};
+  if (why.empty()) {
+    if (!fs::exists(copy)) freeze_program(program, copy);  // a fresh clone of a committed study, the same binary
+    return {copy, ids.back()};
+  }
   if (!allow_change) {
-    throw std::runtime_error("this study is run by " + why + "; resume it with its frozen binary (" + copy.string() +
-                             " " + resume_command + ") on a CPU with the same features, or pass "
-                             "--allow-binary-change to go on with this one (the report then marks the stages it makes)");
+    const std::string with = fs::exists(copy) ? "its frozen binary (" + copy.string() + " " + resume_command + ")"
+                                              : "a build of commit " + ids.back().commit + " (its frozen copy is not here)";
+    throw std::runtime_error("this study is run by " + why + "; resume it with " + with +
+                             " on a CPU with the same features, or pass --allow-binary-change to go on with this one "
+                             "(the report then marks the stages it makes)");
   }
   freeze_program(program, copy);
   ids.push_back(now);
-  write_identities(dir, ids);
+  write_identities(out, ids);
   return {copy, now};
 }
 

@@ -1,6 +1,7 @@
 // One binary per study: the lookat binary a study starts with is frozen in
-// its folder (bin/lookat) with its identity (bin/binary.json: commit, a hash
-// of its bytes, the CPU's model and features). A resumed study runs the frozen
+// its folder (bin/lookat, not committed) with its identity (binary.json,
+// committed with a study's light outputs: commit, a hash of its bytes, the
+// CPU's model and features). A resumed study runs the frozen
 // copy; run by another binary or on a CPU with other features it refuses,
 // unless told to go on, and then records the new binary, so that the report
 // can mark the stages produced otherwise (stages.json: which binary made each).
@@ -32,22 +33,22 @@ BinaryIdentity identify(const std::filesystem::path& program);
 /// binary, or a CPU with other features (a CPU's model alone does not count).
 std::string difference(const BinaryIdentity& frozen, const BinaryIdentity& now);
 
-/// \brief Freezes `program` into dir/lookat with dir/binary.json the first
+/// \brief Freezes `program` into out/bin/lookat with out/binary.json the first
 /// time; later, checks that `program` and this CPU are the frozen ones: throws
 /// std::runtime_error saying what differs and what to do, unless
 /// allow_change, which freezes the new binary and appends it to binary.json's
 /// history. Returns the frozen copy to run and its identity.
 std::pair<std::filesystem::path, BinaryIdentity> freeze_binary(const std::filesystem::path& program,
-                                                               const std::filesystem::path& dir, bool allow_change,
+                                                               const std::filesystem::path& out, bool allow_change,
                                                                const std::string& resume_command);
 
 /// \brief For the report: the binary and CPU of a study folder's stages
-/// (bin/binary.json, stages.json, timings.json), naming every stage made by
+/// (binary.json, stages.json, timings.json), naming every stage made by
 /// another binary than the study's first or before binaries were recorded;
 /// "" when the study has no binary.json.
 std::string provenance_summary(const std::filesystem::path& out);
 
 /// \brief The identities binary.json holds, the first (the study's own) first.
-std::vector<BinaryIdentity> frozen_binaries(const std::filesystem::path& dir);
+std::vector<BinaryIdentity> frozen_binaries(const std::filesystem::path& out);
 
 }  // namespace lookat::study

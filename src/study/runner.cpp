@@ -160,7 +160,7 @@ void StudyRunner::prepare() {
       throw std::runtime_error(o_.out.string() + " holds a study with another configuration (see its study.yaml); "
                                "use the same config to resume it, another --out, or --force to start it again");
     }
-    for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "stages.json", "bin", "REPORT.md"}) fs::remove_all(o_.out / owned);
+    for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "stages.json", "binary.json", "bin", "REPORT.md"}) fs::remove_all(o_.out / owned);
     for (const auto& t : c_.tasks) fs::remove(o_.out / ("success_" + t + ".png"));
   }
   for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
@@ -175,7 +175,7 @@ void StudyRunner::prepare() {
     progress_.stamp_stages(o_.out / "stages.json", identify(frozen).to_json());  // this host's CPU
   } else {
     const std::string resume = "study --config " + (o_.out / "study.yaml").string() + " --out " + o_.out.string();
-    const auto [copy, identity] = freeze_binary(o_.program, o_.out / "bin", o_.allow_binary_change, resume);
+    const auto [copy, identity] = freeze_binary(o_.program, o_.out, o_.allow_binary_change, resume);
     program_ = copy;
     progress_.stamp_stages(o_.out / "stages.json", identity.to_json());
   }

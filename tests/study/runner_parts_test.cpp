@@ -161,16 +161,16 @@ TEST(WorkerPool, RunsEveryItemAndStopsAtTheFirstFailureOrInterruption) {
 // then names the stages that binary made.
 TEST(StudyBinary, IsFrozenOnceAndAnotherIsRefusedUnlessAllowed) {
   TempDir dir;
-  const fs::path program = dir / "lookat-a", other = dir / "lookat-b", bin = dir / "study" / "bin";
+  const fs::path program = dir / "lookat-a", other = dir / "lookat-b", out = dir / "study", bin = out / "bin";
   std::ofstream(program) << "binary A";
   std::ofstream(other) << "binary B";
-  const auto [copy, first] = freeze_binary(program, bin, false, "study --out x");
+  const auto [copy, first] = freeze_binary(program, out, false, "study --out x");
   EXPECT_EQ(copy, bin / "lookat");
   EXPECT_EQ(identify(copy).hash, identify(program).hash);
-  EXPECT_EQ(freeze_binary(program, bin, false, "study --out x").second, first);  // the same: resumed as it is
-  EXPECT_EQ(freeze_binary(copy, bin, false, "study --out x").second, first);     // run from the frozen copy
+  EXPECT_EQ(freeze_binary(program, out, false, "study --out x").second, first);  // the same: resumed as it is
+  EXPECT_EQ(freeze_binary(copy, out, false, "study --out x").second, first);     // run from the frozen copy
   try {
-    freeze_binary(other, bin, false, "study --out x");
+    freeze_binary(other, out, false, "study --out x");
     FAIL() << "another binary was accepted";
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
@@ -179,11 +179,11 @@ TEST(StudyBinary, IsFrozenOnceAndAnotherIsRefusedUnlessAllowed) {
     EXPECT_NE(what.find("--allow-binary-change"), std::string::npos) << what;
   }
   EXPECT_EQ(identify(bin / "lookat").hash, first.hash);  // the refused binary replaced nothing
-  const auto [copy2, second] = freeze_binary(other, bin, true, "study --out x");
+  const auto [copy2, second] = freeze_binary(other, out, true, "study --out x");
   EXPECT_NE(second.hash, first.hash);
   EXPECT_EQ(identify(copy2).hash, second.hash);
-  ASSERT_EQ(frozen_binaries(bin).size(), 2u);
-  EXPECT_EQ(frozen_binaries(bin).front(), first);
+  ASSERT_EQ(frozen_binaries(out).size(), 2u);
+  EXPECT_EQ(frozen_binaries(out).front(), first);
   BinaryIdentity elsewhere = first;
   elsewhere.cpu_features.push_back("amx_bf16");
   EXPECT_NE(difference(first, elsewhere).find("a CPU with other features"), std::string::npos);
@@ -191,8 +191,14 @@ TEST(StudyBinary, IsFrozenOnceAndAnotherIsRefusedUnlessAllowed) {
   elsewhere.cpu_model = "another model";
   EXPECT_EQ(difference(first, elsewhere), "");  // the features decide, not the name
 
+  // A fresh clone of a committed study has binary.json but no frozen copy:
+  // the same binary freezes itself again, another is refused.
+  fs::remove_all(bin);
+  EXPECT_THROW(freeze_binary(program, out, false, "study --out x"), std::runtime_error);
+  EXPECT_EQ(freeze_binary(other, out, false, "study --out x").second, second);
+  EXPECT_TRUE(fs::exists(bin / "lookat"));
+
   // The report's paragraph: the stage made by the second binary is named.
-  const fs::path out = dir / "study";
   std::ofstream(out / "stages.json") << nlohmann::json{{"collect pick_place", first.to_json()},
                                                        {"train pick_place L_E", second.to_json()}}.dump();
   std::ofstream(out / "timings.json") << R"({"collect pick_place": 3, "train pick_place L_E": 9, "eval old": 1})";
