@@ -3,6 +3,7 @@
 
 #include <fstream>
 #include <string_view>
+#include <set>
 #include <stdexcept>
 
 #include "data/atomic_file.h"
@@ -102,6 +103,11 @@ std::string provenance_summary(const fs::path& out) {
   for (const auto& [stage, seconds] : timings.items()) {
     if (!stamps.contains(stage)) unrecorded.push_back(stage);
   }
+  std::set<std::string> precisions;
+  for (const auto& [stage, stamp] : stamps.items()) precisions.insert(stamp.value("precision", "fp32"));
+  std::string precision;
+  for (const auto& p : precisions) precision += (precision.empty() ? "" : " and ") + p;
+  if (!precision.empty()) text += " Precision: " + precision + ".";
   if (other.empty() && unrecorded.empty()) return text + " Every stage was made by it.";
   if (!other.empty()) {
     text += " " + std::to_string(other.size()) + " stages were made otherwise (--allow-binary-change):";

@@ -42,7 +42,7 @@ std::pair<std::filesystem::path, BinaryIdentity> freeze_binary(const std::filesy
                                                                const std::filesystem::path& out, bool allow_change,
                                                                const std::string& resume_command);
 
-/// \brief For the report: the binary and CPU of a study folder's stages
+/// \brief For the report: the binary, CPU and precision of a study folder's stages
 /// (binary.json, stages.json, timings.json), naming every stage made by
 /// another binary than the study's first or before binaries were recorded;
 /// "" when the study has no binary.json.

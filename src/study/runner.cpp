@@ -8,6 +8,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 #include "data/atomic_file.h"
 #include "observation/observation.h"
@@ -170,15 +171,18 @@ void StudyRunner::prepare() {
   // other parts run it would race); a whole study freezes its own.
   const fs::path frozen = o_.out / "bin" / "lookat";
   const bool part_of_many = o_.part == StudyPart::cell || o_.part == StudyPart::report;
+  BinaryIdentity identity;
   if (part_of_many && fs::exists(frozen)) {
     program_ = frozen;
-    progress_.stamp_stages(o_.out / "stages.json", identify(frozen).to_json());  // this host's CPU
+    identity = identify(frozen);  // this host's CPU
   } else {
     const std::string resume = "study --config " + (o_.out / "study.yaml").string() + " --out " + o_.out.string();
-    const auto [copy, identity] = freeze_binary(o_.program, o_.out, o_.allow_binary_change, resume);
-    program_ = copy;
-    progress_.stamp_stages(o_.out / "stages.json", identity.to_json());
+    std::tie(program_, identity) = freeze_binary(o_.program, o_.out, o_.allow_binary_change, resume);
   }
+  // Each stage made from now on: by this binary, on this CPU, at the cells' precision.
+  nlohmann::ordered_json stamp = identity.to_json();
+  stamp["precision"] = policy::to_string(policy::resolved_precision(policy_));
+  progress_.stamp_stages(o_.out / "stages.json", stamp);
 }
 
 void StudyRunner::run_all() {

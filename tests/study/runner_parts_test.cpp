@@ -204,6 +204,7 @@ TEST(StudyBinary, IsFrozenOnceAndAnotherIsRefusedUnlessAllowed) {
   std::ofstream(out / "timings.json") << R"({"collect pick_place": 3, "train pick_place L_E": 9, "eval old": 1})";
   const std::string text = provenance_summary(out);
   EXPECT_NE(text.find("hash " + first.hash), std::string::npos) << text;
+  EXPECT_NE(text.find("Precision: fp32."), std::string::npos) << text;
   EXPECT_NE(text.find("1 stages were made otherwise"), std::string::npos) << text;
   EXPECT_NE(text.find("- train pick_place L_E: commit"), std::string::npos) << text;
   EXPECT_EQ(text.find("- collect pick_place"), std::string::npos) << text;
