@@ -21,6 +21,8 @@ from .data import Dataset, Expert, Policy, evaluate
 from .env import LookatEnv, LookatVectorEnv, make_env, make_vec_env
 from . import gym
 
+VectorEnv = LookatVectorEnv  # VectorEnv(task, num_envs, space=..., threads=...): make_vec_env's class
+
 __all__ = ["CONFIG_DIM", "Dataset", "DatasetCore", "EnvCore", "Expert", "ExpertCore", "LookatEnv", "LookatVectorEnv",
-           "Policy", "PolicyCore", "Robot", "VectorEnvCore", "evaluate", "gym", "ik", "make_env", "make_vec_env",
+           "Policy", "PolicyCore", "Robot", "VectorEnv", "VectorEnvCore", "evaluate", "gym", "ik", "make_env", "make_vec_env",
            "spaces"]

@@ -35,3 +35,10 @@ def test_reprs_name_what_they_hold():
     env = lookat.make_env("microwave", space="C", obs="privileged")
     assert "microwave" in repr(env) and "'C'" in repr(env)
     assert "Robot" in repr(lookat.Robot())
+
+
+def test_the_vector_env_is_there_by_its_issue_name():
+    venv = lookat.VectorEnv("microwave", 2, obs="privileged", threads=1)
+    obs, info = venv.reset(seed=1)
+    assert isinstance(venv, lookat.LookatVectorEnv) and obs["agent_pos"].shape == (2, 10)
+    assert list(info["seed"]) == [1, 2]
