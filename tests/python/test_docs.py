@@ -37,7 +37,7 @@ def test_reprs_name_what_they_hold():
     assert "Robot" in repr(lookat.Robot())
 
 
-def test_the_vector_env_is_there_by_its_issue_name():
+def test_vector_env_is_make_vec_envs_class():
     venv = lookat.VectorEnv("microwave", 2, obs="privileged", threads=1)
     obs, info = venv.reset(seed=1)
     assert isinstance(venv, lookat.LookatVectorEnv) and obs["agent_pos"].shape == (2, 10)
