@@ -40,6 +40,15 @@ struct Env::Impl {
     }
     return s;
   }
+
+  // A step's end: terminated at success, rewarded at the step the task first
+  // succeeds, truncated at max_steps without success.
+  void settle(EnvStep& out, bool had_succeeded, int max_steps) {
+    out.terminated = out.success;
+    out.reward = out.success && !had_succeeded ? 1.0 : 0.0;
+    out.truncated = !out.success && out.steps >= max_steps;
+    running = !out.terminated && !out.truncated;
+  }
 };
 
 Env::Env(const EnvOptions& o) {
@@ -71,17 +80,13 @@ EnvStep Env::step(const Eigen::VectorXd& action) {
                                 std::to_string(s.o.space->dim) + " numbers, got " + std::to_string(action.size()));
   }
   const Move m = plan_move(*s.o.space, s.solver, action, s.world.command(), s.o.frame_stride);
-  bool succeeded = false;
   for (const robot::Config& q : m.commands) {
     s.world.step(q);
-    if ((succeeded = s.world.success()) || s.world.step_count() >= max_steps()) break;
+    if (s.world.success() || s.world.step_count() >= max_steps()) break;
   }
   EnvStep out = s.observe();
   out.ik_converged = m.converged;
-  out.terminated = succeeded;
-  out.reward = succeeded ? 1.0 : 0.0;
-  out.truncated = !succeeded && out.steps >= max_steps();
-  s.running = !out.terminated && !out.truncated;
+  s.settle(out, /*had_succeeded=*/false, max_steps());  // step() runs only until the episode ends
   return out;
 }
 
@@ -94,10 +99,7 @@ EnvStep Env::step_command(const robot::Config& command) {
   const bool had_succeeded = s.world.success();
   s.world.step(command);
   EnvStep out = s.observe();
-  out.terminated = out.success;
-  out.reward = out.success && !had_succeeded ? 1.0 : 0.0;
-  out.truncated = !out.success && out.steps >= max_steps();
-  s.running = !out.terminated && !out.truncated;
+  s.settle(out, had_succeeded, max_steps());
   return out;
 }
 

@@ -61,14 +61,17 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   const torch::Tensor states = torch::rand({batch, c.n_obs_steps, dim}) * 2 - 1;
   const torch::Tensor actions = torch::rand({batch, c.horizon, dim}) * 2 - 1;
   std::uint64_t next_key = 0;
+  const auto next_keys = [&] {  // each sample's own draws, as the trainer keys them
+    std::vector<std::uint64_t> keys(batch);
+    for (auto& k : keys) k = next_key++;
+    return keys;
+  };
   int step = 0;
   const auto train_step = [&] {
     // As in training (trainer.cpp): each sample's draws from its own
     // generator, the optimiser's step, the EMA's update, the loss read back.
-    std::vector<std::uint64_t> keys(batch);
-    for (auto& k : keys) k = next_key++;
     optimizer.zero_grad();
-    const torch::Tensor loss = model->loss(images, states, actions, draw_training(c, shapes, keys));
+    const torch::Tensor loss = model->loss(images, states, actions, draw_training(c, shapes, next_keys()));
     loss.backward();
     optimizer.step();
     averager.update(++step);
@@ -94,9 +97,7 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   };
   for (int i = 0; i < steps; ++i) {
     auto t = Clock::now();
-    std::vector<std::uint64_t> keys(batch);
-    for (auto& k : keys) k = next_key++;
-    const TrainingDraws draws = draw_training(c, shapes, keys);
+    const TrainingDraws draws = draw_training(c, shapes, next_keys());
     part("draws", t);
     t = Clock::now();
     optimizer.zero_grad();

@@ -75,6 +75,8 @@ robot::Config config_from(const py::array_t<double, py::array::c_style | py::arr
 /// \brief A length-n vector from a float64 array; ValueError otherwise.
 Eigen::VectorXd vector_from(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, long n,
                             const char* what);
+/// \brief The model a Python Robot holds, or the default robot's when None.
+const robot::RobotModel& model_of(const std::shared_ptr<Robot>& robot);
 /// \brief FileNotFoundError "<path>: <what to do>" when nothing is there.
 void require_exists(const std::string& path, const std::string& remedy);
 /// \brief ValueError naming `what` and the index when a number is NaN or infinite.

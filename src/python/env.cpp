@@ -75,7 +75,16 @@ py::tuple answer(const std::vector<env::EnvStep>& steps, const env::EnvOptions& 
   return py::make_tuple(obs, s.reward, s.terminated, s.truncated, info);
 }
 
-py::tuple answer(const env::EnvStep& step, const env::EnvOptions& o) { return answer({step}, o, false); }
+// What one environment answers to `call` (reset, step, step_command), run with the GIL released.
+template <typename Call>
+py::tuple answer_released(const EnvHandle& h, const Call& call) {
+  env::EnvStep s;
+  {
+    py::gil_scoped_release release;
+    s = call(*h.env);
+  }
+  return answer({s}, h.env->options(), false);
+}
 
 py::array_t<std::uint8_t> image_array(const sim::Image& image) {
   py::array_t<std::uint8_t> a({image.height, image.width, 3});
@@ -129,30 +138,15 @@ steps, ik_converged, target_in_view (None without a camera), target_visible_frac
            py::arg("image_size") = 96, py::arg("frame_stride") = 1, py::arg("max_steps") = 0,
            py::arg("robot") = nullptr)
       .def("reset", [](EnvHandle& h, std::uint64_t seed) {
-             env::EnvStep s;
-             {
-               py::gil_scoped_release release;
-               s = h.env->reset(seed);
-             }
-             return answer(s, h.env->options());
+             return answer_released(h, [&](env::Env& e) { return e.reset(seed); });
            }, py::arg("seed"), "Starts the episode of this seed (the same seed, the same episode).")
       .def("step", [](EnvHandle& h, const Array& action) {
              const Eigen::VectorXd a = vector_from(action, h.env->action_dim(), "action");
-             env::EnvStep s;
-             {
-               py::gil_scoped_release release;
-               s = h.env->step(a);
-             }
-             return answer(s, h.env->options());
+             return answer_released(h, [&](env::Env& e) { return e.step(a); });
            }, py::arg("action"), "One action in the space, reached through its IK over frame_stride control steps.")
       .def("step_command", [](EnvHandle& h, const Array& command) {
              const robot::Config c = config_from(command, "command");
-             env::EnvStep s;
-             {
-               py::gil_scoped_release release;
-               s = h.env->step_command(c);
-             }
-             return answer(s, h.env->options());
+             return answer_released(h, [&](env::Env& e) { return e.step_command(c); });
            }, py::arg("command"), R"(One control step commanding a configuration (17 numbers, no IK), as lookat.Expert
 and teleoperation do; it goes on after success (a demonstration's tail) until max_steps.)")
       .def("render", [](EnvHandle& h, const std::string& camera, int width, int height) {

@@ -12,8 +12,6 @@
 
 namespace lookat::python {
 
-ObsLayout layout_of(const policy::Policy& net);  // python/policy.cpp
-
 namespace {
 
 py::dict run(const eval::Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
@@ -54,17 +52,12 @@ py::dict run(const eval::Actor& actor, const robot::RobotModel& model, const std
   return s;
 }
 
-const robot::RobotModel& model_or_default(const std::shared_ptr<Robot>& robot) {
-  static const robot::RobotModel standard = robot::default_model();
-  return robot ? robot->model : standard;
-}
-
 }  // namespace
 
 void bind_eval(py::module_& m) {
   m.def("evaluate_policy", [](policy::Policy& net, const std::vector<std::uint64_t>& seeds, int workers,
                               const std::string& viewpoint, const std::shared_ptr<Robot>& robot) {
-          const robot::RobotModel& model = model_or_default(robot);
+          const robot::RobotModel& model = model_of(robot);
           return run(eval::actor_of(net, model, seeds, "the policy"), model, seeds, workers, viewpoint);
         }, py::arg("policy"), py::arg("seeds"), py::arg("workers") = 1, py::arg("viewpoint") = "follow",
         py::arg("robot") = nullptr, "Rollouts of a loaded PolicyCore, as lookat eval runs them (use lookat.evaluate).");
@@ -72,7 +65,7 @@ void bind_eval(py::module_& m) {
                                 const std::vector<std::uint64_t>& seeds, const std::string& obs,
                                 const std::string& camera, int image_size, int n_obs_steps, int frame_stride,
                                 int workers, const std::string& viewpoint, const std::shared_ptr<Robot>& robot) {
-          const robot::RobotModel& model = model_or_default(robot);
+          const robot::RobotModel& model = model_of(robot);
           eval::Actor a;
           a.task = task;
           a.space = &spaces::by_name(space);
@@ -81,16 +74,11 @@ void bind_eval(py::module_& m) {
           a.image_width = a.image_height = image_size;
           a.n_obs_steps = n_obs_steps;
           a.frame_stride = frame_stride;
-          const long extra_dim = [&] {
-            // The world's object state or visible keypoints, whose sizes the task gives.
-            const sim::World world(task, model, {8, 8, false});
-            if (a.obs == observation::ObsMode::privileged) return static_cast<long>(world.object_labels().size());
-            if (observation::uses_visible(a.obs)) return static_cast<long>(world.visible_labels().size());
-            return 0L;
-          }();
-          const ObsLayout layout = layout_of(*a.space, a.obs, a.camera, image_size, image_size, extra_dim);
-          a.act = [policy, layout, dim = a.space->dim](const std::vector<observation::Observation>& history,
-                                                       std::uint64_t) {
+          a.act = [policy, space = a.space, mode = a.obs, camera = a.camera, image_size](
+                      const std::vector<observation::Observation>& history, std::uint64_t) {
+            // Beyond agent_pos, the state holds the task's objects or visible keypoints.
+            const long dim = space->dim, extra_dim = history.front().state.size() - dim;
+            const ObsLayout layout = layout_of(*space, mode, camera, image_size, image_size, extra_dim);
             py::gil_scoped_acquire gil;
             py::list frames;
             for (const observation::Observation& o : history) frames.append(observation_dict({&o}, layout, false));

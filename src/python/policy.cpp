@@ -7,12 +7,15 @@
 #include "python/bindings.h"
 
 namespace lookat::python {
+namespace {
 
-ObsLayout layout_of(const policy::Policy& net) {
+ObsLayout policy_layout(const policy::Policy& net) {
   const bool images = observation::uses_image(net.config().obs);
   return layout_of(net.space(), net.config().obs, sim::parse_view(net.camera()), images ? net.image_width() : 0,
                    images ? net.image_height() : 0, net.state_dim() - net.space().dim);
 }
+
+}  // namespace
 
 void bind_policy(py::module_& m) {
   py::class_<policy::Policy>(m, "PolicyCore", R"(A trained diffusion policy (use lookat.Policy.load).
@@ -33,7 +36,7 @@ With one noise seed per environment all its noise comes from that seed.)")
                throw py::value_error("history must hold n_obs_steps = " + std::to_string(n_obs) +
                                      " observations, oldest first, got " + std::to_string(history.size()));
              }
-             const ObsLayout layout = layout_of(net);
+             const ObsLayout layout = policy_layout(net);
              const bool batched = [&] {
                const py::dict first = history[0].cast<py::dict>();
                if (!first.contains("agent_pos")) throw py::key_error("the observation has no 'agent_pos'");

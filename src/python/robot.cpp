@@ -22,6 +22,10 @@ robot::Config config_from(const py::array_t<double, py::array::c_style | py::arr
   return c;
 }
 
+const robot::RobotModel& model_of(const std::shared_ptr<Robot>& robot) {
+  return robot ? robot->model : robot::default_model();
+}
+
 void require_exists(const std::string& path, const std::string& remedy) {
   if (std::filesystem::exists(path)) return;
   PyErr_SetString(PyExc_FileNotFoundError, (path + ": " + remedy).c_str());

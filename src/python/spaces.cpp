@@ -18,10 +18,6 @@ const spaces::Space& space_of(const py::object& space) {
   return space.cast<const spaces::Space&>();
 }
 
-const robot::RobotModel& model_of(const std::shared_ptr<Robot>& robot) {
-  return robot ? robot->model : robot::default_model();
-}
-
 std::string rotation_name(spaces::Rotation r) {
   switch (r) {
     case spaces::Rotation::euler: return "euler";

@@ -86,7 +86,7 @@ std::string provenance_summary(const fs::path& out) {
     std::string features;
     for (const auto& f : id.cpu_features) features += (features.empty() ? "" : ", ") + f;
     return "commit " + id.commit + " (hash " + id.hash + ") on " + id.cpu_model + " (" +
-           (features.empty() ? std::string("no AVX2") : features) + ")";
+           (features.empty() ? std::string("none") : features) + ")";
   };
   const BinaryIdentity& first = ids.front();
   std::string text = "The study's binary (binary.json; its copy: bin/lookat): " + describe(first) + ".";
