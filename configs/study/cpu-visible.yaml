@@ -13,6 +13,8 @@ overrides: [obs=visible, lr=1.0e-3, warmup_steps=500]
 epochs: {pick_place: 40, microwave: 20}
 eval_every: 10
 rollouts: 50
-eval_seed: 1000000
+eval_seed: 1000000          # the test seeds: each cell's chosen checkpoint, once
+validation_rollouts: 50     # every checkpoint: they choose it, and the exported space
+validation_seed: 2000000
 videos: 1
 workers: 2                  # two cells at once, one thread each

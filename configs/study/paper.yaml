@@ -12,6 +12,8 @@ overrides: [device=cuda]
 epochs: {pick_place: 200, microwave: 10}
 eval_every: 50
 rollouts: 100
-eval_seed: 1000000
+eval_seed: 1000000          # the test seeds: each cell's chosen checkpoint, once
+validation_rollouts: 100    # every checkpoint: they choose it, and the exported space
+validation_seed: 2000000
 videos: 2
 workers: 1

@@ -10,5 +10,7 @@ epochs: 2
 eval_every: 2
 rollouts: 2
 eval_seed: 1000000
+validation_rollouts: 2
+validation_seed: 2000000
 videos: 0
 workers: 1

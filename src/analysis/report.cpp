@@ -40,10 +40,12 @@ std::string success_text(const EvalPoint& e) {
 
 bool has_duration(const EvalPoint& e) { return e.success > 0; }
 
-/// The evaluation at the task's last epoch, the one Table I reports; null
-/// while the cell has not reached it (a study still running).
-const EvalPoint* final_eval(const TaskResult& t, const CellResult& c) {
-  return !c.evals.empty() && c.evals.back().epoch == t.epochs ? &c.evals.back() : nullptr;
+/// The chosen checkpoint's test evaluation, the one Table I reports; null
+/// while the cell has none (a study still running).
+const EvalPoint* final_eval(const TaskResult&, const CellResult& c) { return c.test ? &*c.test : nullptr; }
+
+nlohmann::ordered_json success_json(const EvalPoint& e) {
+  return {{"episodes", e.episodes}, {"success_rate", e.success}, {"success_ci95", {e.ci_low, e.ci_high}}};
 }
 
 struct TableOneRow {
@@ -140,6 +142,32 @@ nlohmann::json value_or_null(bool present, const T& value) {
   return present ? nlohmann::json(value) : nlohmann::json();
 }
 
+// What each range of seeds did, for the report's Seeds section.
+std::string seeds_text(const StudySeeds& s) {
+  const auto range = [](std::int64_t first, int n) {
+    return std::to_string(n) + " seeds from " + std::to_string(first) + " to " + std::to_string(first + n - 1);
+  };
+  std::string text = s.collection >= 0 ? "Collection: the expert's attempts from seed " + std::to_string(s.collection) +
+                                             " (failed attempts are skipped; the dataset holds each episode's seed). "
+                                       : "Collection: demonstrations of one's own. ";
+  if (s.validated()) {
+    return text + "Validation: " + range(s.validation, s.validation_rollouts) +
+           ", every checkpoint of the curve: they choose each cell's checkpoint and each task's exported policy. "
+           "Test: " + range(s.test, s.test_rollouts) +
+           ", each cell's chosen checkpoint once: what Table I and the sections after it report. No seed "
+           "serves twice.";
+  }
+  return text + "Test: " + range(s.test, s.test_rollouts) +
+         ", every checkpoint of the curve. This study has no validation seeds (validation_rollouts: 0): Table I is "
+         "each cell's last checkpoint, and the best space of each task was chosen on the same test seeds that report "
+         "it, so its success is biased upward.";
+}
+
+// "8 (0.72)": the chosen epoch and its validation success.
+std::string chosen_text(const CellResult& c) {
+  return c.chosen ? std::to_string(c.chosen->epoch) + " (" + fixed(c.chosen->success, 2) + ")" : "-";
+}
+
 // The task's camera comparison: each cell's success and how often its camera
 // saw the target, best first, then the moving camera's best against the best
 // fixed one, with whether their intervals overlap.
@@ -176,11 +204,14 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
     for (const auto& [c, e] : table_one_rows(t)) {
       nlohmann::ordered_json held = nlohmann::ordered_json::array();
       for (const HeldViewpoint& h : c.held) held.push_back({{"hold_after_s", h.hold_after_s}, {"success_rate", h.eval.success}});
+      const bool validated = report.seeds.validated() && c.chosen;
       cells.push_back({{"task", t.task},
                        {"space", c.space},
                        {"camera", c.camera},
                        {"obs", report.obs},
                        {"epochs", t.epochs},
+                       {"chosen_epoch", e.epoch},
+                       {"validation", validated ? success_json(*c.chosen) : nlohmann::ordered_json()},
                        {"episodes", e.episodes},
                        {"success_rate", e.success},
                        {"success_ci95", {e.ci_low, e.ci_high}},
@@ -190,14 +221,17 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                        {"visible_fraction", value_or_null(std::isfinite(e.target_in_view), e.target_in_view)},
                        {"viewpoint_ablation", held},
                        {"policy", value_or_null(!c.policy.empty(), c.policy)},
-                       {"policy_evaluation", c.policy_eval ? nlohmann::ordered_json{{"episodes", c.policy_eval->episodes},
-                                                                                   {"success_rate", c.policy_eval->success},
-                                                                                   {"success_ci95", {c.policy_eval->ci_low, c.policy_eval->ci_high}}}
-                                                           : nlohmann::ordered_json()}});
+                       {"policy_evaluation", c.policy_eval ? success_json(*c.policy_eval) : nlohmann::ordered_json()}});
     }
   }
+  const StudySeeds& seeds = report.seeds;
   const nlohmann::ordered_json summary = {
       {"config", report.config_json.empty() ? nlohmann::ordered_json::object() : nlohmann::ordered_json::parse(report.config_json)},
+      {"seeds",
+       {{"collection", value_or_null(seeds.collection >= 0, seeds.collection)},
+        {"validation", seeds.validated() ? nlohmann::ordered_json{{"first", seeds.validation}, {"rollouts", seeds.validation_rollouts}}
+                                         : nlohmann::ordered_json()},
+        {"test", {{"first", seeds.test}, {"rollouts", seeds.test_rollouts}}}}},
       {"cells", cells},
       {"provenance", report.provenance}};
   data::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n", /*force=*/true);
@@ -205,14 +239,23 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
 
 }  // namespace
 
+int chosen_epoch(const std::vector<EvalPoint>& validation) {
+  const EvalPoint* chosen = nullptr;
+  for (const EvalPoint& e : validation) {
+    if (!chosen || e.success > chosen->success || (e.success == chosen->success && e.epoch > chosen->epoch)) chosen = &e;
+  }
+  return chosen ? chosen->epoch : 0;
+}
+
 const CellResult* best_cell(const TaskResult& t) {
   const CellResult* best = nullptr;
-  const EvalPoint* best_eval = nullptr;
   const auto mean = [](const EvalPoint& e) { return has_duration(e) ? e.duration_mean : INFINITY; };
-  for (const auto& [c, e] : table_one_rows(t)) {
-    if (!best || e.success > best_eval->success || (e.success == best_eval->success && mean(e) < mean(*best_eval))) {
+  for (const CellResult& c : t.cells) {
+    if (!c.chosen) continue;
+    const EvalPoint &e = *c.chosen;
+    if (!best || e.success > best->chosen->success ||
+        (e.success == best->chosen->success && mean(e) < mean(*best->chosen))) {
       best = &c;
-      best_eval = &e;
     }
   }
   return best;
@@ -254,14 +297,16 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
 std::string table_one_text(const StudyReport& report) {
   std::ostringstream s;
   const bool held = any_held(report), in_view = any_in_view(report), cameras = any_fixed_camera(report);
+  const bool validated = report.seeds.validated();
   s << std::left << std::setw(22) << "Task (epochs)" << std::setw(7) << "Space" << (cameras ? "Camera           " : "")
-    << std::right << std::setw(10)
+    << (validated ? "Chosen (val)  " : "") << std::right << std::setw(10)
     << "Duration" << std::setw(8) << "Std" << "  " << std::left << std::setw(20) << "Success (95% CI)"
     << std::setw(8) << "<=500" << (held ? "Held 0/T    " : "") << (in_view ? "In view " : "") << "Paper\n";
   for (const TaskResult& t : report.tasks) {
     for (const auto& [c, e] : table_one_rows(t)) {
       s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space;
       if (cameras) s << std::setw(17) << c.camera;
+      if (validated) s << std::setw(14) << chosen_text(c);
       s << std::right << std::setw(10) << (has_duration(e) ? fixed(e.duration_mean, 1) : "-") << std::setw(8)
         << (has_duration(e) ? fixed(e.duration_std, 1) : "-") << "  " << std::left << std::setw(20) << success_text(e)
         << std::setw(8) << fixed(e.success_paper_limit, 2);
@@ -278,10 +323,17 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   md << "# " << report.title << "\n\n";
   if (!report.status.empty()) md << "**" << report.status << "**\n\n";
   md << report.setup << "\n\n";
-  md << "## Table I: success and duration at the last epoch\n\n"
+  const StudySeeds& seeds = report.seeds;
+  const bool validated = seeds.validated();
+  md << "## Seeds\n\n" << seeds_text(seeds) << "\n\n";
+  md << "## Table I: success and duration " << (validated ? "at each cell's chosen checkpoint" : "at the last epoch")
+     << ", on the test seeds\n\n"
      << "Duration is in control steps (50 Hz) over the successful rollouts; the interval is Wilson's 95 % "
         "interval. Best per column in bold. The last column is the paper's success rate for the same task and "
         "space (its Table I: 200 epochs for pick-and-place, 10 for the microwave, image observations).\n\n"
+     << (validated ? "\"Chosen epoch\" is the checkpoint of the highest validation success (ties to the later one), "
+                     "with that success in brackets; the other columns are its test rollouts. "
+                   : "")
      << "\"Within 500 steps\" counts the successes inside the paper's episode limit (ours run to the task's limit), "
         "for a like-for-like comparison with its columns.";
   const bool held = any_held(report), in_view = any_in_view(report), cameras = any_fixed_camera(report);
@@ -301,13 +353,15 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
           "come to rest (the median over the demonstrations; T per task below). A policy that does not use its "
           "camera keeps its success when the camera is held.";
   }
-  md << "\n\n| Task (epochs) | Space |" << (cameras ? " Camera |" : "") << " Mean duration | Std duration | Success rate (95 % CI) | Within 500 steps |"
+  md << "\n\n| Task (epochs) | Space |" << (cameras ? " Camera |" : "") << (validated ? " Chosen epoch (validation) |" : "")
+     << " Mean duration | Std duration | Success rate (95 % CI) | Within 500 steps |"
      << (held ? " Viewpoint held: from start / after T |" : "") << (in_view ? " Target in view |" : "") << " Paper |\n"
-     << "|---|---|---|---|---|---|" << (cameras ? "---|" : "") << (held ? "---|" : "") << (in_view ? "---|" : "") << "---|\n";
+     << "|---|---|---|---|---|---|" << (cameras ? "---|" : "") << (validated ? "---|" : "") << (held ? "---|" : "") << (in_view ? "---|" : "") << "---|\n";
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
     for (const auto& [c, e] : table_one_rows(t)) {
       md << "| " << t.task << " (" << t.epochs << ") | " << c.space << " | " << (cameras ? c.camera + " | " : "")
+         << (validated ? chosen_text(c) + " | " : "")
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
          << bold_if(e.success == b.success, success_text(e)) << " | " << fixed(e.success_paper_limit, 2) << " | "
@@ -326,8 +380,9 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     const CellResult* best = best_cell(t);
     if (best && !best->policy.empty()) {
       if (!any_policy) {
-        md << "Exported policies (the best " << (cameras ? "cell" : "space")
-           << " of each task; ties go to the shorter mean duration):\n\n";
+        md << "Exported policies (the best " << (cameras ? "cell" : "space") << " of each task on the "
+           << (validated ? "validation seeds" : "test seeds, as this study has no validation seeds")
+           << "; ties go to the shorter mean duration):\n\n";
       }
       any_policy = true;
       md << "- " << t.task << " " << cell_label(*best, cameras) << ": `" << best->policy << "` (`lookat eval " << best->policy
@@ -363,9 +418,12 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
           "policy's camera saw the target during its rollouts.\n\n";
     for (const TaskResult& t : report.tasks) write_camera_comparison(md, t);
   }
-  md << "\n## Success versus training epochs (Fig. 3)\n\n";
+  md << "\n## Success versus training epochs (Fig. 3)\n\n"
+     << (validated ? "On the validation seeds: these evaluations choose the checkpoints.\n\n"
+                   : "On the test seeds.\n\n");
   for (const TaskResult& t : report.tasks) {
-    LinePlot plot{t.task + ": success rate versus training epochs", "epoch", "success rate", {}, 0, 1};
+    const std::string curve = validated ? "validation success rate" : "success rate";
+    LinePlot plot{t.task + ": " + curve + " versus training epochs", "epoch", curve, {}, 0, 1};
     std::vector<int> epochs;
     for (const CellResult& c : t.cells) {
       Series s{cell_label(c, cameras), {}, {}};

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -33,7 +34,14 @@ struct CellResult {
   std::string space;
   int dim = 0;
   double hfc = 0;
-  std::vector<EvalPoint> evals;  ///< ascending epochs; Table I's is the task's last epoch
+  /// The learning curve, ascending epochs: on the validation seeds where the
+  /// study has them, else on the test seeds.
+  std::vector<EvalPoint> evals;
+  /// What the study chose on: the validation evaluation of the chosen
+  /// checkpoint (chosen_epoch), or without validation seeds the test
+  /// evaluation of the last; empty until the curve is complete.
+  std::optional<EvalPoint> chosen;
+  std::optional<EvalPoint> test;  ///< the chosen checkpoint on the test seeds: Table I's row
   std::string video;             ///< a rollout video, relative to the report
   std::vector<HeldViewpoint> held;  ///< the viewpoint ablation, ascending hold_after_s
   std::string policy;            ///< the exported policy, relative to the repository (or the report); empty: none
@@ -51,11 +59,22 @@ struct TaskResult {
   double first_view_s = NAN;     ///< T of the viewpoint ablation: when the demonstrator's camera first rests
 };
 
+/// Which seeds did what in a study.
+struct StudySeeds {
+  std::int64_t collection = 0;     ///< the expert's first attempt (failed attempts are skipped); -1: one's own data only
+  std::int64_t validation = 0;     ///< first validation seed
+  int validation_rollouts = 0;     ///< per checkpoint; 0: no validation seeds
+  std::int64_t test = 0;           ///< first test seed
+  int test_rollouts = 0;           ///< once per cell
+  bool validated() const { return validation_rollouts > 0; }
+};
+
 struct StudyReport {
   std::string title;
   std::string status;            ///< empty when finished, else what is still to run
   std::string setup;             ///< one paragraph: observation mode, preset, sizes
   std::vector<TaskResult> tasks;
+  StudySeeds seeds;
   std::vector<std::pair<std::string, double>> timings;  ///< stage, wall seconds
   std::string obs;               ///< the observation mode's name
   std::string config_yaml;
@@ -76,17 +95,26 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b);
 /// \brief Table I as aligned plain text (for the terminal).
 std::string table_one_text(const StudyReport& report);
 
-/// \brief The best cell of a task at its last epoch: the highest success,
-/// ties to the shorter mean duration; null while none has reached it.
+/// \brief The checkpoint a cell reports, from its validation curve: the epoch
+/// of the highest success, ties to the later epoch (trained longer); 0 for an
+/// empty curve.
+int chosen_epoch(const std::vector<EvalPoint>& validation);
+
+/// \brief The best cell of a task, on what the study chose on (CellResult::
+/// chosen): the highest success, ties to the shorter mean duration; null
+/// while no cell has its chosen point.
 const CellResult* best_cell(const TaskResult& task);
 
 /// \brief Writes REPORT.md, summary.json and success_<task>.png into dir
-/// (replacing them). summary.json: {"config", "cells": [{"task", "space",
-/// "obs", "epochs", "episodes", "success_rate", "success_ci95",
-/// "success_rate_within_paper_limit", "duration_mean_steps",
-/// "viewpoint_ablation": [{"hold_after_s", "success_rate"}], "policy",
-/// "policy_evaluation": null or {"episodes", "success_rate", "success_ci95"}}]},
-/// one per cell that reached its last epoch.
+/// (replacing them). summary.json: {"config", "seeds": {"collection",
+/// "validation": null or {"first", "rollouts"}, "test": {"first", "rollouts"}},
+/// "cells": [{"task", "space", "obs", "epochs", "chosen_epoch", "validation":
+/// null or {"episodes", "success_rate", "success_ci95"}, and on the test seeds
+/// "episodes", "success_rate", "success_ci95", "success_rate_within_paper_limit",
+/// "duration_mean_steps", "viewpoint_ablation": [{"hold_after_s",
+/// "success_rate"}], "policy", "policy_evaluation": null or {"episodes",
+/// "success_rate", "success_ci95"}}], "provenance"}, one cell per cell with
+/// its test evaluation.
 std::filesystem::path write_report(const std::filesystem::path& dir, const StudyReport& report);
 
 }  // namespace lookat::analysis

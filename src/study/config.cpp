@@ -61,6 +61,8 @@ void for_each_key(Config& c, Visit&& visit) {
   visit("eval_every", c.eval_every);
   visit("rollouts", c.rollouts);
   visit("eval_seed", c.eval_seed);
+  visit("validation_rollouts", c.validation_rollouts);
+  visit("validation_seed", c.validation_seed);
   visit("videos", c.videos);
   visit("workers", c.workers);
   visit("viewpoint_ablation", c.viewpoint_ablation);
@@ -160,6 +162,20 @@ void validate(const StudyConfig& c, const std::string& where) {
   require(c.eval_seed >= 0 && static_cast<std::uint64_t>(c.eval_seed) + c.rollouts <= sim::kMaxSeed,
           at + "eval_seed must be in [0, " + std::to_string(sim::kMaxSeed) + "] (with rollouts)");
   require(c.videos >= 0 && c.videos <= c.rollouts, at + "videos must be in [0, rollouts]");
+  require(c.validation_rollouts >= 0, at + "validation_rollouts must be at least 0 (0: no validation seeds)");
+  if (c.validated()) {
+    require(c.validation_seed >= 0 &&
+                static_cast<std::uint64_t>(c.validation_seed) + c.validation_rollouts <= sim::kMaxSeed,
+            at + "validation_seed must be in [0, " + std::to_string(sim::kMaxSeed) + "] (with validation_rollouts)");
+    // The seeds that choose must not be the seeds that report; an evaluation
+    // refuses the collection's seeds on its own (eval::actor_of).
+    const bool apart = c.validation_seed + c.validation_rollouts <= c.eval_seed ||
+                       c.eval_seed + c.rollouts <= c.validation_seed;
+    require(apart, at + "the validation seeds [" + std::to_string(c.validation_seed) + ", " +
+                       std::to_string(c.validation_seed + c.validation_rollouts) + ") overlap the test seeds [" +
+                       std::to_string(c.eval_seed) + ", " + std::to_string(c.eval_seed + c.rollouts) +
+                       "); move validation_seed or eval_seed");
+  }
   require(c.workers >= 1, at + "workers must be at least 1");
   policy::PolicyConfig p = policy::load_config(c.preset);  // names the presets there are
   for (const auto& o : c.overrides) {

@@ -39,8 +39,14 @@ struct StudyConfig {
   std::vector<std::string> overrides;        ///< policy settings as key=value, e.g. obs=state
   std::map<std::string, int> epochs{{"pick_place", 20}, {"microwave", 20}};  ///< training epochs per task
   int eval_every = 10;                       ///< evaluate every this many epochs (and the last)
-  int rollouts = 50;                         ///< rollouts per evaluation
-  std::int64_t eval_seed = 1000000;          ///< first held-out seed
+  int rollouts = 50;                         ///< test rollouts: each cell's chosen checkpoint, once
+  std::int64_t eval_seed = 1000000;          ///< first test seed
+  /// Rollouts per checkpoint on the validation seeds, which choose each cell's
+  /// checkpoint and each task's exported policy; 0: no validation, the last
+  /// checkpoint is reported and the best space chosen on the test seeds (as
+  /// studies before these keys did).
+  int validation_rollouts = 0;
+  std::int64_t validation_seed = 2000000;    ///< first validation seed
   int videos = 1;                            ///< MP4s of the final evaluation of each cell
   int workers = 1;                           ///< cells trained and evaluated at once
   /// With an observation through the camera: each cell's last checkpoint is
@@ -56,6 +62,8 @@ struct StudyConfig {
   policy::PolicyConfig policy_config() const;
   /// The epochs at which each cell is evaluated: every eval_every and the last.
   std::vector<int> eval_epochs(const std::string& task) const;
+  /// Whether checkpoints are chosen on validation seeds (validation_rollouts > 0).
+  bool validated() const { return validation_rollouts > 0; }
 };
 
 /// Names of the embedded study configs.

@@ -40,8 +40,8 @@ double CostModel::train(const std::string& task, long dataset_steps) const {
   return per_sample * training_samples(task, dataset_steps);
 }
 
-double CostModel::eval() const {
-  return kEvalSecondsPerRollout * (image_mode() ? kImageRolloutFactor : 1.0) * config_.rollouts;
+double CostModel::eval(int rollouts) const {
+  return kEvalSecondsPerRollout * (image_mode() ? kImageRolloutFactor : 1.0) * rollouts;
 }
 
 }  // namespace lookat::study

@@ -21,8 +21,8 @@ class CostModel {
   /// \brief Training one cell of the task, given the control steps of its
   /// dataset when known (0: not yet, an estimate per demonstration).
   double train(const std::string& task, long dataset_steps) const;
-  /// \brief One evaluation (the config's rollouts).
-  double eval() const;
+  /// \brief One evaluation of this many rollouts.
+  double eval(int rollouts) const;
   /// \brief The samples a cell's training draws: its steps times the batch.
   double training_samples(const std::string& task, long dataset_steps) const;
 

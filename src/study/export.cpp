@@ -12,7 +12,8 @@ namespace fs = std::filesystem;
 void StudyRunner::export_best(const analysis::TaskResult& t) {
   const std::string stage = t.task + " export";
   const analysis::CellResult* best = analysis::best_cell(t);
-  if (!best || best->evals.empty()) return;
+  if (!best || !best->test) return;
+  const int epoch = best->test->epoch;  // its chosen checkpoint
   const auto stage_lock = lock_stage("export_" + t.task);
   {
     const std::lock_guard guard(export_mutex_);
@@ -22,12 +23,12 @@ void StudyRunner::export_best(const analysis::TaskResult& t) {
   const fs::path dir = layout_.policy_dir(cell);
   if (fs::exists(dir / "policy.json")) return progress_.finished(stage, 0, true, 0);
   fs::path run = layout_.run_dir(cell);
-  if (!fs::exists(final_checkpoint(run, t.task))) {
-    run = retrain(cell);
+  if (!fs::exists(policy::epoch_checkpoint(run, epoch))) {
+    run = retrain(cell, epoch);
     if (run.empty()) return progress_.finished(stage, 0, false, 0);
   }
   for (const Cell& other : layout_.cells_of(t.task)) fs::remove_all(layout_.policy_dir(other));  // another best before
-  const std::vector<std::string> args{"export", run.string(), "--checkpoint", std::to_string(t.epochs),
+  const std::vector<std::string> args{"export", run.string(), "--checkpoint", std::to_string(epoch),
                                       "--out", dir.string(), "--force"};
   child(stage, 0, args, layout_.log(t.task + "_export"), [] { return std::pair{std::string(), 0.0}; });
 }
@@ -36,13 +37,13 @@ void StudyRunner::export_best(const analysis::TaskResult& t) {
 // is trained again beside the study, in retrain/. The same seed and settings
 // give the same run, so where the retraining reproduces the losses the study
 // recorded, its policy is the one the report evaluated. Where it does not
-// (another binary or CPU), the policy is another run: it is evaluated on its
-// own, with the study's rollouts, and ships with those numbers (the report
-// and summary.json give them beside the cell's). Returns the run to export.
-fs::path StudyRunner::retrain(const Cell& cell) {
+// (another binary or CPU), the policy is another run: its chosen checkpoint
+// is evaluated on its own, on the study's test seeds, and ships with those
+// numbers (the report and summary.json give them beside the cell's). Returns
+// the run to export.
+fs::path StudyRunner::retrain(const Cell& cell, int epoch) {
   const std::string stage = StudyLayout::cell_stage(cell) + " retrain";
   const fs::path out = layout_.retrain_dir(cell);
-  const int epochs = c_.epochs_for(cell.task);
   if (!fs::exists(final_checkpoint(out, cell.task))) {
     progress_.add_planned_work(train_cost(cell.task));
     train_into(cell, out, stage, cell_threads());  // as many threads as the cell had: the same arithmetic
@@ -57,8 +58,8 @@ fs::path StudyRunner::retrain(const Cell& cell) {
     warnings_.push_back(warning);
   }
   progress_.event("warning: " + warning);
-  if (!fs::exists(StudyLayout::summary_in(out, epochs))) progress_.add_planned_work(cost_.eval());
-  evaluate_run(cell, out, stage + " eval epoch " + std::to_string(epochs), epochs, cell_threads(), {}, 0);
+  if (!fs::exists(StudyLayout::summary_in(out, epoch))) progress_.add_planned_work(cost_.eval(c_.rollouts));
+  evaluate_run(cell, out, stage + " eval epoch " + std::to_string(epoch), epoch, cell_threads(), EvalSeeds::test, {}, 0);
   return out;
 }
 

@@ -58,9 +58,8 @@ analysis::StudyReport StudyRunner::gather() const {
                                       std::to_string(c_.collect_seed) + "; ") +
             (own.empty() ? "" : "demonstrations of one's own: " + join(own, ", ") + "; ") + "policy preset `" +
             c_.preset + "`" + (overrides.empty() ? "" : " with `" + overrides + "`") + "; observation: " +
-            policy::describe(policy_.obs) + "; " + epoch_size + "; " + std::to_string(c_.rollouts) +
-            " rollouts per evaluation on held-out seeds from " + std::to_string(c_.eval_seed) + ", every " +
-            std::to_string(c_.eval_every) + " epochs.";
+            policy::describe(policy_.obs) + "; " + epoch_size + "; an evaluation every " +
+            std::to_string(c_.eval_every) + " epochs and at the last (the seeds below).";
   int evals_done = 0, evals_total = 0;
   for (const auto& task : c_.tasks) {
     if (layout_.cells_of(task).empty()) continue;
@@ -82,21 +81,36 @@ analysis::StudyReport StudyRunner::gather() const {
       cell.dim = spaces::by_name(c.space).dim;
       cell.hfc = hfc.count(c.space) ? hfc[c.space] : NAN;
       for (int epoch : c_.eval_epochs(task)) {
-        const fs::path file = layout_.summary(c, epoch);
+        const fs::path file = layout_.summary(c, epoch, {}, curve_seeds());
         ++evals_total;
         if (!fs::exists(file)) continue;
         ++evals_done;
         cell.evals.push_back(eval_point(file));
-        if (const std::string video = first_video(file, o_.out); !video.empty()) cell.video = video;
       }
-      for (double hold : holds(c)) {
-        const fs::path file = layout_.summary(c, t.epochs, {true, hold});
-        if (fs::exists(file)) cell.held.push_back({hold, eval_point(file)});
+      evals_total += evaluations_after_curve(c);
+      const int chosen = chosen_epoch(c);
+      if (chosen > 0) {
+        const auto at_chosen = std::find_if(cell.evals.begin(), cell.evals.end(), [&](const analysis::EvalPoint& e) {
+          return e.epoch == chosen;
+        });
+        if (at_chosen != cell.evals.end()) cell.chosen = *at_chosen;
+        const fs::path test = layout_.summary(c, chosen);
+        if (fs::exists(test)) {
+          cell.test = eval_point(test);
+          if (c_.validated()) ++evals_done;
+          if (const std::string video = first_video(test, o_.out); !video.empty()) cell.video = video;
+        }
+        for (double hold : holds(c)) {
+          const fs::path file = layout_.summary(c, chosen, {true, hold});
+          if (!fs::exists(file)) continue;
+          ++evals_done;
+          cell.held.push_back({hold, eval_point(file)});
+        }
       }
-      if (fs::exists(layout_.policy_dir(c) / "policy.json")) {
+      if (fs::exists(layout_.policy_dir(c) / "policy.json") && cell.test) {
         cell.policy = shown_path(layout_.policy_dir(c), o_.out);
         // Exported from a retrain that is another run: its own evaluation.
-        const fs::path own_eval = StudyLayout::summary_in(layout_.retrain_dir(c), t.epochs);
+        const fs::path own_eval = StudyLayout::summary_in(layout_.retrain_dir(c), cell.test->epoch);
         if (fs::exists(own_eval)) cell.policy_eval = eval_point(own_eval);
       }
       t.cells.push_back(cell);
@@ -107,6 +121,11 @@ analysis::StudyReport StudyRunner::gather() const {
     }
     r.tasks.push_back(t);
   }
+  r.seeds.collection = c_.datasets.size() == c_.tasks.size() ? -1 : c_.collect_seed;
+  r.seeds.validation = c_.validation_seed;
+  r.seeds.validation_rollouts = c_.validation_rollouts;
+  r.seeds.test = c_.eval_seed;
+  r.seeds.test_rollouts = c_.rollouts;
   r.timings = progress_.timings();
   r.config_yaml = read_text(o_.out / "study.yaml");
   r.config_json = to_json(c_);
@@ -115,7 +134,7 @@ analysis::StudyReport StudyRunner::gather() const {
   r.provenance = provenance_summary(o_.out);
   if (evals_done < evals_total) {
     r.status = "Partial report: " + std::to_string(evals_done) + " of " + std::to_string(evals_total) +
-               " evaluations done; Table I lists the cells that reached their last epoch. The study is running, "
+               " evaluations done; Table I lists the cells whose chosen checkpoint has its test evaluation. The study is running, "
                "or `" + r.rerun + "` continues it.";
   }
   return r;

@@ -12,6 +12,10 @@
 
 namespace lookat::study {
 
+/// Which seeds an evaluation runs on: the validation seeds, which choose a
+/// cell's checkpoint, or the test seeds, which report it.
+enum class EvalSeeds { test, validation };
+
 /// A task's demonstrations with one camera's images.
 struct DatasetRef {
   std::string task, camera;
@@ -46,10 +50,13 @@ class StudyLayout {
   std::filesystem::path policy_dir(const Cell& cell) const;
   std::filesystem::path log(const std::string& name) const;
   std::filesystem::path lock(const std::string& name) const;
-  /// \brief The summary.json of a run's evaluation at an epoch (with a held viewpoint).
+  /// \brief The summary.json of a run's evaluation at an epoch (with a held
+  /// viewpoint): eval/epoch_<n>[-hold-after-Ts]/ on the test seeds,
+  /// eval/validation_epoch_<n>/ on the validation seeds.
   static std::filesystem::path summary_in(const std::filesystem::path& run, int epoch,
-                                          const eval::Viewpoint& viewpoint = {});
-  std::filesystem::path summary(const Cell& cell, int epoch, const eval::Viewpoint& viewpoint = {}) const;
+                                          const eval::Viewpoint& viewpoint = {}, EvalSeeds seeds = EvalSeeds::test);
+  std::filesystem::path summary(const Cell& cell, int epoch, const eval::Viewpoint& viewpoint = {},
+                                EvalSeeds seeds = EvalSeeds::test) const;
 
   /// \brief "pick_place_L_E", "occluded_pick_M_E_overview": folder and file names.
   static std::string cell_name(const Cell& cell);

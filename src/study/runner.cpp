@@ -39,9 +39,11 @@ StudyProgress::Totals StudyRunner::totals() const {
   t.stages = static_cast<int>(layout_.datasets().size() + 2 * c_.tasks.size());  // collects; freq and export per task
   for (const DatasetRef& d : layout_.datasets()) t.work += collect_cost(d.task);
   for (const Cell& c : layout_.cells()) {
-    const size_t evals = c_.eval_epochs(c.task).size() + holds(c).size();
-    t.stages += static_cast<int>(1 + evals);
-    t.work += train_cost(c.task) + cost_.eval() * static_cast<double>(evals);
+    const size_t curve = c_.eval_epochs(c.task).size();
+    const int after = evaluations_after_curve(c);
+    t.stages += static_cast<int>(1 + curve) + after;
+    t.work += train_cost(c.task) + cost_.eval(rollouts(curve_seeds())) * static_cast<double>(curve) +
+              cost_.eval(c_.rollouts) * after;
   }
   return t;
 }
@@ -63,19 +65,32 @@ double StudyRunner::train_cost(const std::string& task) const {
   return cost_.train(task, steps);
 }
 
+int StudyRunner::chosen_epoch(const Cell& c) const {
+  if (!c_.validated()) return c_.epochs_for(c.task);
+  std::vector<analysis::EvalPoint> curve;
+  for (int epoch : c_.eval_epochs(c.task)) {
+    const fs::path file = layout_.summary(c, epoch, {}, EvalSeeds::validation);
+    if (!fs::exists(file)) return 0;
+    curve.push_back(eval_point(file));
+  }
+  return analysis::chosen_epoch(curve);
+}
+
 bool StudyRunner::evaluated(const Cell& c) const {
   for (int epoch : c_.eval_epochs(c.task)) {
-    if (!fs::exists(layout_.summary(c, epoch))) return false;
+    if (!fs::exists(layout_.summary(c, epoch, {}, curve_seeds()))) return false;
   }
+  const int chosen = chosen_epoch(c);
+  if (!fs::exists(layout_.summary(c, chosen))) return false;
   for (double t : holds(c)) {
-    if (!fs::exists(layout_.summary(c, c_.epochs_for(c.task), {true, t}))) return false;
+    if (!fs::exists(layout_.summary(c, chosen, {true, t}))) return false;
   }
   return true;
 }
 
 bool StudyRunner::task_finished(const analysis::TaskResult& t) const {
   for (const analysis::CellResult& c : t.cells) {
-    if (c.evals.size() != c_.eval_epochs(t.task).size()) return false;
+    if (!c.test) return false;
   }
   return !t.cells.empty();
 }

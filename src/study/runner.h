@@ -56,13 +56,14 @@ class StudyRunner {
   void cell(const Cell& c, int threads);
   void train(const Cell& c, int threads);
   void train_into(const Cell& c, const std::filesystem::path& run, const std::string& stage, int threads);
-  void evaluate(const Cell& c, int epoch, int threads, const eval::Viewpoint& viewpoint = {});
+  /// One evaluation of a cell's checkpoint, on these seeds, with this viewpoint.
+  void evaluate(const Cell& c, int epoch, int threads, EvalSeeds seeds, const eval::Viewpoint& viewpoint, int videos);
   void evaluate_run(const Cell& c, const std::filesystem::path& run, const std::string& stage, int epoch, int threads,
-                    const eval::Viewpoint& viewpoint, int videos);
+                    EvalSeeds seeds, const eval::Viewpoint& viewpoint, int videos);
 
   // export.cpp
   void export_best(const analysis::TaskResult& task);
-  std::filesystem::path retrain(const Cell& c);
+  std::filesystem::path retrain(const Cell& c, int epoch);
 
   // gather.cpp
   analysis::StudyReport gather() const;
@@ -74,7 +75,19 @@ class StudyRunner {
   /// cell has no viewpoint to hold.
   bool ablation() const { return c_.viewpoint_ablation && policy::through_camera(policy_.obs); }
   std::vector<double> holds(const Cell& cell) const;
-  /// Whether every evaluation of a cell (each evaluated epoch, each held viewpoint) is done.
+  /// The seeds of the learning curve: the validation seeds where the study has them.
+  EvalSeeds curve_seeds() const { return c_.validated() ? EvalSeeds::validation : EvalSeeds::test; }
+  /// The checkpoint a cell reports: chosen on its validation curve once that
+  /// is complete (0 before), or the last without validation seeds.
+  int chosen_epoch(const Cell& c) const;
+  /// The evaluations of a cell after its curve: the chosen checkpoint on the
+  /// test seeds (where the curve is not already on them), then held.
+  int evaluations_after_curve(const Cell& c) const { return (c_.validated() ? 1 : 0) + static_cast<int>(holds(c).size()); }
+  /// Rollouts of an evaluation on these seeds.
+  int rollouts(EvalSeeds seeds) const { return seeds == EvalSeeds::validation ? c_.validation_rollouts : c_.rollouts; }
+  std::int64_t first_seed(EvalSeeds seeds) const { return seeds == EvalSeeds::validation ? c_.validation_seed : c_.eval_seed; }
+  /// Whether every evaluation of a cell (its curve, its chosen checkpoint on
+  /// the test seeds, each held viewpoint) is done.
   bool evaluated(const Cell& c) const;
   /// Whether every evaluation of a task's cells is done.
   bool task_finished(const analysis::TaskResult& t) const;

@@ -106,8 +106,15 @@ void StudyRunner::frequency(const std::string& task) {
 void StudyRunner::cell(const Cell& c, int threads) {
   const auto lock = lock_stage("cell_" + StudyLayout::cell_name(c));
   train(c, threads);
-  for (int epoch : c_.eval_epochs(c.task)) evaluate(c, epoch, threads);
-  for (double t : holds(c)) evaluate(c, c_.epochs_for(c.task), threads, {true, t});
+  // The curve; without validation seeds it is on the test seeds, and its last
+  // point is the cell's test evaluation (with the videos).
+  const int last = c_.epochs_for(c.task);
+  for (int epoch : c_.eval_epochs(c.task)) {
+    evaluate(c, epoch, threads, curve_seeds(), {}, !c_.validated() && epoch == last ? c_.videos : 0);
+  }
+  const int chosen = chosen_epoch(c);
+  if (c_.validated()) evaluate(c, chosen, threads, EvalSeeds::test, {}, c_.videos);
+  for (double t : holds(c)) evaluate(c, chosen, threads, EvalSeeds::test, {true, t}, 0);
 }
 
 void StudyRunner::train(const Cell& cell, int threads) {
@@ -143,28 +150,29 @@ void StudyRunner::train_into(const Cell& cell, const fs::path& run, const std::s
   }, earlier_s);
 }
 
-void StudyRunner::evaluate(const Cell& cell, int epoch, int threads, const eval::Viewpoint& viewpoint) {
-  const std::string stage = StudyLayout::cell_stage(cell) + " eval epoch " + std::to_string(epoch) +
-                            (viewpoint.hold ? " " + eval::to_string(viewpoint) : "");
-  const bool video = epoch == c_.epochs_for(cell.task) && !viewpoint.hold;
-  evaluate_run(cell, layout_.run_dir(cell), stage, epoch, threads, viewpoint, video ? c_.videos : 0);
+void StudyRunner::evaluate(const Cell& cell, int epoch, int threads, EvalSeeds seeds, const eval::Viewpoint& viewpoint,
+                           int videos) {
+  const std::string stage = StudyLayout::cell_stage(cell) + (seeds == EvalSeeds::validation ? " validate" : " eval") +
+                            " epoch " + std::to_string(epoch) + (viewpoint.hold ? " " + eval::to_string(viewpoint) : "");
+  evaluate_run(cell, layout_.run_dir(cell), stage, epoch, threads, seeds, viewpoint, videos);
 }
 
 void StudyRunner::evaluate_run(const Cell& cell, const fs::path& run, const std::string& stage, int epoch, int threads,
-                               const eval::Viewpoint& viewpoint, int videos) {
-  const fs::path file = StudyLayout::summary_in(run, epoch, viewpoint);
-  if (fs::exists(file)) return progress_.finished(stage, 0, true, cost_.eval());
+                               EvalSeeds seeds, const eval::Viewpoint& viewpoint, int videos) {
+  const fs::path file = StudyLayout::summary_in(run, epoch, viewpoint, seeds);
+  const int n = rollouts(seeds);
+  if (fs::exists(file)) return progress_.finished(stage, 0, true, cost_.eval(n));
   const fs::path out = file.parent_path();
   std::vector<std::string> args{"eval", run.string(), "--checkpoint", std::to_string(epoch),
-                                "--episodes", std::to_string(c_.rollouts), "--seed", std::to_string(c_.eval_seed),
+                                "--episodes", std::to_string(n), "--seed", std::to_string(first_seed(seeds)),
                                 "--workers", std::to_string(threads), "--video", std::to_string(videos),
-                                "--viewpoint", eval::to_string(viewpoint)};
+                                "--viewpoint", eval::to_string(viewpoint), "--out", out.string()};
   if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
   const std::string log = std::string(run == layout_.run_dir(cell) ? "" : "retrain_") + StudyLayout::cell_name(cell) +
                           "_eval_" + out.filename().string();
-  child(stage, cost_.eval(), args, layout_.log(log), [&] {
+  child(stage, cost_.eval(n), args, layout_.log(log), [&] {
     const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
-    return std::pair{std::to_string(rows) + "/" + std::to_string(c_.rollouts) + " rollouts", double(rows) / c_.rollouts};
+    return std::pair{std::to_string(rows) + "/" + std::to_string(n) + " rollouts", double(rows) / n};
   });
   write_report();  // so that a long study's results can be read as they come
 }

@@ -207,13 +207,23 @@ EvalPoint at_epoch(int epoch, double success, double duration = 300) {
   return {epoch, 50, success, success - 0.1, success + 0.1, duration, 40, std::min(success, 0.8)};
 }
 
-// A cell of a report, the fields a test does not name left as they are.
+// A cell of a report, the fields a test does not name left as they are: as in
+// a study without validation seeds, its last evaluation is its chosen and its
+// test point.
 CellResult cell_of(const std::string& space, int dim, double hfc, std::vector<EvalPoint> evals) {
   CellResult c;
   c.space = space;
   c.dim = dim;
   c.hfc = hfc;
   c.evals = std::move(evals);
+  if (!c.evals.empty()) c.chosen = c.test = c.evals.back();
+  return c;
+}
+
+// A cell still short of its test evaluation.
+CellResult unfinished(CellResult c) {
+  c.chosen.reset();
+  c.test.reset();
   return c;
 }
 
@@ -225,7 +235,7 @@ TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
   pp.cells = {cell_of("L_E", 10, 1.0, {at_epoch(20, 0.5), at_epoch(40, 0.86)}),
               cell_of("E_E", 13, 1.1, {at_epoch(40, 0.86, 320)}),
               cell_of("C", 17, 0.9, {at_epoch(40, 0.64, 350)}),
-              cell_of("L_Q", 10, 1.2, {at_epoch(20, 0.99, 200)})};  // still training: not in Table I
+              unfinished(cell_of("L_Q", 10, 1.2, {at_epoch(20, 0.99, 200)}))};  // still training: not in Table I
   TaskResult other{"stacking", 10, 30, "", {cell_of("L_E", 10, 1.0, {at_epoch(10, 1.0)})}};
   TaskResult waiting{"microwave", 20, 100, "", {cell_of("L_E", 10, 1.0, {})}};  // not evaluated yet
   r.tasks = {pp, other, waiting};
@@ -266,7 +276,7 @@ TEST(Report, ViewpointAblationAndTheStudySummary) {
   r.config_json = R"({"demos": {"pick_place": 100}})";
   TaskResult pp{"pick_place", 40, 100, "", {}};
   pp.cells = {cell_of("L_E", 10, 1.0, {at_epoch(40, 0.7)}), cell_of("C", 17, 0.9, {at_epoch(40, 0.2)}),
-              cell_of("E_E", 13, 0.9, {at_epoch(20, 0.9)})};  // not at its last epoch: no row
+              unfinished(cell_of("E_E", 13, 0.9, {at_epoch(20, 0.9)}))};  // not at its last epoch: no row
   pp.cells[0].held = {{0.0, at_epoch(40, 0.1)}, {1.1, at_epoch(40, 0.5)}};
   pp.cells[0].policy = "results/cpu/policies/pick_place_L_E";
   pp.cells[1].held = {{0.0, at_epoch(40, 0.0)}, {1.1, at_epoch(40, 0.2)}};
@@ -295,6 +305,65 @@ TEST(Report, ViewpointAblationAndTheStudySummary) {
   EXPECT_TRUE(summary.at("cells")[1].at("policy").is_null());
 }
 
+// With validation seeds each cell reports its chosen checkpoint's test
+// rollouts, and the best space is the best on validation, whatever the test
+// says; the report and summary.json say which seeds did what.
+TEST(Report, ChoosesOnTheValidationSeedsAndReportsTheTestSeeds) {
+  EXPECT_EQ(chosen_epoch({at_epoch(4, 0.5), at_epoch(8, 0.7), at_epoch(12, 0.6)}), 8);
+  EXPECT_EQ(chosen_epoch({at_epoch(4, 0.7), at_epoch(8, 0.7), at_epoch(12, 0.6)}), 8);  // ties: the later
+  EXPECT_EQ(chosen_epoch({at_epoch(4, 0.0), at_epoch(8, 0.0)}), 8);
+  EXPECT_EQ(chosen_epoch({}), 0);
+  const TempDir dir;
+  StudyReport r;
+  r.title = "study";
+  r.seeds = {0, 2000000, 50, 1000000, 40};
+  TaskResult pp{"pick_place", 12, 100, "", {}};
+  // L_E chose epoch 8 (0.80 on validation) and scores 0.60 on test; E_E is
+  // better on test (0.75) but worse on validation (0.70 at its epoch 12).
+  CellResult le = cell_of("L_E", 10, 1.0, {at_epoch(4, 0.5), at_epoch(8, 0.8), at_epoch(12, 0.7)});
+  le.chosen = le.evals[1];
+  le.test = at_epoch(8, 0.6);
+  le.test->episodes = 40;
+  CellResult ee = cell_of("E_E", 13, 1.1, {at_epoch(4, 0.2), at_epoch(8, 0.6), at_epoch(12, 0.7)});
+  ee.test = at_epoch(12, 0.75);
+  pp.cells = {le, ee, unfinished(cell_of("C", 17, 0.9, {at_epoch(4, 0.0)}))};
+  r.tasks = {pp};
+  EXPECT_EQ(best_cell(r.tasks[0])->space, "L_E");
+  write_report(dir.path(), r);
+  std::ifstream in(dir / "REPORT.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* part : {"Validation: 50 seeds from 2000000 to 2000049", "Test: 40 seeds from 1000000 to 1000039",
+                           "at each cell's chosen checkpoint, on the test seeds", "| Chosen epoch (validation) |",
+                           "| pick_place (12) | L_E | 8 (0.80) | **300.0** | **40.0** | 0.60 [0.50, 0.70] |",
+                           "| pick_place (12) | E_E | 12 (0.70) | **300.0** | **40.0** | **0.75 [0.65, 0.85]** |",
+                           "On the validation seeds: these evaluations choose the checkpoints."}) {
+    EXPECT_NE(md.find(part), std::string::npos) << part << "\n" << md;
+  }
+  EXPECT_EQ(md.find("| pick_place (12) | C |"), std::string::npos);
+  EXPECT_EQ(md.find("biased upward"), std::string::npos);
+  std::ifstream js(dir / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(js);
+  EXPECT_EQ(summary.at("seeds").at("validation").at("first"), 2000000);
+  EXPECT_EQ(summary.at("seeds").at("validation").at("rollouts"), 50);
+  EXPECT_EQ(summary.at("seeds").at("test").at("rollouts"), 40);
+  EXPECT_EQ(summary.at("seeds").at("collection"), 0);
+  ASSERT_EQ(summary.at("cells").size(), 2u);
+  const nlohmann::json& cell = summary.at("cells")[0];
+  EXPECT_EQ(cell.at("chosen_epoch"), 8);
+  EXPECT_EQ(cell.at("epochs"), 12);
+  EXPECT_DOUBLE_EQ(cell.at("validation").at("success_rate").get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(cell.at("success_rate").get<double>(), 0.6);
+  EXPECT_EQ(cell.at("episodes"), 40);
+  // Without validation seeds the report says where the choice was made.
+  r.seeds.validation_rollouts = 0;
+  write_report(dir.path(), r);
+  std::ifstream again(dir / "REPORT.md");
+  const std::string plain((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>());
+  EXPECT_NE(plain.find("chosen on the same test seeds that report it, so its success is biased upward"), std::string::npos)
+      << plain;
+  EXPECT_EQ(plain.find("Chosen epoch"), std::string::npos);
+}
+
 // A study that compares cameras: a table per task, best first, the moving
 // camera's best against the best fixed one; one space's cells under several
 // cameras are told apart in the curves and listed once in the spectra.
@@ -307,7 +376,7 @@ TEST(Report, ComparesTheMovingCameraWithTheFixedOnes) {
   const auto cell = [](const std::string& space, int dim, const std::string& camera, double success, double in_view) {
     CellResult c = cell_of(space, dim, space == "M_E" ? 1.3 : 1.4, {at_epoch(12, success)});
     c.camera = camera;
-    c.evals.back().target_in_view = in_view;
+    c.evals.back().target_in_view = c.test->target_in_view = in_view;
     return c;
   };
   t.cells = {cell("L_E", 10, "ego", 0.8, 0.97), cell("M_E", 7, "static:overview", 0.3, 0.33),

@@ -575,11 +575,16 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   EXPECT_EQ(slurp(out + "/success_pick_place.png").substr(1, 3), "PNG");
   const json summary = json::parse(slurp(out + "/runs/pick_place_L_E/eval/epoch_2/summary.json"));
   EXPECT_EQ(summary.at("episodes"), 2);
+  EXPECT_EQ(summary.at("first_seed"), 1000000);  // the test seeds
+  const json validation = json::parse(slurp(out + "/runs/pick_place_L_E/eval/validation_epoch_2/summary.json"));
+  EXPECT_EQ(validation.at("first_seed"), 2000000);
+  EXPECT_NE(report.find("Validation: 2 seeds from 2000000 to 2000001"), std::string::npos) << report;
   // The study's own summary: one row per cell, the best cell's policy exported
   // (outside a git work tree its path is the study's), no viewpoint ablation
   // in privileged state (the camera shows the policy nothing).
   const json study = json::parse(slurp(out + "/summary.json"));
   EXPECT_EQ(study.at("config").at("demos").at("pick_place"), 2);
+  EXPECT_EQ(study.at("seeds").at("validation").at("first"), 2000000);
   ASSERT_EQ(study.at("cells").size(), 2u);
   int exported = 0;
   for (const json& cell : study.at("cells")) {
@@ -598,7 +603,7 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   for (const auto& f : kept) times.push_back(fs::last_write_time(f));
   r = lookat("study --config smoke --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("(0 stages run, 7 reused)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(0 stages run, 9 reused)"), std::string::npos) << r.out;
   for (size_t i = 0; i < kept.size(); ++i) EXPECT_EQ(fs::last_write_time(kept[i]), times[i]) << kept[i];
   // Another configuration over the same folder is refused, and nothing changes.
   r = lookat("study --config smoke --out " + out + " rollouts=3");
@@ -723,18 +728,30 @@ TEST(CliStudy, ADatasetOfOnesOwnReplacesTheExpertDemonstrations) {
 TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
   TempDir dir;
   const std::string out = dir / "study";
-  Invocation r = lookat("study --config smoke --out " + out + " spaces=[L_E] overrides=[obs=image]");
+  Invocation r = lookat("study --config smoke --out " + out + " spaces=[L_E] overrides=[obs=image] eval_every=1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json study = json::parse(slurp(out + "/summary.json"));
   ASSERT_EQ(study.at("cells").size(), 1u);
   const json& cell = study.at("cells")[0];
   EXPECT_EQ(cell.at("obs"), "image");
+  // The checkpoint is the one of the highest validation success (ties to the
+  // later); the held viewpoints and the export are of that one, on the test seeds.
+  std::vector<double> curve;
+  for (int epoch : {1, 2}) {
+    const std::string v = out + "/runs/pick_place_L_E/eval/validation_epoch_" + std::to_string(epoch) + "/summary.json";
+    curve.push_back(json::parse(slurp(v)).at("success_rate"));
+  }
+  const int chosen = cell.at("chosen_epoch");
+  EXPECT_EQ(chosen, curve[1] >= curve[0] ? 2 : 1);
+  const std::string test_eval = out + "/runs/pick_place_L_E/eval/epoch_" + std::to_string(chosen);
+  EXPECT_EQ(json::parse(slurp(test_eval + "/summary.json")).at("first_seed"), 1000000);
+  EXPECT_FALSE(fs::exists(out + "/runs/pick_place_L_E/eval/epoch_" + std::to_string(3 - chosen)));
   ASSERT_EQ(cell.at("viewpoint_ablation").size(), 2u);
   EXPECT_EQ(cell.at("viewpoint_ablation")[0].at("hold_after_s"), 0.0);
   const double t = cell.at("viewpoint_ablation")[1].at("hold_after_s");
   EXPECT_GT(t, 0.0);  // when the expert's camera first rests: it leaves its parked pose first
   std::ostringstream held;
-  held << out << "/runs/pick_place_L_E/eval/epoch_2-hold-after-" << t << "s/summary.json";
+  held << test_eval << "-hold-after-" << t << "s/summary.json";
   EXPECT_EQ(json::parse(slurp(held.str())).at("viewpoint").get<std::string>().rfind("hold-after:", 0), 0u);
   EXPECT_NE(slurp(out + "/REPORT.md").find("Viewpoint held"), std::string::npos);
   ASSERT_EQ(cell.at("policy"), "policies/pick_place_L_E");
@@ -742,7 +759,7 @@ TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
   const std::string elsewhere = dir / "eval_of_export";
   r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --out " + elsewhere);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(slurp(elsewhere + "/rollouts.csv"), slurp(out + "/runs/pick_place_L_E/eval/epoch_2/rollouts.csv"));
+  EXPECT_EQ(slurp(elsewhere + "/rollouts.csv"), slurp(test_eval + "/rollouts.csv"));
   EXPECT_FALSE(fs::exists(out + "/policies/pick_place_L_E/eval"));
   r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --out " + elsewhere);
   EXPECT_NE(r.exit_code, 0);

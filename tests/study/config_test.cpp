@@ -31,6 +31,11 @@ TEST(StudyConfig, EmbeddedConfigsLoadAndRoundTrip) {
   // The cpu study is the paper's: the policy sees through the camera.
   EXPECT_EQ(cpu.policy_config().obs, policy::ObsMode::image);
   EXPECT_GT(cpu.policy_config().steps_per_epoch, 0);  // counted in gradient steps
+  // Its checkpoints are chosen on validation seeds, apart from the test seeds.
+  EXPECT_TRUE(cpu.validated());
+  EXPECT_TRUE(cpu.validation_seed >= cpu.eval_seed + cpu.rollouts ||
+              cpu.eval_seed >= cpu.validation_seed + cpu.validation_rollouts);
+  EXPECT_FALSE(StudyConfig{}.validated());  // a study from before the keys reads as it was
   EXPECT_EQ(load_study_config("cpu-privileged").policy_config().obs, policy::ObsMode::privileged);
   EXPECT_EQ(load_study_config("cpu-visible").policy_config().obs, policy::ObsMode::visible);
   const StudyConfig demo = load_study_config("demo");
@@ -68,6 +73,12 @@ TEST(StudyConfig, BadValuesNameTheProblem) {
   EXPECT_NE(error_of("colour: red\n").find("unknown key 'colour'"), std::string::npos);
   EXPECT_NE(error_of("demos: many\n").find("demos must be an integer"), std::string::npos);
   EXPECT_NE(error_of("rollouts: 0\n").find("rollouts must be at least 1"), std::string::npos);
+  EXPECT_NE(error_of("validation_rollouts: -1\n").find("validation_rollouts must be at least 0"), std::string::npos);
+  // The seeds that choose a checkpoint are never the seeds that report it.
+  EXPECT_NE(error_of("rollouts: 50\neval_seed: 1000\nvalidation_rollouts: 20\nvalidation_seed: 1040\n")
+                .find("the validation seeds [1040, 1060) overlap the test seeds [1000, 1050)"),
+            std::string::npos);
+  EXPECT_EQ(error_of("rollouts: 50\neval_seed: 1000\nvalidation_rollouts: 20\nvalidation_seed: 1050\n"), "");
   EXPECT_NE(error_of("tasks: [microwave]\nepochs: {pick_place: 3}\n").find("epochs has no entry for task microwave"),
             std::string::npos);
   EXPECT_NE(error_of("overrides: [epochs=3]\n").find("set epochs, eval_every and workers as study keys"),

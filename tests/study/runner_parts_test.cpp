@@ -66,14 +66,12 @@ TEST(CostModel, WeighsImagesDemosAndRollouts) {
   image.obs = policy::ObsMode::image;
   const CostModel p(c, privileged), i(c, image);
   EXPECT_GT(i.train("pick_place", 5000), 2 * p.train("pick_place", 5000));
-  EXPECT_GT(i.eval(), 2 * p.eval());
+  EXPECT_GT(i.eval(c.rollouts), 2 * p.eval(c.rollouts));
   EXPECT_DOUBLE_EQ(p.collect("pick_place", false), 2 * p.collect("occluded_pick", false));  // 20 demos against 10
   EXPECT_EQ(p.collect("pick_place", true), 0.0);
   // Once the dataset's steps are known they replace the estimate: more steps, more samples.
   EXPECT_GT(p.training_samples("pick_place", 20000), p.training_samples("pick_place", 2000));
-  StudyConfig more = c;
-  more.rollouts = 2 * c.rollouts;
-  EXPECT_DOUBLE_EQ(CostModel(more, privileged).eval(), 2 * p.eval());
+  EXPECT_DOUBLE_EQ(p.eval(2 * c.rollouts), 2 * p.eval(c.rollouts));
 }
 
 TEST(StudyProgress, CountsWorkAndMergesTimingsOfOtherRunners) {
