@@ -159,6 +159,9 @@ class Policy {
   /// The robot it was trained for (data::robot_model_hash), or "" for runs
   /// and exports made before it was recorded.
   const std::string& robot_model_hash() const;
+  /// The frame its space's rotations were given in when it was trained
+  /// (spaces::kRotationFrame; "world" for runs from before the key).
+  const std::string& rotation_frame() const;
   int state_dim() const;
   int image_width() const;   ///< 0 without images
   int image_height() const;

@@ -56,6 +56,11 @@ void check_resumable(const TrainOptions& o) {
     throw std::runtime_error(o.out.string() + " was trained in space " + run.value("space", "?") + ", not " +
                              std::string(o.space->name));
   }
+  if (run.value("rotation_frame", "world") != spaces::kRotationFrame && spaces::rotation_frame_matters(*o.space, robot::required(o.model, "lookat train"))) {
+    throw std::runtime_error(o.out.string() + " was begun when " + std::string(o.space->name) + " gave its rotations in "
+                             "the world frame, not in each arm's mount frame as now; train it again from its start "
+                             "(--force)");
+  }
   // The thread count does not define a run: a run may resume on more or fewer cores.
   PolicyConfig stored = parse_config(data::read_text_file(o.out / "config.yaml"), (o.out / "config.yaml").string());
   stored.threads = o.config.threads;
@@ -168,6 +173,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                                 {"dataset_fingerprint", data::Fnv1a::hex(corpus.fingerprint)},
                                 {"fingerprint_version", kFingerprintVersion},
                                 {"robot_model_hash", robot_hash},
+                                {"rotation_frame", spaces::kRotationFrame},
                                 {"obs", to_string(config.obs)},
                                 {"precision", to_string(resolved_precision(config))},
                                 {"cpu", {{"model", data::this_cpu().model}, {"features", data::this_cpu().features}}},

@@ -72,7 +72,8 @@ void bind_spaces(py::module_ m) {
         const spaces::Space& s = space_of(space);
         return spaces::encode(s, model_of(robot), config_from(q, "q"));
       }, py::arg("space"), py::arg("q"), py::arg("robot") = nullptr,
-      "The space's vector (dim,) for configuration q (17,); space: a Space or its name; robot: the default's when None.");
+      "The space's vector (dim,) for configuration q (17,): positions in the world frame, rotations in each arm's "
+      "mount frame; space: a Space or its name; robot: the default's when None.");
   m.def("decode", [](const py::object& space, const Array& x, const Array& q_now, const std::shared_ptr<Robot>& robot) {
         const spaces::Space& s = space_of(space);
         const Eigen::VectorXd v = vector_from(x, s.dim, "x");

@@ -77,9 +77,12 @@ struct RobotModel {
 /// The camera frame is the viewpoint flange frame: z is the optical axis,
 /// y the image right, x the image up. The state-action spaces describe the
 /// viewpoint orientation by the viewpoint end-effector frame, the camera frame
-/// turned by the same half turn about x (R_cam_view): a camera looking down
-/// at the table then has a small rotation, far from the +-pi wrap of Euler
-/// angles, just as a downward gripper does.
+/// turned by the same half turn about x (R_cam_view). The arms face each
+/// other (the viewpoint arm's mount is turned by pi), so the spaces give each
+/// arm's rotation in its own mount frame (spaces::R_world_mount): a camera
+/// looking down at the table across from its arm then has a moderate
+/// rotation, as a downward gripper does, away from the wraps of the
+/// representations (Euler's +-pi, the quaternion's w = 0, axis-angle's pi).
 const RobotModel& default_model();
 
 /// \brief *model; throws std::invalid_argument naming `who` when it is null

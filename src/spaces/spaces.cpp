@@ -162,6 +162,16 @@ std::vector<std::string> labels(const Space& space) {
   return out;
 }
 
+Mat3 R_world_mount(const robot::RobotModel& model, robot::Arm arm) {
+  return Eigen::AngleAxisd(model.mounts[static_cast<int>(arm)].yaw, Vec3::UnitZ()).toRotationMatrix();
+}
+
+bool rotation_frame_matters(const Space& space, const robot::RobotModel& model) {
+  const auto turned = [&](robot::Arm arm) { return model.mounts[static_cast<int>(arm)].yaw != 0.0; };
+  if (space.rotation == Rotation::none) return false;
+  return turned(robot::Arm::manipulation) || (space.camera_rotation && turned(robot::Arm::viewpoint));
+}
+
 Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const Config& c) {
   if (space.rotation == Rotation::none && space.viewpoint_arm) return c;
   if (space.rotation == Rotation::none) {
@@ -175,14 +185,15 @@ Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const
   int at = 0;
   x.segment<3>(at) = k.tcp.p_world;
   at += 3;
-  put_rotation(space.rotation, k.tcp.R_world, x, at);
+  put_rotation(space.rotation, R_world_mount(model, robot::Arm::manipulation).transpose() * k.tcp.R_world, x, at);
   at += rk;
   if (space.viewpoint_arm) {
     x.segment<3>(at) = k.camera.p_world;
     at += 3;
   }
   if (space.camera_rotation) {
-    put_rotation(space.rotation, k.camera.R_world * model.R_cam_view, x, at);
+    const Mat3 R_world_view = k.camera.R_world * model.R_cam_view;
+    put_rotation(space.rotation, R_world_mount(model, robot::Arm::viewpoint).transpose() * R_world_view, x, at);
     at += rk;
   }
   x[at] = c[robot::kGripper];
@@ -221,14 +232,14 @@ Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x,
 
   const int rk = rotation_size(space.rotation);
   const Vec3 p_m = x.segment<3>(0);
-  const Mat3 R_m = get_rotation(space.rotation, x, 3);
+  const Mat3 R_m = R_world_mount(model, robot::Arm::manipulation) * get_rotation(space.rotation, x, 3);
   const Vec3 p_v = x.segment<3>(3 + rk);
   const double g = x[space.dim - 1];
   Config start = c_now;
   if (std::isfinite(g)) start[robot::kGripper] = std::clamp(g, 0.0, model.gripper_max_width);
   if (space.inverse == Inverse::ee_ik) {
-    const Mat3 R_view = get_rotation(space.rotation, x, 6 + rk);
-    out.ik = solver.solve(ik::EeTarget{p_m, R_m, p_v, R_view * model.R_cam_view.transpose()}, start);
+    const Mat3 R_world_view = R_world_mount(model, robot::Arm::viewpoint) * get_rotation(space.rotation, x, 6 + rk);
+    out.ik = solver.solve(ik::EeTarget{p_m, R_m, p_v, R_world_view * model.R_cam_view.transpose()}, start);
   } else {
     out.ik = solver.solve(ik::LookAtTarget{p_m, R_m, p_v}, start);
   }
@@ -258,7 +269,8 @@ Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::
   Config start = c_now;
   if (std::isfinite(g)) start[robot::kGripper] = std::clamp(g, 0.0, model.gripper_max_width);
   Decoded out;
-  out.ik = solver.solve_gripper_arm(x.segment<3>(0), get_rotation(space.rotation, x, 3), start);
+  const Mat3 R_world_tcp = R_world_mount(model, robot::Arm::manipulation) * get_rotation(space.rotation, x, 3);
+  out.ik = solver.solve_gripper_arm(x.segment<3>(0), R_world_tcp, start);
   if (!std::isfinite(g) && out.ik.status == ik::Status::converged) out.ik.status = ik::Status::invalid_input;
   out.q = out.ik.q;
   return out;

@@ -13,7 +13,10 @@
 //
 // p_m: TCP position, p_v: camera position (world frame, m); the rotations are
 // those of the TCP frame and of the viewpoint end-effector frame (the camera
-// frame turned half a turn about x, robot_model.h); eul: extrinsic
+// frame turned half a turn about x, robot_model.h), each in its own arm's
+// mount frame (the world turned by the mount's yaw: the arms face each other,
+// and in the world frame the camera's rotation lies at the representations'
+// wrap, a yaw near pi, in every demonstration; kRotationFrame); eul: extrinsic
 // x-y-z Euler angles; q: quaternion (w, x, y, z), w >= 0; aa: unit axis and
 // angle in [0, pi]; g: gripper width (m). See geometry/rotation.h.
 //
@@ -37,6 +40,13 @@ namespace lookat::spaces {
 using robot::Config;
 
 enum class Rotation { none, euler, quaternion, axis_angle };
+
+/// \brief What frame the spaces' rotations are given in, as recorded in
+/// run.json and policy.json ("rotation_frame"): "arm_mount" (each arm's mount
+/// frame). Runs without the key gave them in the world frame, which for the
+/// default robot changes the camera's rotation only (the gripper arm's mount
+/// is not turned): see rotation_frame_matters.
+inline constexpr const char* kRotationFrame = "arm_mount";
 enum class Inverse { identity, ee_ik, lookat_ik };
 
 struct Space {
@@ -63,6 +73,15 @@ std::string_view inverse_name(Inverse inverse);
 std::string layout(const Space& space);
 /// \brief One label per dimension, e.g. "p_m.x", "q_m.w", "g".
 std::vector<std::string> labels(const Space& space);
+
+/// \brief Whether the space's encoding differs between the world frame and
+/// the arms' mount frames for this robot: it carries the rotation of an arm
+/// whose mount is turned (E_E, E_Q, E_AA on the default robot).
+bool rotation_frame_matters(const Space& space, const robot::RobotModel& model);
+
+/// \brief The rotation an arm's entries of a space describe: its mount frame
+/// in the world (the mount's yaw about world z).
+robot::Mat3 R_world_mount(const robot::RobotModel& model, robot::Arm arm);
 
 /// \brief The space's vector for configuration c.
 Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const Config& c);

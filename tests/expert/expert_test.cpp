@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
+
+#include "spaces/spaces.h"
 
 namespace lookat::expert {
 namespace {
@@ -19,6 +23,39 @@ TEST(Expert, SucceedsOnAHandfulOfSeedsPerTask) {
       EXPECT_EQ(e.object.size(), e.qpos.size());
       EXPECT_EQ(expert.ik_failures(), 0) << task << " seed " << seed;
       for (const auto& a : e.actions) EXPECT_TRUE(robot::within_limits(robot::default_model(), a));
+    }
+  }
+}
+
+// The camera's rotation, in each representation of the end-effector spaces,
+// moves without a jump through the expert's demonstrations: given in the
+// world frame it sat at each representation's wrap (the viewpoint arm faces
+// the gripper arm: a yaw near pi, a quaternion's w near 0, an angle near pi)
+// and jumped by the representation's whole range in every pick_place
+// demonstration; in its arm's mount frame it does not.
+TEST(Expert, CameraRotationMovesWithoutJumpsInEveryRepresentation) {
+  const robot::RobotModel& model = robot::default_model();
+  for (const std::string task : {"pick_place", "microwave"}) {
+    sim::World world(task, model);
+    Expert expert(world.model());
+    for (std::uint64_t seed = 100; seed < 103; ++seed) {
+      const data::Episode e = record_episode(world, expert, seed, false);
+      for (const char* name : {"E_E", "E_Q", "E_AA"}) {
+        const spaces::Space& space = spaces::by_name(name);
+        const spaces::Bounds b = spaces::bounds(space, model);
+        const int dim = space.rotation == spaces::Rotation::euler ? 3 : 4;
+        const int camera = space.dim - 1 - dim;  // the camera's rotation comes just before g
+        Eigen::VectorXd before = spaces::encode(space, model, e.qpos.front());
+        double worst = 0;
+        for (const robot::Config& q : e.qpos) {
+          const Eigen::VectorXd x = spaces::encode(space, model, q);
+          for (int k = camera; k < camera + dim; ++k) {
+            worst = std::max(worst, std::abs(x[k] - before[k]) / (b.upper[k] - b.lower[k]));
+          }
+          before = x;
+        }
+        EXPECT_LT(worst, 0.1) << task << " seed " << seed << " " << name;
+      }
     }
   }
 }

@@ -61,17 +61,39 @@ void expect_same_point(const Space& space, const Eigen::VectorXd& a, const Eigen
 
 TEST(Spaces, ViewpointRotationIsSmallWhenTheCameraLooksDown) {
   // The viewpoint end-effector frame is the camera frame turned half a turn
-  // about x: a camera looking straight down, image right along +y, is the identity.
+  // about x, given in the viewpoint arm's mount frame (turned by pi: it faces
+  // the gripper arm): a camera looking straight down with its image right
+  // (camera y) along world +y, the mount's -y, is the identity.
   ik::Solver solver(robot::default_model());
   const robot::Kinematics home = robot::forward_kinematics(default_model(), default_model().home);
-  const Mat3 R_cam_down = geometry::matrix_from_euler(Vec3(std::numbers::pi, 0, 0));
+  const Mat3 R_cam_down = geometry::matrix_from_euler(Vec3(std::numbers::pi, 0, std::numbers::pi));
   ASSERT_LT((R_cam_down.col(2) + Vec3::UnitZ()).norm(), 1e-12);
+  ASSERT_LT((R_cam_down.col(1) - Vec3::UnitY()).norm(), 1e-12);
+  ASSERT_LT((R_world_mount(default_model(), robot::Arm::viewpoint) * Vec3::UnitY() + Vec3::UnitY()).norm(), 1e-12);
   const ik::Result r = solver.solve(
       ik::EeTarget{home.tcp.p_world, home.tcp.R_world, home.tcp.p_world + Vec3(0.25, 0, 0.3), R_cam_down},
       default_model().home);
   ASSERT_EQ(r.status, ik::Status::converged);
   const Eigen::VectorXd x = encode(by_name("E_E"), default_model(), r.q);
   EXPECT_LT(x.segment<3>(9).norm(), 1e-3);
+}
+
+// Only the spaces that carry the rotation of a turned arm's mount changed
+// when the rotations moved from the world frame to the arms' mount frames.
+TEST(Spaces, RotationFrameMattersWhereAnArmsMountIsTurned) {
+  for (const char* name : {"E_E", "E_Q", "E_AA"}) EXPECT_TRUE(rotation_frame_matters(by_name(name), default_model())) << name;
+  for (const char* name : {"C", "L_E", "L_Q", "L_AA", "M_C", "M_E"}) {
+    EXPECT_FALSE(rotation_frame_matters(by_name(name), default_model())) << name;
+  }
+  robot::RobotModel turned = default_model();
+  turned.mounts[static_cast<int>(robot::Arm::manipulation)].yaw = 0.5;
+  EXPECT_TRUE(rotation_frame_matters(by_name("L_E"), turned));
+  EXPECT_FALSE(rotation_frame_matters(by_name("C"), turned));
+  // Encode and decode agree in the turned frame: the gripper's pose comes back.
+  ik::Solver solver(turned);
+  const Eigen::VectorXd x = encode(by_name("E_E"), turned, turned.home);
+  const Decoded d = decode(by_name("E_E"), solver, x, turned.home);
+  EXPECT_LT((encode(by_name("E_E"), turned, d.q) - x).norm(), 1e-3);
 }
 
 TEST(Spaces, TableMatchesThePaper) {
