@@ -137,13 +137,13 @@ target_link_libraries(lookat_env PUBLIC lookat_sim lookat_spaces lookat_observat
 add_library(lookat_viewpoint src/eval/viewpoint.cpp)
 target_include_directories(lookat_viewpoint PUBLIC src)
 add_library(lookat_eval src/eval/rollouts.cpp src/eval/evaluate.cpp)
-target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_env lookat_viewpoint PRIVATE lookat_observation lookat_policy lookat_data nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_env lookat_viewpoint PRIVATE lookat_observation lookat_policy lookat_data lookat_analysis nlohmann_json::nlohmann_json)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src/analysis/report.cpp
-  src/analysis/viewpoint.cpp src/analysis/target_view.cpp)
+  src/analysis/statistics.cpp src/analysis/claims.cpp src/analysis/viewpoint.cpp src/analysis/target_view.cpp)
 target_link_libraries(lookat_analysis PUBLIC lookat_spaces lookat_sim PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
   nlohmann_json::nlohmann_json)
 

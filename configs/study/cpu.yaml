@@ -1,5 +1,5 @@
-# The comparative study as the paper runs it, sized for a 2-core CPU (about
-# 5 hours with two cells at once): all seven spaces on both tasks, the policy
+# The comparative study as the paper runs it, sized for a 2-core CPU: all
+# seven spaces on both tasks, the policy
 # seeing the ego camera's image and the robot state in its space, nothing
 # else. Training is counted in gradient steps (an epoch is 1000 steps of
 # batch 64), the same for every space. The privileged-state upper bound is
@@ -17,5 +17,9 @@ rollouts: 50
 eval_seed: 1000000          # the test seeds: each cell's chosen checkpoint, once
 validation_rollouts: 50     # every checkpoint: they choose it, and the exported space
 validation_seed: 2000000
+# The cells the paper's claims rest on are trained three times (policy seeds
+# 0, 1, 2); Table I gives the mean and range over the runs.
+training_seeds: 3
+seeded_spaces: [L_E, E_E, C, best]
 videos: 1
 workers: 2                  # two cells at once, one thread each

@@ -9,7 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/claims.h"
 #include "analysis/plot.h"
+#include "analysis/statistics.h"
 #include "data/atomic_file.h"
 #include "data/number_text.h"
 #include "robot/mjcf.h"
@@ -163,6 +165,23 @@ std::string seeds_text(const StudySeeds& s) {
          "it, so its success is biased upward.";
 }
 
+bool any_further_runs(const StudyReport& report) {
+  for (const TaskResult& t : report.tasks) {
+    for (const CellResult& c : t.cells) {
+      if (!c.further_runs.empty()) return true;
+    }
+  }
+  return false;
+}
+
+// "0.62 (0.54-0.70), n = 3; pooled 0.62 [0.55, 0.69]"; "-" for a cell trained once.
+std::string spread_text(const CellResult& c) {
+  const std::optional<SeedSpread> s = seed_spread(c);
+  if (!s) return "-";
+  return fixed(s->mean, 2) + " (" + fixed(s->min, 2) + "–" + fixed(s->max, 2) + "), n = " + std::to_string(s->runs) +
+         "; pooled " + fixed(s->pooled, 2) + " [" + fixed(s->pooled_low, 2) + ", " + fixed(s->pooled_high, 2) + "]";
+}
+
 // "8 (0.72)": the chosen epoch and its validation success.
 std::string chosen_text(const CellResult& c) {
   return c.chosen ? std::to_string(c.chosen->epoch) + " (" + fixed(c.chosen->success, 2) + ")" : "-";
@@ -198,6 +217,67 @@ void write_camera_comparison(std::ostream& md, const TaskResult& t) {
   }
 }
 
+// Each training run of a cell with its test evaluation: the first, then the further ones.
+nlohmann::ordered_json training_runs_json(const CellResult& c) {
+  nlohmann::ordered_json runs = nlohmann::ordered_json::array();
+  const auto add = [&](int seed, const std::optional<EvalPoint>& test) {
+    if (!test) return;
+    nlohmann::ordered_json run = {{"training_seed", seed}, {"chosen_epoch", test->epoch}};
+    run.update(success_json(*test));
+    runs.push_back(run);
+  };
+  add(0, c.test);
+  for (const TrainingRun& r : c.further_runs) add(r.training_seed, r.test);
+  return runs;
+}
+
+nlohmann::ordered_json spread_json(const CellResult& c) {
+  const std::optional<SeedSpread> s = seed_spread(c);
+  if (!s) return nullptr;
+  return {{"runs", s->runs},         {"mean", s->mean},
+          {"min", s->min},           {"max", s->max},
+          {"pooled_episodes", s->episodes}, {"pooled_success_rate", s->pooled},
+          {"pooled_ci95", {s->pooled_low, s->pooled_high}}};
+}
+
+void write_claims(std::ostream& md, const StudyReport& report) {
+  std::vector<Claim> claims;
+  for (const TaskResult& t : report.tasks) {
+    for (Claim& c : test_claims(t)) claims.push_back(std::move(c));
+  }
+  if (claims.empty()) return;
+  md << "## The paper's claims, tested\n\n"
+        "Per task, what the paper asserts about the spaces, tested on this study's test rollouts. A difference is "
+        "the success of the first space minus that of the second, at their chosen checkpoints. Where both cells have "
+        "several training runs, it is the mean over runs k of the paired difference between their k-th runs (the "
+        "same test seeds) with Student's t-interval over the runs, which contains the spread between runs; "
+        "otherwise it is the paired difference of their first runs with Newcombe's interval for paired proportions "
+        "(the rollouts share their seeds), which leaves the spread between training runs out. \"Learns faster\" "
+        "compares the first evaluation of the curves. The correlations are Spearman's ρ over the task's spaces with "
+        "a Fisher-z interval: over seven spaces such an interval seldom excludes 0. A claim holds when its 95 % "
+        "interval excludes 0 in the paper's direction, is contradicted when it excludes 0 the other way, and is "
+        "not shown otherwise.\n\n"
+        "| Task | Claim | Comparison | Estimate (95 % CI) | Interval | Verdict |\n|---|---|---|---|---|---|\n";
+  for (const Claim& c : claims) {
+    md << "| " << c.task << " | " << c.claim << " | " << c.comparison << " | " << (c.shown >= 0 ? "+" : "")
+       << fixed(c.shown, 2) << " [" << fixed(c.shown_low, 2) << ", " << fixed(c.shown_high, 2) << "] | " << c.interval
+       << " | " << bold_if(c.verdict != Verdict::not_shown, to_string(c.verdict)) << " |\n";
+  }
+  md << "\n";
+}
+
+nlohmann::ordered_json claims_json(const StudyReport& report) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const TaskResult& t : report.tasks) {
+    for (const Claim& c : test_claims(t)) {
+      out.push_back({{"task", c.task}, {"claim", c.claim}, {"comparison", c.comparison}, {"estimate", c.shown},
+                     {"ci95", {c.shown_low, c.shown_high}}, {"interval", c.interval}, {"n", c.difference.n},
+                     {"verdict", to_string(c.verdict)}});
+    }
+  }
+  return out;
+}
+
 void write_summary_json(const fs::path& dir, const StudyReport& report) {
   nlohmann::ordered_json cells = nlohmann::ordered_json::array();
   for (const TaskResult& t : report.tasks) {
@@ -221,7 +301,9 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                        {"visible_fraction", value_or_null(std::isfinite(e.target_in_view), e.target_in_view)},
                        {"viewpoint_ablation", held},
                        {"policy", value_or_null(!c.policy.empty(), c.policy)},
-                       {"policy_evaluation", c.policy_eval ? success_json(*c.policy_eval) : nlohmann::ordered_json()}});
+                       {"policy_evaluation", c.policy_eval ? success_json(*c.policy_eval) : nlohmann::ordered_json()},
+                       {"training_runs", training_runs_json(c)},
+                       {"over_training_seeds", spread_json(c)}});
     }
   }
   const StudySeeds& seeds = report.seeds;
@@ -233,11 +315,33 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                                          : nlohmann::ordered_json()},
         {"test", {{"first", seeds.test}, {"rollouts", seeds.test_rollouts}}}}},
       {"cells", cells},
+      {"claims", claims_json(report)},
       {"provenance", report.provenance}};
   data::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n", /*force=*/true);
 }
 
 }  // namespace
+
+std::optional<SeedSpread> seed_spread(const CellResult& c) {
+  if (c.further_runs.empty() || !c.test) return std::nullopt;
+  std::vector<const EvalPoint*> tests{&*c.test};
+  for (const TrainingRun& r : c.further_runs) {
+    if (r.test) tests.push_back(&*r.test);
+  }
+  SeedSpread s;
+  s.runs = static_cast<int>(tests.size());
+  s.min = s.max = tests.front()->success;
+  for (const EvalPoint* e : tests) {
+    s.mean += e->success / s.runs;
+    s.min = std::min(s.min, e->success);
+    s.max = std::max(s.max, e->success);
+    s.successes += static_cast<int>(std::lround(e->success * e->episodes));
+    s.episodes += e->episodes;
+  }
+  s.pooled = static_cast<double>(s.successes) / s.episodes;
+  std::tie(s.pooled_low, s.pooled_high) = wilson_interval(s.successes, s.episodes);
+  return s;
+}
 
 int chosen_epoch(const std::vector<EvalPoint>& validation) {
   const EvalPoint* chosen = nullptr;
@@ -337,6 +441,13 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
      << "\"Within 500 steps\" counts the successes inside the paper's episode limit (ours run to the task's limit), "
         "for a like-for-like comparison with its columns.";
   const bool held = any_held(report), in_view = any_in_view(report), cameras = any_fixed_camera(report);
+  const bool runs = any_further_runs(report);
+  if (runs) {
+    md << " \"Over training seeds\" is, for the cells trained with several policy seeds (each run with its own "
+          "chosen checkpoint), the mean test success over the runs with its range (lowest–highest) and their number, "
+          "then the success pooled over all their test rollouts with Wilson's interval. The pooled interval counts "
+          "the rollouts, not the runs, so it leaves out how much runs differ; the range shows that.";
+  }
   if (cameras) {
     md << " \"Camera\" is where the policy's images come from: `ego` rides on the viewpoint arm, which the policy "
           "moves; the others are fixed-camera baselines (`wrist` on the gripper's hand, `static:*` mounted in the "
@@ -355,8 +466,10 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   }
   md << "\n\n| Task (epochs) | Space |" << (cameras ? " Camera |" : "") << (validated ? " Chosen epoch (validation) |" : "")
      << " Mean duration | Std duration | Success rate (95 % CI) | Within 500 steps |"
-     << (held ? " Viewpoint held: from start / after T |" : "") << (in_view ? " Target in view |" : "") << " Paper |\n"
-     << "|---|---|---|---|---|---|" << (cameras ? "---|" : "") << (validated ? "---|" : "") << (held ? "---|" : "") << (in_view ? "---|" : "") << "---|\n";
+     << (held ? " Viewpoint held: from start / after T |" : "") << (in_view ? " Target in view |" : "")
+     << (runs ? " Over training seeds |" : "") << " Paper |\n"
+     << "|---|---|---|---|---|---|" << (cameras ? "---|" : "") << (validated ? "---|" : "") << (held ? "---|" : "") << (in_view ? "---|" : "")
+     << (runs ? "---|" : "") << "---|\n";
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
     for (const auto& [c, e] : table_one_rows(t)) {
@@ -365,7 +478,8 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
          << bold_if(e.success == b.success, success_text(e)) << " | " << fixed(e.success_paper_limit, 2) << " | "
-         << (held ? held_text(c) + " | " : "") << (in_view ? in_view_text(e) + " | " : "") << fixed(paper_success(t.task, c.space), 2) << " |\n";
+         << (held ? held_text(c) + " | " : "") << (in_view ? in_view_text(e) + " | " : "")
+         << (runs ? spread_text(c) + " | " : "") << fixed(paper_success(t.task, c.space), 2) << " |\n";
     }
   }
   md << "\n";
@@ -411,6 +525,8 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
        << "; Spearman's ρ of this study's success with the paper's over the spaces: " << fixed(spearman(ours, paper), 2)
        << " (n = " << ours.size() << ").\n";
   }
+  md << "\n";
+  write_claims(md, report);
   if (cameras) {
     md << "\n## Moving camera against fixed cameras\n\n"
           "Each task's cells, best first: the viewpoint arm's camera, which the policy moves (`ego`), against the "

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -22,12 +23,27 @@ struct EvalPoint {
   double duration_mean = 0, duration_std = 0;  ///< steps, successful rollouts only
   double success_paper_limit = NAN;            ///< successes within the paper's 500 steps, over all rollouts
   double target_in_view = NAN;                 ///< policy frames with the target in the ego view (eval's visible_fraction)
+  std::map<std::uint64_t, bool> outcomes;      ///< each rollout's success by seed (rollouts.csv), for paired comparisons
 };
 
 /// The last checkpoint evaluated with the viewpoint arm held after some seconds.
 struct HeldViewpoint {
   double hold_after_s = 0;
   EvalPoint eval;
+};
+
+/// A further training run of a cell (the next policy seed), as far as it is evaluated.
+struct TrainingRun {
+  int training_seed = 0;
+  std::optional<EvalPoint> chosen, test;  ///< as CellResult's
+};
+
+/// Test success over a cell's training runs that have a test evaluation.
+struct SeedSpread {
+  int runs = 0;
+  double mean = 0, min = 0, max = 0;  ///< over the runs' success rates
+  int successes = 0, episodes = 0;    ///< pooled over the runs
+  double pooled = 0, pooled_low = 0, pooled_high = 0;  ///< pooled rate and its Wilson 95 % interval
 };
 
 struct CellResult {
@@ -42,6 +58,9 @@ struct CellResult {
   /// evaluation of the last; empty until the curve is complete.
   std::optional<EvalPoint> chosen;
   std::optional<EvalPoint> test;  ///< the chosen checkpoint on the test seeds: Table I's row
+  /// Its training runs with the next policy seeds (the first run is the
+  /// fields above), each with its own chosen checkpoint.
+  std::vector<TrainingRun> further_runs;
   std::string video;             ///< a rollout video, relative to the report
   std::vector<HeldViewpoint> held;  ///< the viewpoint ablation, ascending hold_after_s
   std::string policy;            ///< the exported policy, relative to the repository (or the report); empty: none
@@ -99,6 +118,11 @@ std::string table_one_text(const StudyReport& report);
 /// of the highest success, ties to the later epoch (trained longer); 0 for an
 /// empty curve.
 int chosen_epoch(const std::vector<EvalPoint>& validation);
+
+/// \brief The spread of a cell's test success over its training runs (the
+/// first and each further one with a test evaluation); empty for a cell
+/// trained once.
+std::optional<SeedSpread> seed_spread(const CellResult& cell);
 
 /// \brief The best cell of a task, on what the study chose on (CellResult::
 /// chosen): the highest success, ties to the shorter mean duration; null

@@ -12,27 +12,26 @@
 #include <set>
 #include <thread>
 
+#include "analysis/statistics.h"
 #include "data/provenance.h"
 #include "env/action.h"
 #include "ik/ik_solver.h"
 #include "policy/clock.h"
 #include "policy/policy.h"
+#include "spaces/spaces.h"
 
 namespace lookat::eval {
-
-std::pair<double, double> wilson_interval(int k, int n, double z) {
-  if (n <= 0) return {0.0, 1.0};
-  const double p = static_cast<double>(k) / n, z2 = z * z;
-  const double denominator = 1.0 + z2 / n;
-  const double centre = (p + z2 / (2.0 * n)) / denominator;
-  const double half = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / denominator;
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
 
 Actor actor_of(policy::Policy& net, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
                const std::string& name) {
   data::require_same_robot(net.robot_model_hash(), model, name + " was trained for",
                            "evaluate it with the robot it was trained for, or train it again on this one");
+  if (net.rotation_frame() != spaces::kRotationFrame && spaces::rotation_frame_matters(net.space(), model)) {
+    throw std::invalid_argument(name + " was trained when the " + std::string(net.space().name) + " space gave its "
+                                "rotations in the " + net.rotation_frame() + " frame; lookat now gives them in each "
+                                "arm's mount frame (" + spaces::kRotationFrame + "), so its actions would turn the arms "
+                                "wrongly: train it again");
+  }
   const std::set<std::uint64_t> evaluated(seeds.begin(), seeds.end());
   for (std::uint64_t seed : net.train_seeds()) {
     if (evaluated.count(seed)) {
@@ -235,7 +234,7 @@ Outcome outcome_of(const std::vector<Rollout>& rollouts) {
   s.episodes = static_cast<int>(rollouts.size());
   if (s.episodes == 0) return s;
   s.success_rate = static_cast<double>(s.successes) / s.episodes;
-  s.success_ci95 = wilson_interval(s.successes, s.episodes);
+  s.success_ci95 = analysis::wilson_interval(s.successes, s.episodes);
   s.success_rate_paper_limit = static_cast<double>(early_successes) / s.episodes;
   if (measured) s.visible_fraction = in_view / measured;
   if (s.successes > 0) {

@@ -90,9 +90,6 @@ bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std:
                   int workers, const Viewpoint& viewpoint, const std::function<Recording(std::uint64_t)>& recording,
                   const std::function<void(const Rollout&, Recording&)>& finished, const std::function<bool()>& stop);
 
-/// \brief Wilson score interval for k successes in n trials (z = 1.96: 95 %).
-std::pair<double, double> wilson_interval(int successes, int trials, double z = 1.96);
-
 /// What the rollouts of an evaluation come to.
 struct Outcome {
   int episodes = 0;

@@ -65,6 +65,8 @@ void for_each_key(Config& c, Visit&& visit) {
   visit("validation_seed", c.validation_seed);
   visit("videos", c.videos);
   visit("workers", c.workers);
+  visit("training_seeds", c.training_seeds);
+  visit("seeded_spaces", c.seeded_spaces);
   visit("viewpoint_ablation", c.viewpoint_ablation);
 }
 
@@ -177,6 +179,16 @@ void validate(const StudyConfig& c, const std::string& where) {
                        "); move validation_seed or eval_seed");
   }
   require(c.workers >= 1, at + "workers must be at least 1");
+  require(c.training_seeds >= 1, at + "training_seeds must be at least 1");
+  for (const std::string& s : c.seeded_spaces) {
+    if (s == kBestSpace) {
+      require(c.validated(), at + "seeded_spaces: 'best' is chosen on the validation seeds; set validation_rollouts");
+      continue;
+    }
+    const bool in_study = c.cells.empty() ? std::find(c.spaces.begin(), c.spaces.end(), s) != c.spaces.end()
+                                          : std::any_of(c.cells.begin(), c.cells.end(), [&](const Cell& x) { return x.space == s; });
+    require(in_study, at + "seeded_spaces: '" + s + "' is not a space of this study's cells (or 'best')");
+  }
   policy::PolicyConfig p = policy::load_config(c.preset);  // names the presets there are
   for (const auto& o : c.overrides) {
     try {
@@ -198,12 +210,32 @@ policy::PolicyConfig StudyConfig::policy_config() const {
 }
 
 std::vector<Cell> StudyConfig::cell_list() const {
-  if (!cells.empty()) return cells;
-  std::vector<Cell> out;
-  for (const auto& t : tasks) {
-    for (const auto& s : spaces) out.push_back({t, s, std::string(robot::mjcf::kEgoCamera)});
+  std::vector<Cell> out = cells;
+  if (out.empty()) {
+    for (const auto& t : tasks) {
+      for (const auto& s : spaces) out.push_back({t, s, std::string(robot::mjcf::kEgoCamera)});
+    }
+  }
+  const size_t first_runs = out.size();
+  for (size_t i = 0; i < first_runs; ++i) {
+    if (std::find(seeded_spaces.begin(), seeded_spaces.end(), out[i].space) == seeded_spaces.end()) continue;
+    for (const Cell& further : further_runs(out[i])) out.push_back(further);
   }
   return out;
+}
+
+std::vector<Cell> StudyConfig::further_runs(const Cell& first) const {
+  std::vector<Cell> out;
+  for (int k = 1; k < training_seeds; ++k) {
+    Cell c = first;
+    c.training_seed = k;
+    out.push_back(c);
+  }
+  return out;
+}
+
+bool StudyConfig::seeds_best() const {
+  return std::find(seeded_spaces.begin(), seeded_spaces.end(), kBestSpace) != seeded_spaces.end();
 }
 
 std::vector<int> StudyConfig::eval_epochs(const std::string& task) const {

@@ -17,8 +17,15 @@ namespace lookat::study {
 /// (a sim::view_name(); "ego" rides on the viewpoint arm).
 struct Cell {
   std::string task, space, camera{robot::mjcf::kEgoCamera};
+  /// Which training run of the cell: 0 for the first; k trains with the
+  /// policy's seed + k (StudyConfig::training_seeds).
+  int training_seed = 0;
   bool operator==(const Cell&) const = default;
 };
+
+/// In seeded_spaces: the task's best space on the validation seeds, known once
+/// its first training runs are evaluated.
+inline constexpr const char* kBestSpace = "best";
 
 struct StudyConfig {
   std::vector<std::string> tasks{"pick_place", "microwave"};
@@ -49,13 +56,25 @@ struct StudyConfig {
   std::int64_t validation_seed = 2000000;    ///< first validation seed
   int videos = 1;                            ///< MP4s of the final evaluation of each cell
   int workers = 1;                           ///< cells trained and evaluated at once
+  /// Training runs of each cell whose space is in seeded_spaces (and of the
+  /// task's best cell, where they list "best"): its first run and
+  /// training_seeds - 1 more, each with the next policy seed; the other cells
+  /// are trained once. Table I gives the mean and range over the runs.
+  int training_seeds = 1;
+  std::vector<std::string> seeded_spaces;
   /// With an observation through the camera: each cell's last checkpoint is
   /// also evaluated with the viewpoint held from the start and after the
   /// demonstrator's camera has reached its first view.
   bool viewpoint_ablation = true;
 
-  /// \brief The cells the study runs: `cells`, or tasks x spaces (ego camera), in order.
+  /// \brief The cells the study runs: `cells`, or tasks x spaces (ego camera),
+  /// in order, each with its first training run; then the further runs of the
+  /// seeded spaces named (not "best", which is known only later).
   std::vector<Cell> cell_list() const;
+  /// \brief The further training runs (1 .. training_seeds - 1) of a cell.
+  std::vector<Cell> further_runs(const Cell& first) const;
+  /// \brief Whether seeded_spaces names the task's best space.
+  bool seeds_best() const;
   int epochs_for(const std::string& task) const { return epochs.at(task); }
   int demos_for(const std::string& task) const { return demos.at(task); }
   /// The cells' policy settings: the preset with the overrides.

@@ -39,7 +39,7 @@ analysis::StudyReport StudyRunner::gather() const {
   const std::string overrides = join(c_.overrides, " ");
   r.title = "lookat study: " +
             (c_.cells.empty() ? std::to_string(c_.tasks.size()) + " task(s) x " + std::to_string(c_.spaces.size()) + " space(s)"
-                              : std::to_string(layout_.cells().size()) + " cells") +
+                              : std::to_string(c_.cells.size()) + " cells") +
             ", observation: " + policy::describe(policy_.obs);
   std::string epoch_size = "an epoch is one pass over the training windows";
   if (policy_.steps_per_epoch > 0) {
@@ -74,32 +74,49 @@ analysis::StudyReport StudyRunner::gather() const {
       for (const auto& s : parsed.at("spaces")) hfc[s.at("space").get<std::string>()] = s.at("hfc").get<double>();
       t.heatmap = fs::relative(analysis::frequency_files(layout_.freq_dir(task)).heatmap, o_.out).string();
     }
+    // One training run's curve, chosen point and test point, as far as they are done.
+    const auto read_run = [&](const Cell& c, std::vector<analysis::EvalPoint>& curve,
+                              std::optional<analysis::EvalPoint>& at_chosen, std::optional<analysis::EvalPoint>& test) {
+      for (int epoch : c_.eval_epochs(task)) {
+        const fs::path file = layout_.summary(c, epoch, {}, curve_seeds());
+        ++evals_total;
+        if (!fs::exists(file)) continue;
+        ++evals_done;
+        curve.push_back(eval_point(file));
+      }
+      evals_total += evaluations_after_curve(c);
+      const int chosen = chosen_epoch(c);
+      if (chosen == 0) return 0;
+      for (const analysis::EvalPoint& e : curve) {
+        if (e.epoch == chosen) at_chosen = e;
+      }
+      if (fs::exists(layout_.summary(c, chosen))) {
+        test = eval_point(layout_.summary(c, chosen));
+        if (c_.validated()) ++evals_done;
+      }
+      return chosen;
+    };
     for (const Cell& c : layout_.cells_of(task)) {
       analysis::CellResult cell;
       cell.space = c.space;
       cell.camera = c.camera;
       cell.dim = spaces::by_name(c.space).dim;
       cell.hfc = hfc.count(c.space) ? hfc[c.space] : NAN;
-      for (int epoch : c_.eval_epochs(task)) {
-        const fs::path file = layout_.summary(c, epoch, {}, curve_seeds());
-        ++evals_total;
-        if (!fs::exists(file)) continue;
-        ++evals_done;
-        cell.evals.push_back(eval_point(file));
+      const int chosen = read_run(c, cell.evals, cell.chosen, cell.test);
+      if (cell.test) {
+        if (const std::string video = first_video(layout_.summary(c, chosen), o_.out); !video.empty()) cell.video = video;
       }
-      evals_total += evaluations_after_curve(c);
-      const int chosen = chosen_epoch(c);
+      // Its further training runs: those scheduled, and a best cell's, begun once the best was known.
+      for (const Cell& run : c_.further_runs(c)) {
+        const auto& scheduled = layout_.cells();
+        if (std::find(scheduled.begin(), scheduled.end(), run) == scheduled.end() && !fs::exists(layout_.run_dir(run))) continue;
+        analysis::TrainingRun further;
+        further.training_seed = run.training_seed;
+        std::vector<analysis::EvalPoint> curve;
+        read_run(run, curve, further.chosen, further.test);
+        cell.further_runs.push_back(further);
+      }
       if (chosen > 0) {
-        const auto at_chosen = std::find_if(cell.evals.begin(), cell.evals.end(), [&](const analysis::EvalPoint& e) {
-          return e.epoch == chosen;
-        });
-        if (at_chosen != cell.evals.end()) cell.chosen = *at_chosen;
-        const fs::path test = layout_.summary(c, chosen);
-        if (fs::exists(test)) {
-          cell.test = eval_point(test);
-          if (c_.validated()) ++evals_done;
-          if (const std::string video = first_video(test, o_.out); !video.empty()) cell.video = video;
-        }
         for (double hold : holds(c)) {
           const fs::path file = layout_.summary(c, chosen, {true, hold});
           if (!fs::exists(file)) continue;

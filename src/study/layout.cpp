@@ -15,7 +15,15 @@ StudyLayout::StudyLayout(fs::path out, const StudyConfig& config)
 std::vector<Cell> StudyLayout::cells_of(const std::string& task) const {
   std::vector<Cell> out;
   for (const Cell& c : cells_) {
-    if (c.task == task) out.push_back(c);
+    if (c.task == task && c.training_seed == 0) out.push_back(c);
+  }
+  return out;
+}
+
+std::vector<Cell> StudyLayout::runs_of(const Cell& first) const {
+  std::vector<Cell> out;
+  for (const Cell& c : cells_) {
+    if (c.task == first.task && c.space == first.space && c.camera == first.camera) out.push_back(c);
   }
   return out;
 }
@@ -61,8 +69,12 @@ fs::path StudyLayout::summary(const Cell& c, int epoch, const eval::Viewpoint& v
   return summary_in(run_dir(c), epoch, viewpoint, seeds);
 }
 
-std::string StudyLayout::cell_name(const Cell& c) { return c.task + "_" + c.space + camera_suffix(c.camera); }
-std::string StudyLayout::cell_stage(const Cell& c) { return c.task + " " + c.space + camera_stage(c.camera); }
+std::string StudyLayout::cell_name(const Cell& c) {
+  return c.task + "_" + c.space + camera_suffix(c.camera) + (c.training_seed ? "_seed" + std::to_string(c.training_seed) : "");
+}
+std::string StudyLayout::cell_stage(const Cell& c) {
+  return c.task + " " + c.space + camera_stage(c.camera) + (c.training_seed ? " seed " + std::to_string(c.training_seed) : "");
+}
 std::string StudyLayout::dataset_name(const DatasetRef& d) { return d.task + camera_suffix(d.camera); }
 
 std::string StudyLayout::camera_suffix(const std::string& camera) {

@@ -28,9 +28,13 @@ class StudyLayout {
   StudyLayout(std::filesystem::path out, const StudyConfig& config);
 
   const std::filesystem::path& out() const { return out_; }
+  /// Every training run the study schedules from the start: each cell's first,
+  /// then the further runs of its seeded spaces (StudyConfig::cell_list).
   const std::vector<Cell>& cells() const { return cells_; }
-  /// \brief The cells of one task, in the config's order.
+  /// \brief The cells of one task (their first runs), in the config's order.
   std::vector<Cell> cells_of(const std::string& task) const;
+  /// \brief The scheduled runs of a cell, its first one included, by training seed.
+  std::vector<Cell> runs_of(const Cell& first) const;
 
   /// \brief Whether the config names a dataset of one's own for the task.
   bool given_dataset(const std::string& task) const;
@@ -58,7 +62,8 @@ class StudyLayout {
   std::filesystem::path summary(const Cell& cell, int epoch, const eval::Viewpoint& viewpoint = {},
                                 EvalSeeds seeds = EvalSeeds::test) const;
 
-  /// \brief "pick_place_L_E", "occluded_pick_M_E_overview": folder and file names.
+  /// \brief "pick_place_L_E", "occluded_pick_M_E_overview", "pick_place_L_E_seed1":
+  /// folder and file names.
   static std::string cell_name(const Cell& cell);
   /// \brief "pick_place L_E", "occluded_pick M_E @static:overview": what progress shows.
   static std::string cell_stage(const Cell& cell);

@@ -59,6 +59,18 @@ analysis::EvalPoint eval_point(const fs::path& file) {
                         s.at("success_ci95")[1], number(s.at("duration_mean_steps")), number(s.at("duration_std_steps"))};
   if (s.contains("success_rate_within_paper_limit")) e.success_paper_limit = s.at("success_rate_within_paper_limit");
   if (s.contains("visible_fraction")) e.target_in_view = number(s.at("visible_fraction"));  // newer evaluations
+  // Each rollout's outcome, for comparisons on the same seeds (eval writes
+  // rollouts.csv as seed,success,...; a row it cannot read is left out).
+  std::istringstream rows(read_text(file.parent_path() / "rollouts.csv"));
+  std::string row;
+  std::getline(rows, row);  // the header
+  while (std::getline(rows, row)) {
+    std::uint64_t seed = 0;
+    int success = 0;
+    char comma = 0;
+    std::istringstream fields(row);
+    if (fields >> seed >> comma >> success && comma == ',') e.outcomes[seed] = success != 0;
+  }
   return e;
 }
 

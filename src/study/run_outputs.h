@@ -26,7 +26,8 @@ std::vector<double> per_epoch(const std::filesystem::path& metrics, const std::s
 double seconds_trained(const std::filesystem::path& metrics);
 /// \brief The last non-empty line, after a progress bar's last \r.
 std::string last_line(const std::filesystem::path& path);
-/// \brief One evaluation's summary.json as the report reads it.
+/// \brief One evaluation's summary.json as the report reads it, with each
+/// rollout's outcome from the rollouts.csv beside it.
 analysis::EvalPoint eval_point(const std::filesystem::path& summary);
 /// \brief How a retrain's epoch losses differ from the recorded run's; empty:
 /// they agree, epoch by epoch, within kRetrainLossTolerance.

@@ -49,7 +49,11 @@ StudyProgress::Totals StudyRunner::totals() const {
 }
 
 std::vector<double> StudyRunner::holds(const Cell& cell) const {
-  if (!ablation() || cell.camera != robot::mjcf::kEgoCamera || !spaces::by_name(cell.space).viewpoint_arm) return {};
+  // The ablations are of a cell's first training run.
+  if (!ablation() || cell.training_seed > 0 || cell.camera != robot::mjcf::kEgoCamera ||
+      !spaces::by_name(cell.space).viewpoint_arm) {
+    return {};
+  }
   const std::lock_guard lock(data_mutex_);
   const auto known = first_view_s_.find(cell.task);
   const double t = known != first_view_s_.end() ? known->second : 2.0;
@@ -218,6 +222,27 @@ void StudyRunner::run_all() {
     }
   });
   for (const analysis::TaskResult& t : gather().tasks) export_best(t);  // the rest
+  // The best cells' further runs, once the best is known.
+  const std::vector<Cell> further = best_further_runs();
+  for (const Cell& c : further) {
+    progress_.add_planned_work(train_cost(c.task) + cost_.eval(rollouts(curve_seeds())) * c_.eval_epochs(c.task).size() +
+                               cost_.eval(c_.rollouts));
+  }
+  run_in_pool(std::max(1, std::min<int>(c_.workers, static_cast<int>(further.size()))), further.size(),
+              [&](size_t i) { cell(further[i], threads); });
+}
+
+std::vector<Cell> StudyRunner::best_further_runs() const {
+  std::vector<Cell> out;
+  if (!c_.seeds_best()) return out;
+  for (const analysis::TaskResult& t : gather().tasks) {
+    const analysis::CellResult* best = analysis::best_cell(t);
+    if (!task_finished(t) || !best) continue;
+    const Cell first{t.task, best->space, best->camera};
+    if (layout_.runs_of(first).size() > 1 || c_.training_seeds < 2) continue;  // seeded already
+    for (const Cell& c : c_.further_runs(first)) out.push_back(c);
+  }
+  return out;
 }
 
 StudyResult StudyRunner::run() {

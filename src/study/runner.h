@@ -75,6 +75,9 @@ class StudyRunner {
   /// cell has no viewpoint to hold.
   bool ablation() const { return c_.viewpoint_ablation && policy::through_camera(policy_.obs); }
   std::vector<double> holds(const Cell& cell) const;
+  /// The further training runs of each finished task's best cell where
+  /// seeded_spaces names "best" and the cell's space is not seeded already.
+  std::vector<Cell> best_further_runs() const;
   /// The seeds of the learning curve: the validation seeds where the study has them.
   EvalSeeds curve_seeds() const { return c_.validated() ? EvalSeeds::validation : EvalSeeds::test; }
   /// The checkpoint a cell reports: chosen on its validation curve once that

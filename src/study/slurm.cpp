@@ -68,6 +68,11 @@ std::string header(const std::string& name, const fs::path& log, const SlurmOpti
 }  // namespace
 
 SlurmSubmission submit_to_slurm(const StudyOptions& study, const SlurmOptions& slurm) {
+  if (study.config.seeds_best()) {
+    throw std::invalid_argument(std::string("seeded_spaces: '") + kBestSpace + "' is known only once the first runs are "
+                                "evaluated, and a cluster's array needs its cells when it is submitted; name the "
+                                "spaces instead, or run the study locally");
+  }
   check(slurm);
   StudyOptions prepare = study;
   prepare.part = StudyPart::prepare;

@@ -109,11 +109,12 @@ void StudyRunner::cell(const Cell& c, int threads) {
   // The curve; without validation seeds it is on the test seeds, and its last
   // point is the cell's test evaluation (with the videos).
   const int last = c_.epochs_for(c.task);
+  const int videos = c.training_seed == 0 ? c_.videos : 0;  // of the first run
   for (int epoch : c_.eval_epochs(c.task)) {
-    evaluate(c, epoch, threads, curve_seeds(), {}, !c_.validated() && epoch == last ? c_.videos : 0);
+    evaluate(c, epoch, threads, curve_seeds(), {}, !c_.validated() && epoch == last ? videos : 0);
   }
   const int chosen = chosen_epoch(c);
-  if (c_.validated()) evaluate(c, chosen, threads, EvalSeeds::test, {}, c_.videos);
+  if (c_.validated()) evaluate(c, chosen, threads, EvalSeeds::test, {}, videos);
   for (double t : holds(c)) evaluate(c, chosen, threads, EvalSeeds::test, {true, t}, 0);
 }
 
@@ -143,6 +144,7 @@ void StudyRunner::train_into(const Cell& cell, const fs::path& run, const std::s
   }
   args.insert(args.end(), c_.overrides.begin(), c_.overrides.end());
   args.push_back("checkpoint_every=" + std::to_string(c_.eval_every));
+  if (cell.training_seed > 0) args.push_back("seed=" + std::to_string(policy_.seed + cell.training_seed));
   args.push_back("threads=" + std::to_string(threads));
   child(stage, train_cost(task), args, layout_.log(StudyLayout::cell_name(cell) + "_train"), [&] {
     const long done = count_lines(run / "metrics.jsonl");

@@ -11,9 +11,11 @@
 #include <numbers>
 #include <random>
 
+#include "analysis/claims.h"
 #include "analysis/frequency.h"
 #include "analysis/plot.h"
 #include "analysis/report.h"
+#include "analysis/statistics.h"
 #include "analysis/viewpoint.h"
 #include "data/dataset.h"
 #include "support/dataset_file.h"
@@ -203,6 +205,21 @@ TEST(Spearman, MatchesKnownValuesAndIsUndefinedForConstants) {
   EXPECT_TRUE(std::isnan(spearman({1, 2}, {1, 2})));
 }
 
+TEST(Wilson, MatchesKnownValues) {
+  auto [lo, hi] = wilson_interval(92, 100);
+  EXPECT_NEAR(lo, 0.8500, 5e-4);
+  EXPECT_NEAR(hi, 0.9589, 5e-4);
+  std::tie(lo, hi) = wilson_interval(0, 20);
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_NEAR(hi, 0.1611, 5e-4);
+  std::tie(lo, hi) = wilson_interval(20, 20);
+  EXPECT_NEAR(lo, 0.8389, 5e-4);
+  EXPECT_NEAR(hi, 1.0, 1e-12);
+  std::tie(lo, hi) = wilson_interval(5, 10);
+  EXPECT_NEAR(lo, 0.2366, 5e-4);
+  EXPECT_NEAR(hi, 0.7634, 5e-4);
+}
+
 EvalPoint at_epoch(int epoch, double success, double duration = 300) {
   return {epoch, 50, success, success - 0.1, success + 0.1, duration, 40, std::min(success, 0.8)};
 }
@@ -364,6 +381,42 @@ TEST(Report, ChoosesOnTheValidationSeedsAndReportsTheTestSeeds) {
   EXPECT_EQ(plain.find("Chosen epoch"), std::string::npos);
 }
 
+// A cell trained with several policy seeds: the mean and range over its
+// runs' test success, and the pooled rate with Wilson's interval.
+TEST(Report, GivesTheSpreadOverTrainingSeeds) {
+  const TempDir dir;
+  StudyReport r;
+  r.title = "study";
+  TaskResult pp{"pick_place", 12, 100, "", {}};
+  CellResult le = cell_of("L_E", 10, 1.0, {at_epoch(12, 0.6)});
+  le.further_runs = {{1, at_epoch(8, 0.7), at_epoch(8, 0.5)}, {2, at_epoch(12, 0.8), at_epoch(12, 0.7)}, {3, {}, {}}};
+  pp.cells = {le, cell_of("C", 17, 0.9, {at_epoch(12, 0.1)})};
+  r.tasks = {pp};
+  const std::optional<SeedSpread> s = seed_spread(pp.cells[0]);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->runs, 3);  // the fourth has no test evaluation yet
+  EXPECT_NEAR(s->mean, 0.6, 1e-12);
+  EXPECT_DOUBLE_EQ(s->min, 0.5);
+  EXPECT_DOUBLE_EQ(s->max, 0.7);
+  EXPECT_EQ(s->successes, 90);
+  EXPECT_EQ(s->episodes, 150);
+  EXPECT_EQ(std::pair(s->pooled_low, s->pooled_high), wilson_interval(90, 150));
+  EXPECT_FALSE(seed_spread(pp.cells[1]));
+  write_report(dir.path(), r);
+  std::ifstream in(dir / "REPORT.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("| 0.60 (0.50–0.70), n = 3; pooled 0.60 [0.52, 0.67] | 0.92 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.10 [0.00, 0.20] | 0.10 | - | 0.00 |"), std::string::npos) << md;
+  std::ifstream js(dir / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(js);
+  const nlohmann::json& cell = summary.at("cells")[0];
+  ASSERT_EQ(cell.at("training_runs").size(), 3u);
+  EXPECT_EQ(cell.at("training_runs")[1].at("training_seed"), 1);
+  EXPECT_EQ(cell.at("training_runs")[1].at("chosen_epoch"), 8);
+  EXPECT_EQ(cell.at("over_training_seeds").at("pooled_episodes"), 150);
+  EXPECT_TRUE(summary.at("cells")[1].at("over_training_seeds").is_null());
+}
+
 // A study that compares cameras: a table per task, best first, the moving
 // camera's best against the best fixed one; one space's cells under several
 // cameras are told apart in the curves and listed once in the spectra.
@@ -415,6 +468,124 @@ TEST(Report, ComparesTheMovingCameraWithTheFixedOnes) {
   EXPECT_NE(md.find("| M_E | 7 | 1.3000 | - |", spectra), std::string::npos) << md;  // no cell through the ego camera
   EXPECT_EQ(md.find("| M_E | 7 |", md.find("| M_E | 7 |", spectra) + 1), std::string::npos) << md;  // listed once
   EXPECT_NE(md.find("| L_E | 10 | 1.4000 | 0.80 |", spectra), std::string::npos) << md;
+}
+
+// Newcombe's (1998) first worked example, 36 / 12 / 2 / 0 of 50 pairs: his
+// method 10 gives 0.0569 to 0.3404 for a difference of 0.20.
+TEST(Statistics, PairedDifferenceIsNewcombesInterval) {
+  std::map<std::uint64_t, bool> a, b;
+  std::uint64_t seed = 0;
+  const auto add = [&](int n, bool in_a, bool in_b) {
+    for (int i = 0; i < n; ++i, ++seed) {
+      a[seed] = in_a;
+      b[seed] = in_b;
+    }
+  };
+  add(36, true, true);
+  add(12, true, false);
+  add(2, false, true);
+  b[999] = true;  // a seed only one side has is left out
+  const Difference d = paired_difference(a, b);
+  EXPECT_EQ(d.n, 50);
+  EXPECT_NEAR(d.estimate, 0.20, 1e-12);
+  EXPECT_NEAR(d.low, 0.0569, 5e-4);
+  EXPECT_NEAR(d.high, 0.3404, 5e-4);
+  // The same outcomes give a difference of 0, inside its interval.
+  const Difference same = paired_difference(a, a);
+  EXPECT_EQ(same.estimate, 0.0);
+  EXPECT_LE(same.low, 0.0);
+  EXPECT_GE(same.high, 0.0);
+  EXPECT_EQ(paired_difference(a, {}).n, 0);
+  // Over runs: the mean with Student's t (2 degrees of freedom: 4.303).
+  const Difference runs = mean_over_runs({0.1, 0.2, 0.3});
+  EXPECT_NEAR(runs.estimate, 0.2, 1e-12);
+  EXPECT_NEAR(runs.high - runs.estimate, 4.303 * 0.1 / std::sqrt(3.0), 1e-9);
+  EXPECT_EQ(mean_over_runs({0.4}).low, -INFINITY);
+  const auto [low, high] = spearman_interval(0.0, 7);
+  EXPECT_NEAR(high, std::tanh(1.96 / 2), 1e-12);
+  EXPECT_NEAR(low, -high, 1e-12);
+  EXPECT_EQ(spearman_interval(0.9, 3), std::pair(-1.0, 1.0));
+}
+
+// Rollouts of n seeds from 1000, the first `successes` of them successful.
+std::map<std::uint64_t, bool> outcomes(int n, int successes) {
+  std::map<std::uint64_t, bool> out;
+  for (int i = 0; i < n; ++i) out[1000 + i] = i < successes;
+  return out;
+}
+
+// A finished cell: its first evaluation at epoch 4, its test at 12, on 50 seeds.
+CellResult tested(const std::string& space, int dim, double hfc, int successes, int first_successes = -1) {
+  if (first_successes < 0) first_successes = successes;
+  EvalPoint test = at_epoch(12, successes / 50.0);
+  test.outcomes = outcomes(50, successes);
+  EvalPoint first = at_epoch(4, first_successes / 50.0);
+  first.outcomes = outcomes(50, first_successes);
+  return cell_of(space, dim, hfc, {first, test});
+}
+
+// Each claim: its difference on the same seeds, its interval and verdict.
+TEST(Claims, TestThePapersClaimsOnPairedRollouts) {
+  TaskResult t{"pick_place", 12, 100, "", {}};
+  t.cells = {tested("C", 17, 1.2, 5), tested("E_E", 13, 1.3, 15, 2), tested("E_Q", 15, 1.4, 30),
+             tested("E_AA", 15, 1.5, 22), tested("L_E", 10, 1.25, 40, 20), tested("L_Q", 11, 1.3, 32),
+             tested("L_AA", 11, 1.35, 31)};
+  const std::vector<Claim> claims = test_claims(t);
+  const auto find = [&](const std::vector<Claim>& all, const std::string& what) -> const Claim& {
+    for (const Claim& c : all) {
+      if (c.claim.rfind(what, 0) == 0) return c;
+    }
+    ADD_FAILURE() << "no claim " << what;
+    return all.front();
+  };
+  const Claim& euler = find(claims, "look-at beats end-effector (Euler)");
+  EXPECT_EQ(euler.comparison, "L_E − E_E");
+  EXPECT_NEAR(euler.shown, 0.5, 1e-12);
+  EXPECT_EQ(euler.verdict, Verdict::holds);
+  EXPECT_EQ(euler.interval, "paired seeds, 50 (Newcombe)");
+  EXPECT_EQ(find(claims, "Euler beats quaternion (end-effector)").verdict, Verdict::contradicted);  // 15 against 30 of 50
+  const Claim& aa = find(claims, "look-at beats end-effector (axis-angle)");  // 31 against 22
+  EXPECT_NEAR(aa.shown, 0.18, 1e-12);
+  EXPECT_EQ(aa.verdict, verdict_of(aa.difference));
+  const Claim& c_worst = find(claims, "C-space is worst");
+  EXPECT_EQ(c_worst.claim, "C-space is worst (6 of 6 pairs hold)");
+  EXPECT_EQ(c_worst.comparison, "weakest: E_E − C");
+  EXPECT_EQ(c_worst.verdict, Verdict::holds);
+  EXPECT_NEAR(find(claims, "look-at learns faster (Euler, first evaluation)").shown, 18 / 50.0, 1e-12);
+  const Claim& hfc = find(claims, "success falls as HFC rises");
+  EXPECT_EQ(hfc.interval, "Spearman over 7 spaces (Fisher z)");
+  EXPECT_LT(hfc.shown_low, hfc.shown);
+  EXPECT_LT(hfc.shown, hfc.shown_high);
+  // Several training runs: the mean of the runs' paired differences, a t-interval over them.
+  CellResult& le = t.cells[4];
+  CellResult& ee = t.cells[1];
+  for (int k = 1; k <= 2; ++k) {
+    EvalPoint l = *le.test, e = *ee.test;
+    l.outcomes = outcomes(50, 40 - 5 * k);
+    e.outcomes = outcomes(50, 15 + 5 * k);
+    le.further_runs.push_back({k, l, l});
+    ee.further_runs.push_back({k, e, e});
+  }
+  const std::vector<Claim> with_runs = test_claims(t);
+  const Claim& spread = find(with_runs, "look-at beats end-effector (Euler)");
+  EXPECT_EQ(spread.interval, "t over 3 training runs");
+  EXPECT_NEAR(spread.shown, (0.5 + 0.3 + 0.1) / 3, 1e-12);
+  EXPECT_EQ(spread.difference.n, 3);
+  EXPECT_EQ(spread.verdict, Verdict::not_shown);  // 0.5, 0.3, 0.1: t over 2 degrees of freedom spans 0
+  // The report gives the claims, and summary.json too.
+  const TempDir dir;
+  StudyReport r;
+  r.title = "study";
+  r.tasks = {t};
+  write_report(dir.path(), r);
+  std::ifstream in(dir / "REPORT.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("## The paper's claims, tested"), std::string::npos);
+  EXPECT_NE(md.find("| pick_place | Euler beats quaternion (end-effector) | E_E − E_Q | -0.30 ["), std::string::npos) << md;
+  std::ifstream js(dir / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(js);
+  ASSERT_EQ(summary.at("claims").size(), with_runs.size());
+  EXPECT_EQ(summary.at("claims")[0].at("verdict"), to_string(with_runs[0].verdict));
 }
 
 }  // namespace

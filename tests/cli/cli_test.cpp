@@ -784,6 +784,35 @@ TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
   EXPECT_NE(r.out.find("No shipped image policies in"), std::string::npos) << r.out;
 }
 
+// Seeded spaces get further training runs, each with the next policy seed and
+// its own chosen checkpoint; "best" gives them to the task's best cell once
+// that is known. The report gives their spread, and a rerun reuses them all.
+TEST(CliStudy, SeededCellsAreTrainedWithFurtherSeeds) {
+  TempDir dir;
+  const std::string out = dir / "study";
+  Invocation r = lookat("study --config smoke --out " + out + " training_seeds=2 seeded_spaces=[C,best]");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(out + "/runs/pick_place_C_seed1/config.yaml").find("\nseed: 1\n"), std::string::npos);
+  EXPECT_NE(slurp(out + "/runs/pick_place_C/config.yaml").find("\nseed: 0\n"), std::string::npos);
+  const json study = json::parse(slurp(out + "/summary.json"));
+  ASSERT_EQ(study.at("cells").size(), 2u);  // one row a cell, its runs inside
+  for (const json& cell : study.at("cells")) {
+    const bool best = !cell.at("policy").is_null();
+    if (cell.at("space") != "C" && !best) {
+      EXPECT_EQ(cell.at("training_runs").size(), 1u) << cell;
+      continue;
+    }
+    ASSERT_EQ(cell.at("training_runs").size(), 2u) << cell;
+    EXPECT_EQ(cell.at("over_training_seeds").at("runs"), 2);
+    EXPECT_EQ(cell.at("over_training_seeds").at("pooled_episodes"), 4);
+    EXPECT_TRUE(fs::exists(out + "/runs/pick_place_" + cell.at("space").get<std::string>() + "_seed1/eval/epoch_2/summary.json"));
+  }
+  EXPECT_NE(slurp(out + "/REPORT.md").find("Over training seeds"), std::string::npos);
+  r = lookat("study --config smoke --out " + out + " training_seeds=2 seeded_spaces=[C,best]");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(0 stages run,"), std::string::npos) << r.out;
+}
+
 // Explicit cells: an active camera beside a fixed-camera baseline, each with
 // its own demonstrations; a space that does not suit its camera is refused.
 TEST(CliStudy, CellsCompareAnActiveCameraWithAFixedOne) {
@@ -865,6 +894,7 @@ TEST(CliStudy, BadConfigsAreNamed) {
       {"study --config smoke overrides=[horizon=7]", "horizon must be a multiple of 2"},
       {"study --config smoke tasks=[fold]", "unknown task 'fold'"},
       {"study --config smoke --workers -1", "--workers must be at least 1"},
+      {"study --config smoke --slurm --dry-run training_seeds=2 seeded_spaces=[best]", "'best' is known only once"},
   };
   for (const auto& [args, message] : cases) {
     const Invocation r = lookat(args + " --out " + (dir / "s"));
@@ -1015,7 +1045,8 @@ TEST(CliInterrupt, CtrlCStopsTrainEvalAndStudyCleanlyAndSaysWhatWasKept) {
   EXPECT_EQ(r.exit_code, 130) << r.err;
   EXPECT_NE(last_line_of(r.err).find("run the same command again to continue"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(study + "/data/pick_place.h5"));
-  EXPECT_NE(slurp(study + "/REPORT.md").find("**Partial report: 0 of 2 evaluations done;"), std::string::npos);
+  // 2 a cell: its validation curve, then its chosen checkpoint on the test seeds.
+  EXPECT_NE(slurp(study + "/REPORT.md").find("**Partial report: 0 of 4 evaluations done;"), std::string::npos);
 }
 
 TEST(CliBadOutput, FullDiskAndUnwritablePlacesAreNamedAndLoseNothing) {

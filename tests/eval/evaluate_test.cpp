@@ -20,21 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(Wilson, MatchesKnownValues) {
-  auto [lo, hi] = wilson_interval(92, 100);
-  EXPECT_NEAR(lo, 0.8500, 5e-4);
-  EXPECT_NEAR(hi, 0.9589, 5e-4);
-  std::tie(lo, hi) = wilson_interval(0, 20);
-  EXPECT_EQ(lo, 0.0);
-  EXPECT_NEAR(hi, 0.1611, 5e-4);
-  std::tie(lo, hi) = wilson_interval(20, 20);
-  EXPECT_NEAR(lo, 0.8389, 5e-4);
-  EXPECT_NEAR(hi, 1.0, 1e-12);
-  std::tie(lo, hi) = wilson_interval(5, 10);
-  EXPECT_NEAR(lo, 0.2366, 5e-4);
-  EXPECT_NEAR(hi, 0.7634, 5e-4);
-}
-
 // A scripted "policy": the expert's commands, encoded into a space and
 // executed back through that space's inverse, must still do the task.
 TEST(Execute, ExpertActionsReplayedThroughEverySpaceSucceed) {
@@ -187,6 +172,37 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
       EXPECT_NE(std::string(e.what()).find("another robot"), std::string::npos) << e.what();
     }
     EXPECT_FALSE(fs::exists(elsewhere.out));
+  }
+  {
+    // A run from before the spaces gave rotations in each arm's mount frame
+    // (no "rotation_frame" in run.json): refused in an end-effector space,
+    // whose actions would turn the camera wrongly; evaluated in L_E, whose
+    // vectors the change left as they were.
+    EXPECT_EQ(run.at("rotation_frame"), "arm_mount");
+    policy::TrainOptions ee = t;
+    ee.space = &spaces::by_name("E_E");
+    ee.out = dir / "run_ee";
+    policy::train(ee, [](const policy::EpochReport&) {}, [] { return false; });
+    const std::string kept = slurp(t.out / "run.json");
+    for (const fs::path& run_dir : {t.out, ee.out}) {
+      nlohmann::json old = nlohmann::json::parse(slurp(run_dir / "run.json"));
+      old.erase("rotation_frame");
+      std::ofstream(run_dir / "run.json") << old.dump();
+    }
+    EvalOptions old_ee = o;
+    old_ee.run_dir = ee.out;
+    old_ee.out = dir / "old_ee";
+    try {
+      evaluate(old_ee, quiet, never);
+      ADD_FAILURE() << "an end-effector run of the world-frame spaces was evaluated";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("each arm's mount frame"), std::string::npos) << e.what();
+    }
+    EvalOptions old_le = o;
+    old_le.episodes = 1;
+    old_le.out = dir / "old_le";
+    EXPECT_EQ(evaluate(old_le, quiet, never).episodes, 1);
+    std::ofstream(t.out / "run.json") << kept;
   }
   EXPECT_EQ(s.space, "L_E");
   const fs::path out = t.out / "eval" / "latest";

@@ -96,6 +96,25 @@ TEST(StudyConfig, BadValuesNameTheProblem) {
   }
 }
 
+// The cells of seeded spaces get further training runs, after every first run.
+TEST(StudyConfig, SeededSpacesGetFurtherTrainingRuns) {
+  StudyConfig c = parse_study_config("tasks: [pick_place]\nspaces: [L_E, C, E_E]\ntraining_seeds: 3\n"
+                                     "seeded_spaces: [C, best]\nvalidation_rollouts: 10\n", "t.yaml");
+  const std::vector<Cell> cells = c.cell_list();
+  ASSERT_EQ(cells.size(), 5u);
+  EXPECT_EQ(cells[2].space, "E_E");
+  EXPECT_EQ(cells[3], (Cell{"pick_place", "C", "ego", 1}));
+  EXPECT_EQ(cells[4], (Cell{"pick_place", "C", "ego", 2}));
+  EXPECT_TRUE(c.seeds_best());
+  EXPECT_EQ(c.further_runs(cells[0]).size(), 2u);
+  EXPECT_EQ(to_yaml(parse_study_config(to_yaml(c), "round trip")), to_yaml(c));
+  EXPECT_NE(error_of("seeded_spaces: [best]\n").find("'best' is chosen on the validation seeds"), std::string::npos);
+  EXPECT_NE(error_of("spaces: [L_E]\nseeded_spaces: [C]\n").find("'C' is not a space of this study's cells"),
+            std::string::npos);
+  EXPECT_NE(error_of("training_seeds: 0\n").find("training_seeds must be at least 1"), std::string::npos);
+  EXPECT_EQ(StudyConfig{}.cell_list().size(), 14u);  // trained once each unless asked
+}
+
 TEST(StudyConfig, ExplicitCellsNameTheirCameraAndAreChecked) {
   const StudyConfig occlusion = load_study_config("occlusion");
   const std::vector<Cell> cells = occlusion.cell_list();

@@ -51,6 +51,18 @@ TEST(StudyLayout, NamesFilesByTaskSpaceAndCamera) {
   EXPECT_EQ(layout.datasets_of(c.cells[0]).size(), 1u);
   EXPECT_EQ(layout.summary(c.cells[3], 4), fs::path("/s/runs/pick_place_C/eval/epoch_4/summary.json"));
   EXPECT_NE(layout.summary(c.cells[3], 4, {true, 1.0}), layout.summary(c.cells[3], 4));
+  EXPECT_EQ(layout.summary(c.cells[3], 4, {}, EvalSeeds::validation),
+            fs::path("/s/runs/pick_place_C/eval/validation_epoch_4/summary.json"));
+  // A further training run has a folder of its own; the task's cells are the first runs.
+  StudyConfig seeded = c;
+  seeded.training_seeds = 2;
+  seeded.seeded_spaces = {"L_E"};
+  const StudyLayout with_seeds("/s", seeded);
+  ASSERT_EQ(with_seeds.cells().size(), 5u);
+  EXPECT_EQ(with_seeds.run_dir(with_seeds.cells()[4]), fs::path("/s/runs/occluded_pick_L_E_seed1"));
+  EXPECT_EQ(StudyLayout::cell_stage(with_seeds.cells()[4]), "occluded_pick L_E seed 1");
+  EXPECT_EQ(with_seeds.cells_of("occluded_pick").size(), 3u);
+  EXPECT_EQ(with_seeds.runs_of(c.cells[0]).size(), 2u);
   // A dataset of one's own is used where it is.
   StudyConfig own = c;
   own.datasets = {{"pick_place", "mine.h5"}};

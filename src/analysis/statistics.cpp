@@ -1,0 +1,74 @@
+#include "analysis/statistics.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+
+namespace lookat::analysis {
+
+std::pair<double, double> wilson_interval(int k, int n, double z) {
+  if (n <= 0) return {0.0, 1.0};
+  const double p = static_cast<double>(k) / n, z2 = z * z;
+  const double denominator = 1.0 + z2 / n;
+  const double centre = (p + z2 / (2.0 * n)) / denominator;
+  const double half = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / denominator;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+Difference paired_difference(const std::map<std::uint64_t, bool>& a, const std::map<std::uint64_t, bool>& b) {
+  int both = 0, only_a = 0, only_b = 0, neither = 0;
+  for (const auto& [seed, success_a] : a) {
+    const auto other = b.find(seed);
+    if (other == b.end()) continue;
+    const bool success_b = other->second;
+    (success_a ? (success_b ? both : only_a) : (success_b ? only_b : neither))++;
+  }
+  Difference d;
+  d.n = both + only_a + only_b + neither;
+  if (d.n == 0) return d;
+  const double n = d.n;
+  const double p1 = (both + only_a) / n, p2 = (both + only_b) / n;
+  const auto [l1, u1] = wilson_interval(both + only_a, d.n);
+  const auto [l2, u2] = wilson_interval(both + only_b, d.n);
+  const double margins = double(both + only_a) * (only_b + neither) * (both + only_b) * (only_a + neither);
+  const double phi = margins > 0 ? (double(both) * neither - double(only_a) * only_b) / std::sqrt(margins) : 0.0;
+  d.estimate = p1 - p2;
+  d.low = d.estimate - std::sqrt(std::max(0.0, (p1 - l1) * (p1 - l1) - 2 * phi * (p1 - l1) * (u2 - p2) + (u2 - p2) * (u2 - p2)));
+  d.high = d.estimate + std::sqrt(std::max(0.0, (u1 - p1) * (u1 - p1) - 2 * phi * (u1 - p1) * (p2 - l2) + (p2 - l2) * (p2 - l2)));
+  return d;
+}
+
+double t_quantile_975(int df) {
+  static constexpr std::array<double, 10> kTable = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228};
+  if (df < 1) return INFINITY;
+  if (df <= static_cast<int>(kTable.size())) return kTable[static_cast<size_t>(df - 1)];
+  return 1.96 + 2.4 / df;  // within 0.01 of the exact quantile beyond 10
+}
+
+Difference mean_over_runs(const std::vector<double>& differences) {
+  Difference d;
+  d.n = static_cast<int>(differences.size());
+  if (d.n == 0) return d;
+  d.estimate = std::accumulate(differences.begin(), differences.end(), 0.0) / d.n;
+  if (d.n < 2) {
+    d.low = -INFINITY;
+    d.high = INFINITY;
+    return d;
+  }
+  double squares = 0;
+  for (double x : differences) squares += (x - d.estimate) * (x - d.estimate);
+  const double half = t_quantile_975(d.n - 1) * std::sqrt(squares / (d.n - 1) / d.n);
+  d.low = d.estimate - half;
+  d.high = d.estimate + half;
+  return d;
+}
+
+std::pair<double, double> spearman_interval(double rho, int n) {
+  if (n <= 3 || !std::isfinite(rho)) return {-1.0, 1.0};
+  const double r = std::clamp(rho, -0.999999, 0.999999);
+  const double se = std::sqrt((1.0 + r * r / 2.0) / (n - 3));
+  return {std::tanh(std::atanh(r) - 1.96 * se), std::tanh(std::atanh(r) + 1.96 * se)};
+}
+
+}  // namespace lookat::analysis
