@@ -134,10 +134,10 @@ add_library(lookat_env src/env/action.cpp src/env/env.cpp src/env/vector_env.cpp
 target_link_libraries(lookat_env PUBLIC lookat_sim lookat_spaces lookat_observation)
 
 # The viewpoint ablation's names: no libtorch, so the study can use them.
-add_library(lookat_viewpoint src/eval/viewpoint.cpp)
-target_include_directories(lookat_viewpoint PUBLIC src)
+add_library(lookat_ablation src/eval/ablation.cpp)
+target_include_directories(lookat_ablation PUBLIC src)
 add_library(lookat_eval src/eval/rollouts.cpp src/eval/evaluate.cpp)
-target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_env lookat_viewpoint PRIVATE lookat_observation lookat_policy lookat_data lookat_analysis nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_env lookat_ablation PRIVATE lookat_observation lookat_policy lookat_data lookat_analysis nlohmann_json::nlohmann_json)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
@@ -168,7 +168,7 @@ add_library(lookat_study src/study/config.cpp src/study/child_process.cpp src/st
   src/study/stages.cpp src/study/export.cpp src/study/gather.cpp src/study/slurm.cpp src/study/binary.cpp
   ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_viewpoint lookat_expert lookat_data
+target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_ablation lookat_expert lookat_data
   lookat_sim lookat_spaces lookat_observation yaml-cpp nlohmann_json::nlohmann_json)
 
 add_library(lookat_cli_lib
@@ -202,7 +202,7 @@ if(LOOKAT_PYTHON AND pybind11_FOUND)
   target_link_libraries(lookat_python PRIVATE lookat_spaces lookat_env lookat_expert lookat_data lookat_policy lookat_eval)
   # The libraries a shared module links are built position-independent.
   set_target_properties(lookat_geometry lookat_robot lookat_ik lookat_spaces lookat_sim lookat_observation lookat_env
-                        lookat_expert lookat_data lookat_policy_config lookat_policy_core lookat_policy lookat_viewpoint
+                        lookat_expert lookat_data lookat_policy_config lookat_policy_core lookat_policy lookat_ablation
                         lookat_eval
                         PROPERTIES POSITION_INDEPENDENT_CODE ON)
   file(GLOB LOOKAT_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/lookat/*.py)

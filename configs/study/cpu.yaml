@@ -23,3 +23,7 @@ training_seeds: 3
 seeded_spaces: [L_E, E_E, C, best]
 videos: 1
 workers: 2                  # two cells at once, one thread each
+# Besides the held camera, each cell's chosen checkpoint is evaluated with a
+# black image, with another rollout's image, and with the camera driven by the
+# expert's viewpoint rule (docs/study.md), on the test seeds.
+ablations: [black_image, other_image, expert_viewpoint]

@@ -26,3 +26,6 @@ validation_rollouts: 50     # every checkpoint: they choose it, and the exported
 validation_seed: 2000000
 videos: 1
 workers: 2                  # two cells at once, one thread each
+# Besides the held camera, the ego cells' chosen checkpoints are evaluated
+# with a black image, another rollout's image and the expert's viewpoint.
+ablations: [black_image, other_image, expert_viewpoint]

@@ -17,3 +17,4 @@ validation_rollouts: 100    # every checkpoint: they choose it, and the exported
 validation_seed: 2000000
 videos: 2
 workers: 1
+ablations: [black_image, other_image, expert_viewpoint]

@@ -102,20 +102,24 @@ class Policy:
         return repr(self.core).replace("lookat.PolicyCore", "lookat.Policy")
 
 
-def evaluate(policy, seeds, task=None, space=None, workers=1, viewpoint="follow", robot=None, **observing):
+def evaluate(policy, seeds, task=None, space=None, workers=1, viewpoint="follow", image="seen", donor="", robot=None,
+             **observing):
     """Closed-loop rollouts on `seeds`, reporting what lookat eval reports (success_rate, success_ci95,
     duration_mean_steps, visible_fraction, ...) and `rollouts`: seed, success, steps, ik_failures, target_in_view.
 
     policy: a loaded Policy (the code path of lookat eval: the same outcome and steps per seed), or any
     callable history -> actions (k, dim) in `space`, given task, space and how it observes
-    (obs="image", camera="ego", image_size=96, n_obs_steps=2, frame_stride=1)."""
+    (obs="image", camera="ego", image_size=96, n_obs_steps=2, frame_stride=1).
+    viewpoint ("follow", "hold-after:T", "expert"), image ("seen", "black", "other-rollout") and donor (an
+    evaluation saved with --save-rollouts) are the ablations of lookat eval --viewpoint, --image, --donor."""
     seeds = [int(s) for s in seeds]
     core = policy.core if isinstance(policy, Policy) else policy
     if isinstance(core, _lookat.PolicyCore):
         if observing or (task not in (None, core.task)) or (space not in (None, core.space)):
             raise ValueError("a loaded policy brings its own task, space and observation settings")
-        return _lookat.evaluate_policy(core, seeds, workers=workers, viewpoint=viewpoint, robot=robot)
+        return _lookat.evaluate_policy(core, seeds, workers=workers, viewpoint=viewpoint, image=image, donor=str(donor),
+                                       robot=robot)
     if not callable(policy) or task is None or space is None:
         raise ValueError("policy must be a lookat.Policy, or a callable with task= and space= given")
-    return _lookat.evaluate_callable(policy, task, space, seeds, workers=workers, viewpoint=viewpoint, robot=robot,
-                                     **observing)
+    return _lookat.evaluate_callable(policy, task, space, seeds, workers=workers, viewpoint=viewpoint, image=image,
+                                     donor=str(donor), robot=robot, **observing)

@@ -266,6 +266,106 @@ void write_claims(std::ostream& md, const StudyReport& report) {
   md << "\n";
 }
 
+// The ablations' columns, in the order of the study's ablations: the image's
+// content, who moves the camera, then the held viewpoint.
+struct AblationColumn {
+  const char* name;
+  const char* title;
+};
+constexpr AblationColumn kAblationColumns[] = {
+    {"black_image", "Black image"}, {"other_image", "Another rollout's image"}, {"expert_viewpoint", "Expert viewpoint"},
+    {"held_from_start", "Held from the start"}, {"held_after_t", "Held after T"}};
+
+// A cell's ablated evaluations by column name.
+std::map<std::string, const EvalPoint*> ablated_by_column(const CellResult& c) {
+  std::map<std::string, const EvalPoint*> out;
+  for (const AblatedEval& a : c.ablated) out[a.name] = &a.eval;
+  for (const HeldViewpoint& h : c.held) out[h.hold_after_s == 0 ? "held_from_start" : "held_after_t"] = &h.eval;
+  return out;
+}
+
+// An ablation's success minus the cell's own, on the seeds both ran.
+Difference ablation_difference(const EvalPoint& own, const EvalPoint& ablated) {
+  return paired_difference(ablated.outcomes, own.outcomes);
+}
+
+std::string signed_interval(const Difference& d) {
+  return (d.estimate >= 0 ? "+" : "") + fixed(d.estimate, 2) + " [" + fixed(d.low, 2) + ", " + fixed(d.high, 2) + "]";
+}
+
+void write_ablations(std::ostream& md, const StudyReport& report) {
+  std::set<std::string> present;
+  for (const TaskResult& t : report.tasks) {
+    for (const CellResult& c : t.cells) {
+      if (!c.test || c.ablated.empty()) continue;
+      for (const auto& [name, e] : ablated_by_column(c)) present.insert(name);
+    }
+  }
+  if (present.empty()) return;
+  md << "## Ablations: what the camera does for the policy\n\n"
+        "Each cell's chosen checkpoint on the same test seeds as Table I, with one thing changed. Each entry is the "
+        "success rate, then its difference from the cell's own success with Newcombe's 95 % interval for paired "
+        "proportions (the rollouts share their seeds).\n\n"
+        "- **Black image**: the policy is shown a black image at every frame; its camera still moves as it commands.\n"
+        "- **Another rollout's image**: it is shown what its camera saw at the same step of its own test rollout of "
+        "the next seed (another scene), posed again from that rollout's states; its camera still moves as it "
+        "commands. A policy that acts on what it sees loses success under these two; one that has learnt the task "
+        "from its own arm's state alone keeps it.\n"
+        "- **Expert viewpoint**: the camera is moved by the expert's viewpoint rule applied to the live scene "
+        "(`lookat eval --viewpoint expert`; docs/study.md) while the policy moves the gripper. An interval that "
+        "contains 0 says the policy's own viewpoint served it as well as the expert's rule on these seeds, to within "
+        "the interval; one below 0, that the expert's served it better.\n"
+        "- **Held**: the viewpoint arm stops (from the start, or after T). A stopped camera arm is a state no "
+        "demonstration shows, so a loss here cannot separate \"needs what the camera sees\" from \"is out of its "
+        "training distribution\"; the two image ablations leave the camera under the policy's command and change "
+        "only what it is shown.\n\n";
+  md << "| Task | Space | Own |";
+  int columns = 0;
+  for (const AblationColumn& col : kAblationColumns) {
+    if (present.count(col.name)) {
+      md << " " << col.title << " |";
+      ++columns;
+    }
+  }
+  md << "\n|---|---|---|";
+  for (int i = 0; i < columns; ++i) md << "---|";
+  md << "\n";
+  for (const TaskResult& t : report.tasks) {
+    for (const CellResult& c : t.cells) {
+      if (!c.test || c.ablated.empty()) continue;
+      const auto by_column = ablated_by_column(c);
+      md << "| " << t.task << " | " << cell_label(c, c.camera != robot::mjcf::kEgoCamera) << " | " << success_text(*c.test)
+         << " |";
+      for (const AblationColumn& col : kAblationColumns) {
+        if (!present.count(col.name)) continue;
+        const auto found = by_column.find(col.name);
+        if (found == by_column.end()) {
+          md << " - |";
+          continue;
+        }
+        md << " " << fixed(found->second->success, 2) << " (" << signed_interval(ablation_difference(*c.test, *found->second))
+           << ") |";
+      }
+      md << "\n";
+    }
+  }
+  md << "\n";
+}
+
+nlohmann::ordered_json ablations_json(const CellResult& c) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  if (!c.test) return out;
+  for (const AblatedEval& a : c.ablated) {
+    const Difference d = ablation_difference(*c.test, a.eval);
+    nlohmann::ordered_json entry = success_json(a.eval);
+    entry["difference"] = d.estimate;
+    entry["difference_ci95"] = {d.low, d.high};
+    entry["paired_seeds"] = d.n;
+    out[a.name] = entry;
+  }
+  return out;
+}
+
 nlohmann::ordered_json claims_json(const StudyReport& report) {
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (const TaskResult& t : report.tasks) {
@@ -300,6 +400,7 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                        {"duration_mean_steps", value_or_null(has_duration(e), e.duration_mean)},
                        {"visible_fraction", value_or_null(std::isfinite(e.target_in_view), e.target_in_view)},
                        {"viewpoint_ablation", held},
+                       {"ablations", ablations_json(c)},
                        {"policy", value_or_null(!c.policy.empty(), c.policy)},
                        {"policy_evaluation", c.policy_eval ? success_json(*c.policy_eval) : nlohmann::ordered_json()},
                        {"training_runs", training_runs_json(c)},
@@ -527,6 +628,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   }
   md << "\n";
   write_claims(md, report);
+  write_ablations(md, report);
   if (cameras) {
     md << "\n## Moving camera against fixed cameras\n\n"
           "Each task's cells, best first: the viewpoint arm's camera, which the policy moves (`ego`), against the "

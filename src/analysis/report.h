@@ -32,6 +32,14 @@ struct HeldViewpoint {
   EvalPoint eval;
 };
 
+/// The chosen checkpoint on the test seeds with one thing changed (the
+/// study's ablations besides the held viewpoint): "black_image",
+/// "other_image" (another rollout's image at the same step), "expert_viewpoint".
+struct AblatedEval {
+  std::string name;
+  EvalPoint eval;
+};
+
 /// A further training run of a cell (the next policy seed), as far as it is evaluated.
 struct TrainingRun {
   int training_seed = 0;
@@ -63,6 +71,7 @@ struct CellResult {
   std::vector<TrainingRun> further_runs;
   std::string video;             ///< a rollout video, relative to the report
   std::vector<HeldViewpoint> held;  ///< the viewpoint ablation, ascending hold_after_s
+  std::vector<AblatedEval> ablated;  ///< the other ablations, in the config's order
   std::string policy;            ///< the exported policy, relative to the repository (or the report); empty: none
   /// The exported policy's own evaluation where it is not the evaluated run
   /// (retrained without reproducing it); empty: it is the cell's run.

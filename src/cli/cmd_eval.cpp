@@ -30,18 +30,28 @@ void add_eval_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   auto viewpoint = std::make_shared<std::string>("follow");
   cmd->add_option("--viewpoint", *viewpoint,
-                  "follow (the policy moves the camera), or hold-after:T: the viewpoint arm follows the policy\n"
-                  "for T seconds, then holds its pose (hold-after:0: it never leaves the parked start);\n"
-                  "results go to eval/<checkpoint>-hold-after-Ts/")
+                  "follow (the policy moves the camera); hold-after:T: the viewpoint arm follows the policy\n"
+                  "for T seconds, then holds its pose (hold-after:0: it never leaves the parked start); or\n"
+                  "expert: the expert's viewpoint rule drives it from the live scene (docs/study.md), the policy\n"
+                  "keeps the gripper; results go to eval/<checkpoint>-hold-after-Ts/ or -expert-viewpoint/")
       ->capture_default_str();
+  auto image = std::make_shared<std::string>("seen");
+  cmd->add_option("--image", *image,
+                  "what image the policy is shown: seen (its camera's), black, or other-rollout: what the\n"
+                  "camera saw at the same step of another rollout (--donor); the camera still moves as\n"
+                  "commanded; results go to eval/<checkpoint>-black-image/ or -other-image/")
+      ->capture_default_str();
+  cmd->add_option("--donor", o->donor,
+                  "for --image other-rollout: an evaluation folder written with --save-rollouts (or its\n"
+                  "rollouts.h5); each rollout is shown the next seed's rollout there");
   cmd->add_flag("--force", o->force, "evaluate again over an existing result");
   cmd->add_flag("--resume", o->resume, "continue an interrupted evaluation");
   cmd->add_flag("--save-rollouts", o->save_rollouts,
                 "also write rollouts.h5: each rollout's states and commands in the dataset layout (source=policy), "
                 "for lookat video and lookat visibility");
-  cmd->callback([&action, o, run, viewpoint] {
+  cmd->callback([&action, o, run, viewpoint, image] {
     action = [=] {
-      o->viewpoint = eval::parse_viewpoint(*viewpoint);
+      o->ablation = {eval::parse_viewpoint(*viewpoint), eval::parse_image_content(*image)};
       if (o->videos < 0) throw std::invalid_argument("--video must not be negative");
       if (o->episodes < 1) throw std::invalid_argument("--episodes must be at least 1");
       if (o->first_seed + static_cast<std::uint64_t>(o->episodes) - 1 > sim::kMaxSeed) {

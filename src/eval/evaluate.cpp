@@ -92,7 +92,8 @@ void save_rollouts_dataset(const fs::path& out, const std::map<std::uint64_t, Ro
                                  {"type", "lookat-eval"},
                                  {"env_kwargs", {{"policy", o.run_dir.string()}, {"space", std::string(net.space().name)},
                                                  {"first_seed", o.first_seed}, {"episodes", o.episodes},
-                                                 {"viewpoint", to_string(o.viewpoint)}}}}
+                                                 {"viewpoint", to_string(o.ablation.viewpoint)},
+                                                 {"image", to_string(o.ablation.image)}}}}
                       .dump();
   info.version = data::lookat_commit();
   data::merge_episode_files(out / "rollouts.h5", parts, info);
@@ -110,8 +111,17 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   std::vector<std::uint64_t> seeds;
   for (int i = 0; i < o.episodes; ++i) seeds.push_back(o.first_seed + i);
   const Actor actor = actor_of(net, model, seeds, o.run_dir.string());  // refuses another robot's, and training seeds
+  if (o.ablation.image == ImageContent::other_rollout && o.donor.empty()) {
+    throw std::invalid_argument("--image other-rollout shows another rollout's images: name the evaluation that saved "
+                                "them with --donor DIR (lookat eval RUN --save-rollouts --out DIR)");
+  }
+  if (o.ablation.image != ImageContent::other_rollout && !o.donor.empty()) {
+    throw std::invalid_argument("--donor gives the images of --image other-rollout; drop it or pass --image other-rollout");
+  }
+  const DonorRollouts donors =
+      o.donor.empty() ? DonorRollouts{} : load_donor_rollouts(o.donor, net.task());
   const std::string checkpoint_name = o.checkpoint == "latest" ? "latest" : "epoch_" + o.checkpoint;
-  const fs::path out = o.out.empty() ? o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.viewpoint) : o.out;
+  const fs::path out = o.out.empty() ? o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.ablation) : o.out;
   const fs::path csv = out / "rollouts.csv";
   data::refuse_to_overwrite(out / "summary.json", o.force, "evaluate again");
   if (fs::exists(csv) && !o.resume) {
@@ -171,7 +181,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
     progress.successes += r.success;
     on_rollout(progress);
   };
-  const bool complete = run_rollouts(actor, model, pending, o.workers, o.viewpoint, recording, on_finished, stop);
+  const bool complete = run_rollouts(actor, model, pending, o.workers, o.ablation, &donors, recording, on_finished, stop);
   if (interrupted) *interrupted = !complete;
   Summary s;
   s.task = net.task();
@@ -208,7 +218,9 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                   {"camera", net.camera()},
                                   {"wall_s", s.wall_s},
                                   {"obs", policy::to_string(net.config().obs)},
-                                  {"viewpoint", to_string(o.viewpoint)},
+                                  {"viewpoint", to_string(o.ablation.viewpoint)},
+                                  {"image", to_string(o.ablation.image)},
+                                  {"donor", o.donor.empty() ? nlohmann::json() : nlohmann::json(o.donor.string())},
                                   {"commit", data::lookat_commit()}};
   data::write_file_atomically(out / "summary.json", summary.dump(2) + "\n", true);
   return s;

@@ -24,7 +24,7 @@
 
 #include "env/action.h"
 #include "eval/rollouts.h"
-#include "eval/viewpoint.h"
+#include "eval/ablation.h"
 #include "ik/ik_solver.h"
 #include "sim/world.h"
 #include "spaces/spaces.h"
@@ -47,7 +47,10 @@ struct EvalOptions {
   std::uint64_t first_seed = 1000000;  ///< far from collection seeds; checked against the run's
   int videos = 0;                      ///< MP4s of the first rollouts (ego and overview)
   int workers = 2;                     ///< rollouts in parallel (threads)
-  Viewpoint viewpoint;                 ///< follow, or hold after some seconds
+  Ablation ablation;                   ///< who moves the camera, what image the policy is shown
+  /// The saved rollouts (an evaluation folder or its rollouts.h5) whose
+  /// images an ImageContent::other_rollout evaluation shows.
+  std::filesystem::path donor;
   /// Also keep every rollout's states and commands as a dataset, rollouts.h5
   /// (the dataset layout, one demo per rollout in seed order, source=policy,
   /// with the action chunks the policy predicted; no images: lookat view,

@@ -13,8 +13,10 @@
 #include <thread>
 
 #include "analysis/statistics.h"
+#include "data/dataset.h"
 #include "data/provenance.h"
 #include "env/action.h"
+#include "expert/expert.h"
 #include "ik/ik_solver.h"
 #include "policy/clock.h"
 #include "policy/policy.h"
@@ -79,15 +81,39 @@ policy::PolicyClock clock_of(const Actor& actor) {
   return policy::PolicyClock(config);
 }
 
+// What a rollout's ablation needs besides its own world: the donor's world
+// and episode, the expert's viewpoint controller.
+struct AblationState {
+  const data::Episode* donor = nullptr;
+  sim::World* donor_world = nullptr;
+  std::optional<expert::ViewpointController> expert_viewpoint;
+};
+
+// The viewpoint arm of a move's commands driven towards the expert's camera
+// pose at the expert's joint speed limit; the gripper arm's are the move's.
+void drive_viewpoint_arm(std::vector<robot::Config>& commands, const expert::ViewpointController& controller,
+                         const sim::World& world, ik::Solver& solver) {
+  const robot::Config aimed = controller.aim(world, solver, commands.back());
+  const double max_step = expert::Settings{}.max_joint_speed / sim::kControlHz;
+  const int view = robot::arm_offset(robot::Arm::viewpoint);
+  robot::Config now = world.command();
+  for (robot::Config& q : commands) {
+    now = robot::step_towards(now, aimed, max_step);
+    q.segment<robot::kArmDofs>(view) = now.segment<robot::kArmDofs>(view);
+  }
+}
+
 // One rollout in closed loop: observe every `stride` control steps (every
 // step into the video), ask the actor when its actions have run out, reach
 // each action over `stride` steps. Returns nothing when stopped.
 std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& model, sim::World& world,
-                                   ik::Solver& solver, std::uint64_t seed, const Viewpoint& viewpoint,
-                                   Recording& recording, const std::function<bool()>& stop) {
-  // The control step from which the viewpoint arm holds its pose.
-  const long hold_from = viewpoint.hold ? std::lround(viewpoint.hold_after_s * sim::kControlHz)
-                                        : std::numeric_limits<long>::max();
+                                   ik::Solver& solver, std::uint64_t seed, const Ablation& ablation,
+                                   AblationState& state, Recording& recording, const std::function<bool()>& stop) {
+  // The control step from which the policy no longer moves the viewpoint arm.
+  const long hold_from = ablation.viewpoint.mode == ViewpointMode::hold
+                             ? std::lround(ablation.viewpoint.hold_after_s * sim::kControlHz)
+                             : std::numeric_limits<long>::max();
+  const bool expert_viewpoint = ablation.viewpoint.mode == ViewpointMode::expert;
   const spaces::Space& space = *actor.space;
   const observation::ObsMode mode = actor.obs;
   const bool image_mode = observation::uses_image(mode);
@@ -101,10 +127,27 @@ std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& 
   std::deque<Eigen::VectorXd> queued;  // actions of the current answer still to execute
   std::deque<robot::Config> commands;  // control steps of the current action still to send
   world.reset(seed);
+  if (expert_viewpoint) state.expert_viewpoint.emplace(world);
+  if (state.donor) state.donor_world->reset(state.donor->seed);  // the donor's fixtures
+  // The image the policy is shown: its camera's, or the ablation's stand-in.
+  const auto shown = [&](const sim::Image& seen) -> sim::Image {
+    switch (ablation.image) {
+      case ImageContent::seen: break;
+      case ImageContent::black:
+        return {seen.width, seen.height, std::vector<std::uint8_t>(seen.rgb.size(), 0)};
+      case ImageContent::other_rollout: {
+        const int step = std::min(rollout.steps, state.donor->length() - 1);
+        state.donor_world->set_pose(state.donor->qpos[step], state.donor->object[step]);
+        return state.donor_world->render(actor.camera);
+      }
+    }
+    return seen;
+  };
   const auto observe = [&] {
     const bool policy_frame = clock.is_policy_frame(rollout.steps);
     if (!policy_frame && !video) return;
-    // One render of the actor's camera serves the actor and the video.
+    // One render of the actor's camera serves the actor and the video (which
+    // shows what the camera sees, whatever the policy is shown).
     sim::Image seen;
     if ((image_mode && policy_frame) || video) seen = world.render(actor.camera);
     if (video) video->add(sim::video_frame(seen, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
@@ -114,8 +157,9 @@ std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& 
     const std::vector<double> objects = world.object_state();
     const std::vector<double> visible =
         observation::uses_visible(mode) ? world.visible_state(actor.camera) : std::vector<double>();
+    const sim::Image image_shown = image_mode ? shown(seen) : sim::Image{};
     const std::span<const std::uint8_t> image =
-        image_mode ? std::span<const std::uint8_t>(seen.rgb) : std::span<const std::uint8_t>();
+        image_mode ? std::span<const std::uint8_t>(image_shown.rgb) : std::span<const std::uint8_t>();
     history.push(observation::observe(mode, space, model, {world.configuration(), objects, image, visible}));
   };
   observe();
@@ -135,8 +179,9 @@ std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& 
       if (record) keep_chunk(record->chunks, space, rollout.steps, actions);
     }
     if (commands.empty()) {
-      const env::Move m =
-          env::plan_move(space, solver, queued.front(), world.command(), clock.stride(), rollout.steps >= hold_from);
+      env::Move m = env::plan_move(space, solver, queued.front(), world.command(), clock.stride(),
+                                   expert_viewpoint || rollout.steps >= hold_from);
+      if (expert_viewpoint) drive_viewpoint_arm(m.commands, *state.expert_viewpoint, world, solver);
       queued.pop_front();
       rollout.ik_failures += !m.converged;
       commands.assign(m.commands.begin(), m.commands.end());
@@ -161,7 +206,8 @@ std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& 
 }  // namespace
 
 bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
-                  int workers, const Viewpoint& viewpoint, const std::function<Recording(std::uint64_t)>& recording,
+                  int workers, const Ablation& ablation, const DonorRollouts* donors,
+                  const std::function<Recording(std::uint64_t)>& recording,
                   const std::function<void(const Rollout&, Recording&)>& finished, const std::function<bool()>& stop) {
   if (actor.space == nullptr || !actor.act) throw std::invalid_argument("an actor needs a space and an act function");
   if (workers <= 0) throw std::invalid_argument("workers must be at least 1");
@@ -169,6 +215,17 @@ bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std:
     throw std::invalid_argument("an actor's n_obs_steps and frame_stride must be at least 1");
   }
   observation::check_camera(actor.obs, *actor.space, sim::view_name(actor.camera));
+  if (ablation.image != ImageContent::seen && !observation::uses_image(actor.obs)) {
+    throw std::invalid_argument("--image " + to_string(ablation.image) + " changes the policy's image, and this policy "
+                                "observes " + observation::name_of(actor.obs) + ", no image: evaluate it with --image seen");
+  }
+  if (ablation.image == ImageContent::other_rollout && (donors == nullptr || donors->by_seed.empty())) {
+    throw std::invalid_argument("--image other-rollout needs the saved rollouts whose images to show (--donor)");
+  }
+  if (ablation.viewpoint.mode != ViewpointMode::follow && !actor.space->viewpoint_arm) {
+    throw std::invalid_argument("--viewpoint " + to_string(ablation.viewpoint) + " moves the viewpoint arm, and the " +
+                                std::string(actor.space->name) + " space has none: evaluate it with --viewpoint follow");
+  }
   std::vector<std::uint64_t> pending(seeds.rbegin(), seeds.rend());  // pop_back gives them in order
   sim::WorldSettings settings;
   if (observation::uses_image(actor.obs)) settings = {actor.image_width, actor.image_height, false};
@@ -181,6 +238,8 @@ bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std:
       if (actor.on_worker_start) actor.on_worker_start();
       sim::World world(actor.task, model, settings);
       ik::Solver solver(model);
+      std::optional<sim::World> donor_world;
+      if (ablation.image == ImageContent::other_rollout) donor_world.emplace(actor.task, model, settings);
       for (;;) {
         std::uint64_t seed = 0;
         {
@@ -191,7 +250,13 @@ bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std:
         }
         Recording record = recording ? recording(seed) : Recording{};
         const auto stop_now = [&] { return stopped || failed || stop(); };
-        const std::optional<Rollout> r = run_rollout(actor, model, world, solver, seed, viewpoint, record, stop_now);
+        AblationState state;
+        if (donor_world) {
+          state.donor = &donors->donor_of(seed);
+          state.donor_world = &*donor_world;
+        }
+        const std::optional<Rollout> r =
+            run_rollout(actor, model, world, solver, seed, ablation, state, record, stop_now);
         if (!r) {
           stopped = true;
           return;
@@ -213,6 +278,41 @@ bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std:
   }
   if (failure) std::rethrow_exception(failure);
   return !stopped;
+}
+
+const data::Episode& DonorRollouts::donor_of(std::uint64_t seed) const {
+  auto next = by_seed.upper_bound(seed);
+  if (next == by_seed.end()) next = by_seed.begin();
+  if (next == by_seed.end() || next->first == seed) {
+    throw std::invalid_argument("the donor rollouts hold no rollout but seed " + std::to_string(seed) +
+                                "'s own; save at least two (lookat eval --save-rollouts)");
+  }
+  return next->second;
+}
+
+DonorRollouts load_donor_rollouts(const std::filesystem::path& path, const std::string& task) {
+  const std::filesystem::path file = std::filesystem::is_directory(path) ? path / "rollouts.h5" : path;
+  if (!std::filesystem::exists(file)) {
+    throw std::invalid_argument(file.string() + " does not exist: the donor rollouts come from an evaluation run with "
+                                "--save-rollouts (lookat eval RUN --save-rollouts --out DIR, then --donor DIR)");
+  }
+  const data::DatasetReader reader(file);
+  if (reader.info().task != task) {
+    throw std::invalid_argument(file.string() + " holds rollouts of " + reader.info().task + ", and the policy does " +
+                                task + ": give rollouts of its own task");
+  }
+  DonorRollouts donors;
+  for (int i = 0; i < reader.info().num_demos; ++i) {
+    data::Episode e = reader.episode(i, /*images=*/false);
+    if (e.length() == 0) continue;
+    const std::uint64_t seed = e.seed;
+    donors.by_seed.emplace(seed, std::move(e));
+  }
+  if (donors.by_seed.size() < 2) {
+    throw std::invalid_argument(file.string() + " holds " + std::to_string(donors.by_seed.size()) +
+                                " rollouts; another rollout's images need at least two");
+  }
+  return donors;
 }
 
 Outcome outcome_of(const std::vector<Rollout>& rollouts) {

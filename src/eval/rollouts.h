@@ -11,15 +11,17 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "data/episode.h"
-#include "eval/viewpoint.h"
+#include "eval/ablation.h"
 #include "observation/observation.h"
 #include "robot/robot_model.h"
 #include "sim/media.h"
@@ -81,13 +83,32 @@ struct Recording {
   data::Episode episode;
 };
 
+/// Saved rollouts whose camera images stand in for a rollout's own
+/// (ImageContent::other_rollout): a rollout is shown, at each of its frames,
+/// what the camera saw at the same step of its donor (the last recorded step
+/// once the donor has ended), posed again from the donor's recorded states.
+struct DonorRollouts {
+  std::map<std::uint64_t, data::Episode> by_seed;  ///< without images
+  /// \brief The donor of a rollout: the next seed here after `seed` (the first
+  /// after the last), never the rollout's own; throws when there is no other.
+  const data::Episode& donor_of(std::uint64_t seed) const;
+};
+
+/// \brief The rollouts an evaluation saved (lookat eval --save-rollouts): its
+/// folder or its rollouts.h5. Throws naming the file and how to make it when it
+/// is missing, holds another task's rollouts or fewer than two.
+DonorRollouts load_donor_rollouts(const std::filesystem::path& path, const std::string& task);
+
 /// \brief Runs a rollout per seed on `workers` threads. `recording(seed)`, when
 /// given, says what a rollout records; `finished(rollout, recording)` is
 /// called after each, one at a time (under a lock), in the order they end.
 /// Stops at the next control step when `stop` returns true (returning false)
-/// or when a rollout throws (rethrown here).
+/// or when a rollout throws (rethrown here). `ablation` says what the rollouts
+/// change from the actor's own loop; donors are required for
+/// ImageContent::other_rollout. Image ablations need an actor of image observations.
 bool run_rollouts(const Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
-                  int workers, const Viewpoint& viewpoint, const std::function<Recording(std::uint64_t)>& recording,
+                  int workers, const Ablation& ablation, const DonorRollouts* donors,
+                  const std::function<Recording(std::uint64_t)>& recording,
                   const std::function<void(const Rollout&, Recording&)>& finished, const std::function<bool()>& stop);
 
 /// What the rollouts of an evaluation come to.

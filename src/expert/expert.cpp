@@ -18,7 +18,26 @@ constexpr double kOpen = 0.085;
 // the waiting gripper at the table, which it then sees whole. kSurveyS is at
 // least one executed action chunk of the cpu preset (8 policy steps of 0.1 s).
 const Vec3 kSurvey(0.30, 0.0, 0.74);
-constexpr double kSurveyS = 0.9;
+
+// A range the plan draws a number from; the viewpoint controller takes its middle.
+struct Range {
+  double lo, hi;
+  double mid() const { return 0.5 * (lo + hi); }
+};
+constexpr Range kSurveyS{0.9, 1.1};
+// pick_place's vantage point beside the cube, towards the goal: azimuth (rad)
+// and distance (m) from 0.7 cube + 0.3 goal, height (m); while carrying, the
+// camera drifts by kPickDrift of the cube's way to the goal.
+constexpr Range kPickAzimuth{-0.6, 0.6}, kPickDistance{0.22, 0.30}, kPickHeight{0.30, 0.40}, kPickDrift{0.3, 0.6};
+// The microwave's vantage point: this far from the handle (m, each axis),
+// following kMicrowaveFollow of the handle's way as the door swings.
+constexpr Range kMicrowaveViewX{0.10, 0.18}, kMicrowaveViewY{-0.18, -0.08}, kMicrowaveViewZ{0.25, 0.33};
+constexpr Range kMicrowaveFollow{0.3, 0.7};
+
+Vec3 pick_vantage(const Vec3& cube, const Vec3& goal, double azimuth, double distance, double height) {
+  const Vec3 centre = 0.7 * cube + 0.3 * goal;
+  return {centre.x() + distance * std::cos(azimuth), centre.y() + distance * std::sin(azimuth), height};
+}
 
 double min_jerk(double tau) {
   tau = std::clamp(tau, 0.0, 1.0);
@@ -35,6 +54,7 @@ Mat3 rot_z(double angle) { return geometry::exp_so3(Vec3(0, 0, angle)); }
 double uniform(std::mt19937_64& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
 }
+double uniform(std::mt19937_64& rng, Range range) { return uniform(rng, range.lo, range.hi); }
 
 // A teleoperator's hesitation: sometimes a short pause at a waypoint.
 void maybe_pause(Plan& plan, std::mt19937_64& rng) {
@@ -65,20 +85,16 @@ void plan_pick_place(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
   const Mat3 R_place = rot_z(cube_yaw + uniform(rng, -0.3, 0.3)) * small_tilt(rng, 0.08);
   const Vec3 grasp = cube + Vec3(uniform(rng, -0.006, 0.006), uniform(rng, -0.006, 0.006), uniform(rng, -0.004, 0.002));
   const double pre_height = uniform(rng, 0.08, 0.13), lift_height = uniform(rng, 0.12, 0.18);
-  const auto vantage = [&](const Vec3& centre) {
-    const double azimuth = uniform(rng, -0.6, 0.6), distance = uniform(rng, 0.22, 0.30);
-    return Vec3(centre.x() + distance * std::cos(azimuth), centre.y() + distance * std::sin(azimuth),
-                uniform(rng, 0.30, 0.40));
-  };
-  const Vec3 view_pick = vantage(0.7 * cube + 0.3 * goal);
-  const Vec3 view_place = view_pick + uniform(rng, 0.3, 0.6) * Vec3(goal.x() - cube.x(), goal.y() - cube.y(), 0.0);
+  const double azimuth = uniform(rng, kPickAzimuth), distance = uniform(rng, kPickDistance);
+  const Vec3 view_pick = pick_vantage(cube, goal, azimuth, distance, uniform(rng, kPickHeight));
+  const Vec3 view_place = view_pick + uniform(rng, kPickDrift) * Vec3(goal.x() - cube.x(), goal.y() - cube.y(), 0.0);
   const Vec3 place(goal.x() + uniform(rng, -0.004, 0.004), goal.y() + uniform(rng, -0.004, 0.004),
                    cube.z() + uniform(rng, 0.002, 0.008));
 
   const Waypoint start = plan.last();
   const Vec3 survey(kSurvey.x() + uniform(rng, -0.02, 0.02), kSurvey.y() + uniform(rng, -0.03, 0.03),
                     kSurvey.z() + uniform(rng, -0.02, 0.02));
-  plan.move_to({start.p_m, start.R_m, start.gripper, survey}, uniform(rng, kSurveyS, kSurveyS + 0.2));
+  plan.move_to({start.p_m, start.R_m, start.gripper, survey}, uniform(rng, kSurveyS));
   plan.move_to({grasp + Vec3(0, 0, pre_height), R_grasp, kOpen, view_pick}, 1.4 * speed);
   maybe_pause(plan, rng);
   plan.move_to({grasp, R_grasp, kOpen, view_pick}, 0.9 * speed);
@@ -111,8 +127,9 @@ void plan_microwave(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
   const auto R_at = [=](double angle) -> Mat3 { return rot_z(finger_yaw - angle) * tilt; };
   const double open_to = uniform(rng, 0.75, 0.95);
   const Vec3 grip_offset(uniform(rng, -0.004, 0.004), uniform(rng, -0.01, 0.01), uniform(rng, -0.004, 0.004));
-  const Vec3 view_start = handle0 + Vec3(uniform(rng, 0.10, 0.18), uniform(rng, -0.18, -0.08), uniform(rng, 0.25, 0.33));
-  const Vec3 view_end = view_start + uniform(rng, 0.3, 0.7) * (handle_at(open_to) - handle0);
+  const Vec3 view_start =
+      handle0 + Vec3(uniform(rng, kMicrowaveViewX), uniform(rng, kMicrowaveViewY), uniform(rng, kMicrowaveViewZ));
+  const Vec3 view_end = view_start + uniform(rng, kMicrowaveFollow) * (handle_at(open_to) - handle0);
   const double grasp_width = 0.05;
 
   plan.move_to({handle0 + grip_offset + Vec3(0, 0, uniform(rng, 0.07, 0.11)), R_at(0), grasp_width, view_start},
@@ -224,6 +241,34 @@ Config Expert::act(const sim::World& world) {
   next[robot::kGripper] = std::clamp(w.gripper, 0.0, model_->gripper_max_width);
   command_ = next;
   return command_;
+}
+
+ViewpointController::ViewpointController(const sim::World& world) : task_(world.task_id()) {
+  const ObjectState o(world);
+  if (task_ == sim::TaskId::microwave) {
+    object_at_reset_ = o.point("handle");
+    vantage_ = object_at_reset_ + Vec3(kMicrowaveViewX.mid(), kMicrowaveViewY.mid(), kMicrowaveViewZ.mid());
+  } else {
+    object_at_reset_ = o.point("cube");
+    vantage_ = pick_vantage(object_at_reset_, o.point("goal"), kPickAzimuth.mid(), kPickDistance.mid(), kPickHeight.mid());
+  }
+}
+
+Vec3 ViewpointController::camera_position(const sim::World& world, double t_s) const {
+  const ObjectState o(world);
+  if (task_ == sim::TaskId::microwave) return vantage_ + kMicrowaveFollow.mid() * (o.point("handle") - object_at_reset_);
+  if (t_s < kSurveyS.mid()) return kSurvey;
+  const Vec3 moved = o.point("cube") - object_at_reset_;
+  return vantage_ + kPickDrift.mid() * Vec3(moved.x(), moved.y(), 0.0);
+}
+
+Config ViewpointController::aim(const sim::World& world, ik::Solver& solver, const Config& q) const {
+  const robot::Kinematics k = robot::forward_kinematics(solver.model(), q);
+  const ik::Result r = solver.solve(ik::LookAtTarget{k.tcp.p_world, k.tcp.R_world, camera_position(world, world.step_count() / sim::kControlHz)}, q);
+  Config aimed = q;
+  const int view = robot::arm_offset(robot::Arm::viewpoint);
+  aimed.segment<robot::kArmDofs>(view) = r.q.segment<robot::kArmDofs>(view);
+  return aimed;
 }
 
 void record_observation(sim::World& world, data::Episode& episode) {

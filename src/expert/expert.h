@@ -109,6 +109,34 @@ class Expert {
   int ik_failures_ = 0;
 };
 
+/// The expert's viewpoint rule as a controller of a live world, for a rollout
+/// whose camera the policy does not move (lookat eval --viewpoint expert). The
+/// expert plans its camera from the seed; this applies the same rule, at the
+/// middle of each range the plan draws from, to where the objects are now:
+/// - pick_place (and occluded_pick): the survey point above the table's far
+///   end for the plan's mean survey time, then the vantage point beside the
+///   cube towards the goal (as the cube lay at reset), drifting with the
+///   cube's horizontal way from there by the plan's mean drift;
+/// - microwave: the vantage point above and behind the door's free edge,
+///   following the handle by the plan's mean share of its way.
+/// The camera looks at the TCP (Look-At IK), as in the demonstrations.
+class ViewpointController {
+ public:
+  /// \brief For the episode of a world just reset.
+  explicit ViewpointController(const sim::World& world);
+  /// \brief Where the camera should be t_s seconds after reset, the objects as they are in `world`.
+  Vec3 camera_position(const sim::World& world, double t_s) const;
+  /// \brief q with its viewpoint arm aimed from camera_position at the world's
+  /// time (its step count) at the TCP of q (Look-At IK, warm-started from q);
+  /// the gripper arm's joints are q's.
+  Config aim(const sim::World& world, ik::Solver& solver, const Config& q) const;
+
+ private:
+  sim::TaskId task_;
+  Vec3 object_at_reset_;  ///< the cube (pick_place) or the handle (microwave)
+  Vec3 vantage_;          ///< the camera's point before the object moves
+};
+
 /// \brief Appends what the world shows now to an episode: the measured
 /// configuration and object state, and, when the episode has an image size,
 /// the image and visible keypoints of its camera (data::Episode::camera).

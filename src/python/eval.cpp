@@ -15,13 +15,14 @@ namespace lookat::python {
 namespace {
 
 py::dict run(const eval::Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
-             int workers, const std::string& viewpoint) {
-  const eval::Viewpoint vp = eval::parse_viewpoint(viewpoint);
+             int workers, const std::string& viewpoint, const std::string& image, const std::string& donor) {
+  const eval::Ablation ablation{eval::parse_viewpoint(viewpoint), eval::parse_image_content(image)};
+  const eval::DonorRollouts donors = donor.empty() ? eval::DonorRollouts{} : eval::load_donor_rollouts(donor, actor.task);
   std::vector<eval::Rollout> rollouts;
   {
     py::gil_scoped_release release;
     eval::run_rollouts(
-        actor, model, seeds, workers, vp, nullptr,
+        actor, model, seeds, workers, ablation, &donors, nullptr,
         [&](const eval::Rollout& r, eval::Recording&) { rollouts.push_back(r); }, [] { return false; });
   }
   std::sort(rollouts.begin(), rollouts.end(), [](const auto& a, const auto& b) { return a.seed < b.seed; });
@@ -47,7 +48,8 @@ py::dict run(const eval::Actor& actor, const robot::RobotModel& model, const std
   s["duration_mean_steps"] = o.successes ? py::object(py::float_(o.duration_mean_steps)) : py::object(py::none());
   s["duration_std_steps"] = o.successes ? py::object(py::float_(o.duration_std_steps)) : py::object(py::none());
   s["visible_fraction"] = std::isnan(o.visible_fraction) ? py::object(py::none()) : py::float_(o.visible_fraction);
-  s["viewpoint"] = eval::to_string(vp);
+  s["viewpoint"] = eval::to_string(ablation.viewpoint);
+  s["image"] = eval::to_string(ablation.image);
   s["rollouts"] = records;
   return s;
 }
@@ -56,15 +58,17 @@ py::dict run(const eval::Actor& actor, const robot::RobotModel& model, const std
 
 void bind_eval(py::module_& m) {
   m.def("evaluate_policy", [](policy::Policy& net, const std::vector<std::uint64_t>& seeds, int workers,
-                              const std::string& viewpoint, const std::shared_ptr<Robot>& robot) {
+                              const std::string& viewpoint, const std::string& image, const std::string& donor,
+                              const std::shared_ptr<Robot>& robot) {
           const robot::RobotModel& model = model_of(robot);
-          return run(eval::actor_of(net, model, seeds, "the policy"), model, seeds, workers, viewpoint);
+          return run(eval::actor_of(net, model, seeds, "the policy"), model, seeds, workers, viewpoint, image, donor);
         }, py::arg("policy"), py::arg("seeds"), py::arg("workers") = 1, py::arg("viewpoint") = "follow",
-        py::arg("robot") = nullptr, "Rollouts of a loaded PolicyCore, as lookat eval runs them (use lookat.evaluate).");
+        py::arg("image") = "seen", py::arg("donor") = "", py::arg("robot") = nullptr, "Rollouts of a loaded PolicyCore, as lookat eval runs them (use lookat.evaluate).");
   m.def("evaluate_callable", [](py::function policy, const std::string& task, const std::string& space,
                                 const std::vector<std::uint64_t>& seeds, const std::string& obs,
                                 const std::string& camera, int image_size, int n_obs_steps, int frame_stride,
-                                int workers, const std::string& viewpoint, const std::shared_ptr<Robot>& robot) {
+                                int workers, const std::string& viewpoint, const std::string& image,
+                                const std::string& donor, const std::shared_ptr<Robot>& robot) {
           const robot::RobotModel& model = model_of(robot);
           eval::Actor a;
           a.task = task;
@@ -94,11 +98,11 @@ void bind_eval(py::module_& m) {
             }
             return actions;
           };
-          return run(a, model, seeds, workers, viewpoint);
+          return run(a, model, seeds, workers, viewpoint, image, donor);
         }, py::arg("policy"), py::arg("task"), py::arg("space"), py::arg("seeds"), py::arg("obs") = "image",
         py::arg("camera") = "ego", py::arg("image_size") = 96, py::arg("n_obs_steps") = 2, py::arg("frame_stride") = 1,
-        py::arg("workers") = 1, py::arg("viewpoint") = "follow", py::arg("robot") = nullptr,
-        "Rollouts of a Python callable: history (list of n_obs_steps observation dicts) -> actions (k, dim).");
+        py::arg("workers") = 1, py::arg("viewpoint") = "follow", py::arg("image") = "seen", py::arg("donor") = "",
+        py::arg("robot") = nullptr, "Rollouts of a Python callable: history (list of n_obs_steps observation dicts) -> actions (k, dim).");
 }
 
 }  // namespace lookat::python

@@ -68,6 +68,7 @@ void for_each_key(Config& c, Visit&& visit) {
   visit("training_seeds", c.training_seeds);
   visit("seeded_spaces", c.seeded_spaces);
   visit("viewpoint_ablation", c.viewpoint_ablation);
+  visit("ablations", c.ablations);
 }
 
 void read_value(const StudyConfig& c, std::map<std::string, int>& field, const YAML::Node& v, const std::string& at) {
@@ -199,9 +200,39 @@ void validate(const StudyConfig& c, const std::string& where) {
     require(o.rfind("epochs=", 0) != 0 && o.rfind("checkpoint_every=", 0) != 0 && o.rfind("threads=", 0) != 0,
             at + "overrides: set epochs, eval_every and workers as study keys, not '" + o + "'");
   }
+  for (const std::string& name : c.ablations) {
+    eval::Ablation a;
+    try {
+      a = study_ablation(name);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(at + "ablations: " + e.what());
+    }
+    require(a.image == eval::ImageContent::seen || observation::uses_image(p.obs),
+            at + "ablations: " + name + " changes the policy's image, and this study's policies observe " +
+                policy::to_string(p.obs) + ": drop it or use obs=image");
+    require(a.viewpoint.mode == eval::ViewpointMode::follow || policy::through_camera(p.obs),
+            at + "ablations: " + name + " moves the camera, and this study's policies do not see through it: drop it");
+    require(std::count(c.ablations.begin(), c.ablations.end(), name) == 1, at + "ablations: " + name + " is listed twice");
+  }
 }
 
 }  // namespace
+
+eval::Ablation study_ablation(const std::string& name) {
+  std::string names;
+  for (const auto& [known, ablation] : kStudyAblations) {
+    if (name == known) return ablation;
+    names += (names.empty() ? "" : ", ") + std::string(known);
+  }
+  throw std::invalid_argument("'" + name + "' is not an ablation; the ablations are " + names);
+}
+
+std::string study_ablation_name(const eval::Ablation& ablation) {
+  for (const auto& [name, known] : kStudyAblations) {
+    if (ablation == known) return name;
+  }
+  return eval::eval_folder_name("", ablation).substr(1);  // the held viewpoint: "hold-after-Ts"
+}
 
 policy::PolicyConfig StudyConfig::policy_config() const {
   policy::PolicyConfig p = policy::load_config(preset);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "eval/ablation.h"
 #include "policy/config.h"
 #include "robot/mjcf.h"
 
@@ -26,6 +27,22 @@ struct Cell {
 /// In seeded_spaces: the task's best space on the validation seeds, known once
 /// its first training runs are evaluated.
 inline constexpr const char* kBestSpace = "best";
+
+/// The ablations a study may run on each cell's chosen checkpoint besides the
+/// held viewpoint (`ablations:`), by their config names: what the policy is
+/// shown (image observations only), and who moves its camera (spaces with a
+/// viewpoint arm, ego camera).
+inline constexpr std::pair<const char*, eval::Ablation> kStudyAblations[] = {
+    {"black_image", {{}, eval::ImageContent::black}},
+    {"other_image", {{}, eval::ImageContent::other_rollout}},
+    {"expert_viewpoint", {{eval::ViewpointMode::expert, 0}, eval::ImageContent::seen}},
+};
+
+/// \brief The ablation of a name of kStudyAblations; std::invalid_argument naming them otherwise.
+eval::Ablation study_ablation(const std::string& name);
+/// \brief The name of a study's ablation: its kStudyAblations name, else its
+/// folder suffix ("hold-after-2s").
+std::string study_ablation_name(const eval::Ablation& ablation);
 
 struct StudyConfig {
   std::vector<std::string> tasks{"pick_place", "microwave"};
@@ -66,6 +83,10 @@ struct StudyConfig {
   /// also evaluated with the viewpoint held from the start and after the
   /// demonstrator's camera has reached its first view.
   bool viewpoint_ablation = true;
+  /// Names of kStudyAblations, each run on each cell's chosen checkpoint on
+  /// the test seeds (its first training run); other_image shows the cell's own
+  /// test rollouts of the next seed, which the test evaluation then saves.
+  std::vector<std::string> ablations;
 
   /// \brief The cells the study runs: `cells`, or tasks x spaces (ego camera),
   /// in order, each with its first training run; then the further runs of the

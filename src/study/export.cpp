@@ -59,7 +59,7 @@ fs::path StudyRunner::retrain(const Cell& cell, int epoch) {
   }
   progress_.event("warning: " + warning);
   if (!fs::exists(StudyLayout::summary_in(out, epoch))) progress_.add_planned_work(cost_.eval(c_.rollouts));
-  evaluate_run(cell, out, stage + " eval epoch " + std::to_string(epoch), epoch, cell_threads(), EvalSeeds::test, {}, 0);
+  evaluate_run(cell, out, stage + " eval epoch " + std::to_string(epoch), {epoch, EvalSeeds::test, {}, 0, false}, cell_threads());
   return out;
 }
 

@@ -117,11 +117,15 @@ analysis::StudyReport StudyRunner::gather() const {
         cell.further_runs.push_back(further);
       }
       if (chosen > 0) {
-        for (double hold : holds(c)) {
-          const fs::path file = layout_.summary(c, chosen, {true, hold});
+        for (const eval::Ablation& a : ablations(c)) {
+          const fs::path file = layout_.summary(c, chosen, a);
           if (!fs::exists(file)) continue;
           ++evals_done;
-          cell.held.push_back({hold, eval_point(file)});
+          if (a.viewpoint.mode == eval::ViewpointMode::hold) {
+            cell.held.push_back({a.viewpoint.hold_after_s, eval_point(file)});
+          } else {
+            cell.ablated.push_back({study_ablation_name(a), eval_point(file)});
+          }
         }
       }
       if (fs::exists(layout_.policy_dir(c) / "policy.json") && cell.test) {

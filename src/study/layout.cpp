@@ -60,13 +60,13 @@ fs::path StudyLayout::policy_dir(const Cell& c) const { return out_ / "policies"
 fs::path StudyLayout::log(const std::string& name) const { return out_ / "logs" / (name + ".log"); }
 fs::path StudyLayout::lock(const std::string& name) const { return out_ / "locks" / (name + ".lock"); }
 
-fs::path StudyLayout::summary_in(const fs::path& run, int epoch, const eval::Viewpoint& viewpoint, EvalSeeds seeds) {
+fs::path StudyLayout::summary_in(const fs::path& run, int epoch, const eval::Ablation& ablation, EvalSeeds seeds) {
   const std::string checkpoint = (seeds == EvalSeeds::validation ? "validation_epoch_" : "epoch_") + std::to_string(epoch);
-  return run / "eval" / eval::eval_folder_name(checkpoint, viewpoint) / "summary.json";
+  return run / "eval" / eval::eval_folder_name(checkpoint, ablation) / "summary.json";
 }
 
-fs::path StudyLayout::summary(const Cell& c, int epoch, const eval::Viewpoint& viewpoint, EvalSeeds seeds) const {
-  return summary_in(run_dir(c), epoch, viewpoint, seeds);
+fs::path StudyLayout::summary(const Cell& c, int epoch, const eval::Ablation& ablation, EvalSeeds seeds) const {
+  return summary_in(run_dir(c), epoch, ablation, seeds);
 }
 
 std::string StudyLayout::cell_name(const Cell& c) {

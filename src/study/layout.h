@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "eval/viewpoint.h"
+#include "eval/ablation.h"
 #include "study/config.h"
 
 namespace lookat::study {
@@ -54,12 +54,12 @@ class StudyLayout {
   std::filesystem::path policy_dir(const Cell& cell) const;
   std::filesystem::path log(const std::string& name) const;
   std::filesystem::path lock(const std::string& name) const;
-  /// \brief The summary.json of a run's evaluation at an epoch (with a held
-  /// viewpoint): eval/epoch_<n>[-hold-after-Ts]/ on the test seeds,
-  /// eval/validation_epoch_<n>/ on the validation seeds.
+  /// \brief The summary.json of a run's evaluation at an epoch (with an
+  /// ablation): eval/epoch_<n>[-hold-after-Ts|-black-image|...]/ on the test
+  /// seeds, eval/validation_epoch_<n>/ on the validation seeds.
   static std::filesystem::path summary_in(const std::filesystem::path& run, int epoch,
-                                          const eval::Viewpoint& viewpoint = {}, EvalSeeds seeds = EvalSeeds::test);
-  std::filesystem::path summary(const Cell& cell, int epoch, const eval::Viewpoint& viewpoint = {},
+                                          const eval::Ablation& ablation = {}, EvalSeeds seeds = EvalSeeds::test);
+  std::filesystem::path summary(const Cell& cell, int epoch, const eval::Ablation& ablation = {},
                                 EvalSeeds seeds = EvalSeeds::test) const;
 
   /// \brief "pick_place_L_E", "occluded_pick_M_E_overview", "pick_place_L_E_seed1":

@@ -60,6 +60,23 @@ std::vector<double> StudyRunner::holds(const Cell& cell) const {
   return t > 0 ? std::vector<double>{0.0, t} : std::vector<double>{0.0};
 }
 
+std::vector<eval::Ablation> StudyRunner::ablations(const Cell& cell) const {
+  std::vector<eval::Ablation> out;
+  for (double t : holds(cell)) out.push_back({{eval::ViewpointMode::hold, t}, eval::ImageContent::seen});
+  if (cell.training_seed > 0 || cell.camera != robot::mjcf::kEgoCamera) return out;
+  for (const std::string& name : c_.ablations) {
+    const eval::Ablation a = study_ablation(name);
+    if (a.viewpoint.mode != eval::ViewpointMode::follow && !spaces::by_name(cell.space).viewpoint_arm) continue;
+    out.push_back(a);
+  }
+  return out;
+}
+
+bool StudyRunner::saves_test_rollouts(const Cell& cell) const {
+  const auto all = ablations(cell);
+  return std::any_of(all.begin(), all.end(), [](const eval::Ablation& a) { return a.image == eval::ImageContent::other_rollout; });
+}
+
 double StudyRunner::train_cost(const std::string& task) const {
   long steps = 0;
   {
@@ -86,8 +103,8 @@ bool StudyRunner::evaluated(const Cell& c) const {
   }
   const int chosen = chosen_epoch(c);
   if (!fs::exists(layout_.summary(c, chosen))) return false;
-  for (double t : holds(c)) {
-    if (!fs::exists(layout_.summary(c, chosen, {true, t}))) return false;
+  for (const eval::Ablation& a : ablations(c)) {
+    if (!fs::exists(layout_.summary(c, chosen, a))) return false;
   }
   return true;
 }

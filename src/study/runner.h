@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "analysis/report.h"
-#include "eval/viewpoint.h"
+#include "eval/ablation.h"
 #include "policy/config.h"
 #include "robot/robot_model.h"
 #include "study/cost_model.h"
@@ -56,10 +56,18 @@ class StudyRunner {
   void cell(const Cell& c, int threads);
   void train(const Cell& c, int threads);
   void train_into(const Cell& c, const std::filesystem::path& run, const std::string& stage, int threads);
-  /// One evaluation of a cell's checkpoint, on these seeds, with this viewpoint.
-  void evaluate(const Cell& c, int epoch, int threads, EvalSeeds seeds, const eval::Viewpoint& viewpoint, int videos);
-  void evaluate_run(const Cell& c, const std::filesystem::path& run, const std::string& stage, int epoch, int threads,
-                    EvalSeeds seeds, const eval::Viewpoint& viewpoint, int videos);
+  /// One evaluation of a cell's checkpoint: on which seeds, with what
+  /// ablation, how many videos, whether it saves its rollouts.
+  struct Evaluation {
+    int epoch = 0;
+    EvalSeeds seeds = EvalSeeds::test;
+    eval::Ablation ablation;
+    int videos = 0;
+    bool save_rollouts = false;
+  };
+  void evaluate(const Cell& c, const Evaluation& e, int threads);
+  void evaluate_run(const Cell& c, const std::filesystem::path& run, const std::string& stage, const Evaluation& e,
+                    int threads);
 
   // export.cpp
   void export_best(const analysis::TaskResult& task);
@@ -69,12 +77,18 @@ class StudyRunner {
   analysis::StudyReport gather() const;
   analysis::StudyReport write_report();
 
-  /// The viewpoint ablation runs when the policy sees through the moving
+  /// The held viewpoint runs when the policy sees through the moving
   /// camera: held from the start, and after the demonstrator's first view (T,
   /// known once the task's data exist; 2 s stands in before). A fixed-camera
   /// cell has no viewpoint to hold.
   bool ablation() const { return c_.viewpoint_ablation && policy::through_camera(policy_.obs); }
   std::vector<double> holds(const Cell& cell) const;
+  /// The evaluations of a cell's chosen checkpoint on the test seeds besides
+  /// its own: the held viewpoints, then the config's ablations that apply to
+  /// it (of its first training run, its camera the ego one).
+  std::vector<eval::Ablation> ablations(const Cell& cell) const;
+  /// Whether a cell's test evaluation saves its rollouts: another evaluation shows their images.
+  bool saves_test_rollouts(const Cell& cell) const;
   /// The further training runs of each finished task's best cell where
   /// seeded_spaces names "best" and the cell's space is not seeded already.
   std::vector<Cell> best_further_runs() const;
@@ -85,12 +99,12 @@ class StudyRunner {
   int chosen_epoch(const Cell& c) const;
   /// The evaluations of a cell after its curve: the chosen checkpoint on the
   /// test seeds (where the curve is not already on them), then held.
-  int evaluations_after_curve(const Cell& c) const { return (c_.validated() ? 1 : 0) + static_cast<int>(holds(c).size()); }
+  int evaluations_after_curve(const Cell& c) const { return (c_.validated() ? 1 : 0) + static_cast<int>(ablations(c).size()); }
   /// Rollouts of an evaluation on these seeds.
   int rollouts(EvalSeeds seeds) const { return seeds == EvalSeeds::validation ? c_.validation_rollouts : c_.rollouts; }
   std::int64_t first_seed(EvalSeeds seeds) const { return seeds == EvalSeeds::validation ? c_.validation_seed : c_.eval_seed; }
   /// Whether every evaluation of a cell (its curve, its chosen checkpoint on
-  /// the test seeds, each held viewpoint) is done.
+  /// the test seeds, each ablation) is done.
   bool evaluated(const Cell& c) const;
   /// Whether every evaluation of a task's cells is done.
   bool task_finished(const analysis::TaskResult& t) const;

@@ -110,12 +110,14 @@ void StudyRunner::cell(const Cell& c, int threads) {
   // point is the cell's test evaluation (with the videos).
   const int last = c_.epochs_for(c.task);
   const int videos = c.training_seed == 0 ? c_.videos : 0;  // of the first run
+  const bool save = saves_test_rollouts(c);
   for (int epoch : c_.eval_epochs(c.task)) {
-    evaluate(c, epoch, threads, curve_seeds(), {}, !c_.validated() && epoch == last ? videos : 0);
+    const bool is_test = !c_.validated() && epoch == last;
+    evaluate(c, {epoch, curve_seeds(), {}, is_test ? videos : 0, is_test && save}, threads);
   }
   const int chosen = chosen_epoch(c);
-  if (c_.validated()) evaluate(c, chosen, threads, EvalSeeds::test, {}, videos);
-  for (double t : holds(c)) evaluate(c, chosen, threads, EvalSeeds::test, {true, t}, 0);
+  if (c_.validated()) evaluate(c, {chosen, EvalSeeds::test, {}, videos, save}, threads);
+  for (const eval::Ablation& a : ablations(c)) evaluate(c, {chosen, EvalSeeds::test, a, 0, false}, threads);
 }
 
 void StudyRunner::train(const Cell& cell, int threads) {
@@ -152,23 +154,29 @@ void StudyRunner::train_into(const Cell& cell, const fs::path& run, const std::s
   }, earlier_s);
 }
 
-void StudyRunner::evaluate(const Cell& cell, int epoch, int threads, EvalSeeds seeds, const eval::Viewpoint& viewpoint,
-                           int videos) {
-  const std::string stage = StudyLayout::cell_stage(cell) + (seeds == EvalSeeds::validation ? " validate" : " eval") +
-                            " epoch " + std::to_string(epoch) + (viewpoint.hold ? " " + eval::to_string(viewpoint) : "");
-  evaluate_run(cell, layout_.run_dir(cell), stage, epoch, threads, seeds, viewpoint, videos);
+void StudyRunner::evaluate(const Cell& cell, const Evaluation& e, int threads) {
+  const std::string stage = StudyLayout::cell_stage(cell) + (e.seeds == EvalSeeds::validation ? " validate" : " eval") +
+                            " epoch " + std::to_string(e.epoch) +
+                            (e.ablation.none() ? "" : " " + study_ablation_name(e.ablation));
+  evaluate_run(cell, layout_.run_dir(cell), stage, e, threads);
 }
 
-void StudyRunner::evaluate_run(const Cell& cell, const fs::path& run, const std::string& stage, int epoch, int threads,
-                               EvalSeeds seeds, const eval::Viewpoint& viewpoint, int videos) {
-  const fs::path file = StudyLayout::summary_in(run, epoch, viewpoint, seeds);
-  const int n = rollouts(seeds);
+void StudyRunner::evaluate_run(const Cell& cell, const fs::path& run, const std::string& stage, const Evaluation& e,
+                               int threads) {
+  const fs::path file = StudyLayout::summary_in(run, e.epoch, e.ablation, e.seeds);
+  const int n = rollouts(e.seeds);
   if (fs::exists(file)) return progress_.finished(stage, 0, true, cost_.eval(n));
   const fs::path out = file.parent_path();
-  std::vector<std::string> args{"eval", run.string(), "--checkpoint", std::to_string(epoch),
-                                "--episodes", std::to_string(n), "--seed", std::to_string(first_seed(seeds)),
-                                "--workers", std::to_string(threads), "--video", std::to_string(videos),
-                                "--viewpoint", eval::to_string(viewpoint), "--out", out.string()};
+  std::vector<std::string> args{"eval", run.string(), "--checkpoint", std::to_string(e.epoch),
+                                "--episodes", std::to_string(n), "--seed", std::to_string(first_seed(e.seeds)),
+                                "--workers", std::to_string(threads), "--video", std::to_string(e.videos),
+                                "--viewpoint", eval::to_string(e.ablation.viewpoint),
+                                "--image", eval::to_string(e.ablation.image), "--out", out.string()};
+  if (e.ablation.image == eval::ImageContent::other_rollout) {
+    // The cell's own test rollouts, each shown the next seed's.
+    args.insert(args.end(), {"--donor", StudyLayout::summary_in(run, e.epoch).parent_path().string()});
+  }
+  if (e.save_rollouts) args.push_back("--save-rollouts");
   if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
   const std::string log = std::string(run == layout_.run_dir(cell) ? "" : "retrain_") + StudyLayout::cell_name(cell) +
                           "_eval_" + out.filename().string();

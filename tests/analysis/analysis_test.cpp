@@ -1,4 +1,7 @@
 #include <gtest/gtest.h>
+
+#include <iomanip>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include <stb/stb_image.h>
@@ -522,6 +525,45 @@ CellResult tested(const std::string& space, int dim, double hfc, int successes, 
   EvalPoint first = at_epoch(4, first_successes / 50.0);
   first.outcomes = outcomes(50, first_successes);
   return cell_of(space, dim, hfc, {first, test});
+}
+
+// Each ablation: its success and its paired difference from the cell's own
+// test rollouts, in REPORT.md and summary.json; a cell without them has no row.
+TEST(Report, AblationsGiveEachChangeWithItsPairedDifference) {
+  const TempDir dir;
+  StudyReport r;
+  r.title = "study";
+  r.obs = "image";
+  TaskResult t{"pick_place", 12, 100, "", {}};
+  t.cells = {tested("L_E", 10, 1.0, 40), tested("C", 17, 1.2, 20)};
+  EvalPoint black = at_epoch(12, 0.2), expert = at_epoch(12, 0.8), held = at_epoch(12, 0.0);
+  black.outcomes = outcomes(50, 10);  // 30 seeds lost, none gained
+  expert.outcomes = outcomes(50, 40);
+  held.outcomes = outcomes(50, 0);
+  t.cells[0].ablated = {{"black_image", black}, {"expert_viewpoint", expert}};
+  t.cells[0].held = {{0.0, held}};
+  r.tasks = {t};
+  write_report(dir.path(), r);
+  std::ifstream in(dir / "REPORT.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const Difference lost = paired_difference(black.outcomes, t.cells[0].test->outcomes);
+  EXPECT_DOUBLE_EQ(lost.estimate, -0.6);
+  EXPECT_LT(lost.high, 0.0);
+  std::ostringstream row;
+  row << std::fixed << std::setprecision(2) << "| pick_place | L_E | 0.80 [" << t.cells[0].test->ci_low << ", "
+      << t.cells[0].test->ci_high << "] | 0.20 (-0.60 [" << lost.low << ", " << lost.high << "]) | 0.80 (+0.00 [";
+  EXPECT_NE(md.find("## Ablations: what the camera does for the policy"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Task | Space | Own | Black image | Expert viewpoint | Held from the start |"), std::string::npos) << md;
+  EXPECT_NE(md.find(row.str()), std::string::npos) << row.str() << "\n" << md;
+  EXPECT_EQ(md.find("| pick_place | C |", md.find("## Ablations")), std::string::npos);  // no ablations: no row
+  std::ifstream js(dir / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(js);
+  const nlohmann::json& ablations = summary.at("cells")[0].at("ablations");
+  EXPECT_DOUBLE_EQ(ablations.at("black_image").at("difference").get<double>(), -0.6);
+  EXPECT_DOUBLE_EQ(ablations.at("black_image").at("difference_ci95")[1].get<double>(), lost.high);
+  EXPECT_EQ(ablations.at("black_image").at("paired_seeds"), 50);
+  EXPECT_DOUBLE_EQ(ablations.at("expert_viewpoint").at("difference").get<double>(), 0.0);
+  EXPECT_TRUE(summary.at("cells")[1].at("ablations").empty());
 }
 
 // Each claim: its difference on the same seeds, its interval and verdict.

@@ -723,12 +723,14 @@ TEST(CliStudy, ADatasetOfOnesOwnReplacesTheExpertDemonstrations) {
   EXPECT_FALSE(fs::exists(dir / "c"));
 }
 
-// In image mode each cell's last checkpoint is also evaluated with the
-// viewpoint held, and the exported best policy evaluates as its run did.
-TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
+// In image mode each cell's chosen checkpoint is also evaluated with the
+// viewpoint held and with the ablations asked for, and the exported best
+// policy evaluates as its run did.
+TEST(CliStudy, ImageStudyHoldsTheViewpointAblatesAndShipsAPolicy) {
   TempDir dir;
   const std::string out = dir / "study";
-  Invocation r = lookat("study --config smoke --out " + out + " spaces=[L_E] overrides=[obs=image] eval_every=1");
+  Invocation r = lookat("study --config smoke --out " + out + " spaces=[L_E] overrides=[obs=image] eval_every=1 "
+                        "ablations=[black_image,other_image,expert_viewpoint]");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json study = json::parse(slurp(out + "/summary.json"));
   ASSERT_EQ(study.at("cells").size(), 1u);
@@ -754,6 +756,25 @@ TEST(CliStudy, ImageStudyHoldsTheViewpointAndShipsAPolicy) {
   held << test_eval << "-hold-after-" << t << "s/summary.json";
   EXPECT_EQ(json::parse(slurp(held.str())).at("viewpoint").get<std::string>().rfind("hold-after:", 0), 0u);
   EXPECT_NE(slurp(out + "/REPORT.md").find("Viewpoint held"), std::string::npos);
+  // The other ablations, on the same test seeds; another rollout's images are
+  // the cell's own test rollouts, which its test evaluation saved.
+  for (const char* name : {"black_image", "other_image", "expert_viewpoint"}) {
+    EXPECT_EQ(cell.at("ablations").at(name).at("paired_seeds"), 2) << name;
+  }
+  EXPECT_TRUE(fs::exists(test_eval + "/rollouts.h5"));
+  const json other = json::parse(slurp(test_eval + "-other-image/summary.json"));
+  EXPECT_EQ(other.at("image"), "other-rollout");
+  EXPECT_EQ(other.at("donor"), test_eval);
+  EXPECT_EQ(json::parse(slurp(test_eval + "-black-image/summary.json")).at("image"), "black");
+  EXPECT_EQ(json::parse(slurp(test_eval + "-expert-viewpoint/summary.json")).at("viewpoint"), "expert");
+  EXPECT_NE(slurp(out + "/REPORT.md").find("## Ablations: what the camera does for the policy"), std::string::npos);
+  r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --image other-rollout --out " + (dir / "y"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("name the evaluation that saved them with --donor DIR"), std::string::npos) << r.err;
+  r = lookat("eval " + out + "/policies/pick_place_L_E --episodes 2 --image other-rollout --donor " + (dir / "none") +
+             " --out " + (dir / "y"));
+  EXPECT_NE(r.err.find("does not exist: the donor rollouts come from an evaluation run with --save-rollouts"),
+            std::string::npos) << r.err;
   ASSERT_EQ(cell.at("policy"), "policies/pick_place_L_E");
   // The shipped policy, evaluated elsewhere, repeats the study's rollouts.
   const std::string elsewhere = dir / "eval_of_export";

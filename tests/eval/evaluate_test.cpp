@@ -6,12 +6,16 @@
 #include "support/temp_dir.h"
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "data/dataset.h"
 #include "data/provenance.h"
+#include "eval/rollouts.h"
 #include "expert/expert.h"
 #include "policy/policy.h"
 
@@ -103,16 +107,178 @@ TEST(PlanMove, AHeldViewpointKeepsItsJointsInEverySpace) {
   }
 }
 
-TEST(Viewpoint, ParsesFollowAndHoldAfterAndNamesBadForms) {
-  EXPECT_FALSE(parse_viewpoint("follow").hold);
+TEST(Ablation, ParsesViewpointsAndImagesAndNamesBadForms) {
+  EXPECT_EQ(parse_viewpoint("follow").mode, ViewpointMode::follow);
+  EXPECT_EQ(parse_viewpoint("expert").mode, ViewpointMode::expert);
   const Viewpoint v = parse_viewpoint("hold-after:2.5");
-  EXPECT_TRUE(v.hold);
+  EXPECT_EQ(v.mode, ViewpointMode::hold);
   EXPECT_DOUBLE_EQ(v.hold_after_s, 2.5);
   EXPECT_EQ(to_string(v), "hold-after:2.5");
-  EXPECT_EQ(eval_folder_name("epoch_12", v), "epoch_12-hold-after-2.5s");
-  EXPECT_EQ(eval_folder_name("latest", parse_viewpoint("follow")), "latest");
+  EXPECT_EQ(eval_folder_name("epoch_12", {v, ImageContent::seen}), "epoch_12-hold-after-2.5s");
+  EXPECT_EQ(eval_folder_name("latest", {parse_viewpoint("follow"), ImageContent::seen}), "latest");
+  EXPECT_EQ(eval_folder_name("epoch_3", {parse_viewpoint("expert"), ImageContent::seen}), "epoch_3-expert-viewpoint");
+  EXPECT_EQ(eval_folder_name("epoch_3", {{}, parse_image_content("black")}), "epoch_3-black-image");
+  EXPECT_EQ(eval_folder_name("epoch_3", {{}, parse_image_content("other-rollout")}), "epoch_3-other-image");
+  for (const char* name : {"seen", "black", "other-rollout"}) EXPECT_EQ(to_string(parse_image_content(name)), name);
+  EXPECT_TRUE(Ablation{}.none());
   for (const char* bad : {"hold", "hold-after:", "hold-after:-1", "hold-after:2s", "hold-after:nan", "freeze"}) {
     EXPECT_THROW(parse_viewpoint(bad), std::invalid_argument) << bad;
+  }
+  EXPECT_THROW(parse_image_content("noise"), std::invalid_argument);
+}
+
+// A scripted actor in the C space with image observations: it replays the
+// expert's demonstration of its rollout's seed, one action per answer, and
+// keeps the image it was shown with each answer. Its rollouts succeed
+// whatever it is shown, so an ablation's effect on its inputs can be checked
+// apart from its effect on success.
+struct ReplayActor {
+  static constexpr int kStride = 5;
+  std::map<std::uint64_t, data::Episode> demos;
+  std::mutex mutex;
+  std::map<std::pair<std::uint64_t, int>, std::vector<std::uint8_t>> shown;  // (seed, answer) -> image
+
+  explicit ReplayActor(const std::string& task, const std::vector<std::uint64_t>& seeds) {
+    sim::World world(task, robot::default_model());
+    expert::Expert expert(world.model());
+    for (std::uint64_t seed : seeds) demos[seed] = expert::record_episode(world, expert, seed, false);
+  }
+  Actor actor(const std::string& task) {
+    Actor a;
+    a.task = task;
+    a.space = &spaces::by_name("C");
+    a.obs = observation::ObsMode::image;
+    a.image_width = a.image_height = 32;
+    a.n_obs_steps = 1;
+    a.frame_stride = kStride;
+    a.act = [this](const std::vector<observation::Observation>& history, std::uint64_t noise_seed) {
+      const std::uint64_t seed = noise_seed / 1000003ULL;  // run_rollout's noise seed: seed * 1000003 + answer
+      const int answer = static_cast<int>(noise_seed % 1000003ULL);
+      const data::Episode& demo = demos.at(seed);
+      const size_t t = std::min<size_t>((answer + 1) * kStride - 1, demo.actions.size() - 1);
+      {
+        const std::lock_guard lock(mutex);
+        shown[{seed, answer}] = history.back().rgb;
+      }
+      return std::vector<Eigen::VectorXd>{spaces::encode(spaces::by_name("C"), robot::default_model(), demo.actions[t])};
+    };
+    return a;
+  }
+};
+
+double mean_abs_difference(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += std::abs(int(a[i]) - int(b[i]));
+  return sum / static_cast<double>(a.size());
+}
+
+std::map<std::uint64_t, Rollout> run_replay(ReplayActor& replay, const std::string& task,
+                                            const std::vector<std::uint64_t>& seeds,
+                                            const Ablation& ablation, const DonorRollouts* donors,
+                                            std::map<std::uint64_t, data::Episode>* kept = nullptr) {
+  std::map<std::uint64_t, Rollout> out;
+  replay.shown.clear();
+  run_rollouts(
+      replay.actor(task), robot::default_model(), seeds, 2, ablation, donors,
+      [&](std::uint64_t seed) {
+        Recording r;
+        r.keep_episode = kept != nullptr;
+        r.episode.seed = seed;
+        return r;
+      },
+      [&](const Rollout& r, Recording& record) {
+        out[r.seed] = r;
+        if (kept) (*kept)[r.seed] = std::move(record.episode);
+      },
+      [] { return false; });
+  return out;
+}
+
+// A black image is all zeros; another rollout's image is what the camera saw
+// at the same step of the next seed's rollout (posed again from its states),
+// not what its own camera sees; either way the camera moves as commanded, so
+// the target is in view as often as with its own images.
+TEST(Rollouts, ImageAblationsShowBlackOrAnotherRolloutsImageWhileTheCameraMoves) {
+  const std::vector<std::uint64_t> seeds{5, 6};
+  ReplayActor replay("pick_place", seeds);
+  std::map<std::uint64_t, data::Episode> kept;
+  const auto own = run_replay(replay, "pick_place", seeds, {}, nullptr, &kept);
+  const auto seen = replay.shown;
+  ASSERT_FALSE(seen.empty());
+  for (std::uint64_t seed : seeds) ASSERT_TRUE(own.at(seed).success) << seed;
+
+  const auto black = run_replay(replay, "pick_place", seeds, {{}, ImageContent::black}, nullptr);
+  for (const auto& [key, image] : replay.shown) {
+    ASSERT_EQ(image.size(), 32u * 32u * 3u);
+    EXPECT_TRUE(std::all_of(image.begin(), image.end(), [](std::uint8_t v) { return v == 0; }));
+  }
+  for (std::uint64_t seed : seeds) {
+    EXPECT_EQ(black.at(seed).steps, own.at(seed).steps);
+    EXPECT_DOUBLE_EQ(black.at(seed).target_in_view, own.at(seed).target_in_view);  // measured on its own camera
+  }
+
+  DonorRollouts donors;
+  donors.by_seed = kept;
+  EXPECT_EQ(donors.donor_of(5).seed, 6u);
+  EXPECT_EQ(donors.donor_of(6).seed, 5u);  // the first after the last
+  const auto other = run_replay(replay, "pick_place", seeds, {{}, ImageContent::other_rollout}, &donors);
+  std::vector<double> to_donors;
+  for (const auto& [key, image] : replay.shown) {
+    const auto [seed, answer] = key;
+    const std::uint64_t donor = seed == 5 ? 6 : 5;
+    if (answer * ReplayActor::kStride >= std::min(own.at(5).steps, own.at(6).steps)) continue;
+    const double to_donor = mean_abs_difference(image, seen.at({donor, answer}));
+    const double to_own = mean_abs_difference(image, seen.at({seed, answer}));
+    // Posed again from the measured joints, the donor's frames differ from
+    // what its camera saw live by under 1 grey level on most, up to 4.2 while the arms move fast.
+    EXPECT_LT(to_donor, 6.0) << "seed " << seed << " answer " << answer;
+    EXPECT_GT(to_own, 2.0 * to_donor) << "seed " << seed << " answer " << answer;  // 10 or more here
+    to_donors.push_back(to_donor);
+  }
+  ASSERT_GT(to_donors.size(), 40u);
+  std::nth_element(to_donors.begin(), to_donors.begin() + to_donors.size() / 2, to_donors.end());
+  EXPECT_LT(to_donors[to_donors.size() / 2], 0.5);
+  for (std::uint64_t seed : seeds) EXPECT_DOUBLE_EQ(other.at(seed).target_in_view, own.at(seed).target_in_view);
+  DonorRollouts one;
+  one.by_seed.emplace(5, kept.at(5));
+  EXPECT_THROW(one.donor_of(5), std::invalid_argument);
+  EXPECT_THROW(run_replay(replay, "pick_place", seeds, {{}, ImageContent::other_rollout}, nullptr), std::invalid_argument);
+}
+
+// With the expert's viewpoint the policy's camera commands are ignored: the
+// camera goes where the expert's rule puts it on the live scene, aimed at the
+// TCP, and the gripper arm is the policy's.
+TEST(Rollouts, AnExpertViewpointPutsTheCameraWhereTheExpertsRuleSays) {
+  const robot::RobotModel& model = robot::default_model();
+  for (const std::string task : {"pick_place", "microwave"}) {
+    const std::vector<std::uint64_t> seeds{7};
+    ReplayActor replay(task, seeds);
+    std::map<std::uint64_t, data::Episode> own_kept, expert_kept;
+    run_replay(replay, task, seeds, {}, nullptr, &own_kept);
+    const auto driven = run_replay(replay, task, seeds, {{ViewpointMode::expert, 0}, ImageContent::seen}, nullptr, &expert_kept);
+    ASSERT_TRUE(driven.at(7).success) << task;
+    sim::World world(task, model);
+    world.reset(7);
+    const expert::ViewpointController rule(world);
+    const data::Episode& e = expert_kept.at(7);
+    ASSERT_GT(e.length(), 150) << task;
+    const int manip = robot::arm_offset(robot::Arm::manipulation);
+    double worst_survey = 0, worst_vantage = 0;
+    for (int t = 0; t < e.length(); ++t) {
+      world.set_pose(e.qpos[t], e.object[t]);
+      const robot::Vec3 camera = robot::forward_kinematics(model, e.qpos[t]).camera.p_world;
+      const double off = (camera - rule.camera_position(world, t / sim::kControlHz)).norm();
+      // pick_place's camera reaches the survey point (1 s from the start); in
+      // both tasks it then reaches and follows its vantage point.
+      if (t >= 0.7 * sim::kControlHz && t < 1.0 * sim::kControlHz) worst_survey = std::max(worst_survey, off);
+      if (t >= 2.0 * sim::kControlHz) worst_vantage = std::max(worst_vantage, off);
+      const auto arm = [&](const data::Episode& ep) { return ep.qpos[t].segment<robot::kArmDofs>(manip); };
+      if (t < own_kept.at(7).length()) {
+        EXPECT_LT((arm(e) - arm(own_kept.at(7))).norm(), 0.05) << task << ": the gripper arm is the policy's, step " << t;
+      }
+    }
+    if (task == "pick_place") EXPECT_LT(worst_survey, 0.05);
+    EXPECT_LT(worst_vantage, 0.05) << task;
   }
 }
 

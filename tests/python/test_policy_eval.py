@@ -78,6 +78,25 @@ def test_any_callable_is_evaluated_in_the_tasks():
         lookat.evaluate(lambda history: 1 / 0, [5], task="microwave", space="L_E", obs="privileged")
 
 
+def test_an_ablated_image_is_what_the_callable_is_shown():
+    brightest = []
+
+    def look(history):
+        brightest.append(int(history[-1]["pixels"]["ego"].max()))
+        return np.array([history[-1]["agent_pos"]] * 8)
+
+    seen = dict(task="microwave", space="L_E", obs="image", image_size=16, frame_stride=5)
+    lookat.evaluate(look, [5], **seen)
+    assert max(brightest) > 0
+    brightest.clear()
+    result = lookat.evaluate(look, [5], image="black", **seen)
+    assert result["image"] == "black" and brightest and max(brightest) == 0
+    with pytest.raises(ValueError, match="needs the saved rollouts"):
+        lookat.evaluate(look, [5], image="other-rollout", **seen)
+    with pytest.raises(ValueError, match="--image must be seen, black or other-rollout"):
+        lookat.evaluate(look, [5], image="noise", **seen)
+
+
 def test_bad_policies_and_seeds_are_refused(tmp_path):
     with pytest.raises(FileNotFoundError, match="no run directory"):
         lookat.Policy.load(tmp_path / "nothing")

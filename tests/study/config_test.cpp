@@ -115,6 +115,27 @@ TEST(StudyConfig, SeededSpacesGetFurtherTrainingRuns) {
   EXPECT_EQ(StudyConfig{}.cell_list().size(), 14u);  // trained once each unless asked
 }
 
+// The ablations besides the held viewpoint, by name, each where it applies.
+TEST(StudyConfig, AblationsAreNamedAndMustApplyToTheStudysPolicies) {
+  const StudyConfig c = parse_study_config("ablations: [black_image, other_image, expert_viewpoint]\n", "t.yaml");
+  ASSERT_EQ(c.ablations.size(), 3u);
+  EXPECT_EQ(study_ablation("black_image").image, eval::ImageContent::black);
+  EXPECT_EQ(study_ablation("expert_viewpoint").viewpoint.mode, eval::ViewpointMode::expert);
+  EXPECT_EQ(study_ablation_name(study_ablation("other_image")), "other_image");
+  EXPECT_EQ(study_ablation_name({{eval::ViewpointMode::hold, 2}, eval::ImageContent::seen}), "hold-after-2s");
+  EXPECT_EQ(to_yaml(parse_study_config(to_yaml(c), "round trip")), to_yaml(c));
+  EXPECT_NE(error_of("ablations: [noise]\n").find("'noise' is not an ablation; the ablations are black_image, other_image, "
+                                                  "expert_viewpoint"),
+            std::string::npos);
+  EXPECT_NE(error_of("ablations: [black_image, black_image]\n").find("listed twice"), std::string::npos);
+  EXPECT_NE(error_of("overrides: [obs=privileged]\nablations: [black_image]\n")
+                .find("black_image changes the policy's image, and this study's policies observe privileged"),
+            std::string::npos);
+  EXPECT_NE(error_of("overrides: [obs=privileged]\nablations: [expert_viewpoint]\n").find("do not see through it"),
+            std::string::npos);
+  EXPECT_TRUE(parse_study_config("overrides: [obs=visible]\nablations: [expert_viewpoint]\n", "t.yaml").ablations.size() == 1);
+}
+
 TEST(StudyConfig, ExplicitCellsNameTheirCameraAndAreChecked) {
   const StudyConfig occlusion = load_study_config("occlusion");
   const std::vector<Cell> cells = occlusion.cell_list();

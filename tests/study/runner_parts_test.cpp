@@ -50,7 +50,10 @@ TEST(StudyLayout, NamesFilesByTaskSpaceAndCamera) {
   EXPECT_EQ(layout.datasets_of(c.cells[2]), (std::vector<DatasetRef>{{"occluded_pick", "wrist"}, {"occluded_pick", "ego"}}));
   EXPECT_EQ(layout.datasets_of(c.cells[0]).size(), 1u);
   EXPECT_EQ(layout.summary(c.cells[3], 4), fs::path("/s/runs/pick_place_C/eval/epoch_4/summary.json"));
-  EXPECT_NE(layout.summary(c.cells[3], 4, {true, 1.0}), layout.summary(c.cells[3], 4));
+  EXPECT_EQ(layout.summary(c.cells[3], 4, {{eval::ViewpointMode::hold, 1.0}, eval::ImageContent::seen}),
+            fs::path("/s/runs/pick_place_C/eval/epoch_4-hold-after-1s/summary.json"));
+  EXPECT_EQ(layout.summary(c.cells[3], 4, study_ablation("other_image")),
+            fs::path("/s/runs/pick_place_C/eval/epoch_4-other-image/summary.json"));
   EXPECT_EQ(layout.summary(c.cells[3], 4, {}, EvalSeeds::validation),
             fs::path("/s/runs/pick_place_C/eval/validation_epoch_4/summary.json"));
   // A further training run has a folder of its own; the task's cells are the first runs.
