@@ -143,7 +143,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src/analysis/report.cpp
-  src/analysis/statistics.cpp src/analysis/claims.cpp src/analysis/viewpoint.cpp src/analysis/target_view.cpp)
+  src/analysis/statistics.cpp src/analysis/claims.cpp src/analysis/pages.cpp src/analysis/viewpoint.cpp src/analysis/target_view.cpp)
 target_link_libraries(lookat_analysis PUBLIC lookat_spaces lookat_sim PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
   nlohmann_json::nlohmann_json)
 

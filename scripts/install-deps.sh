@@ -45,6 +45,8 @@ packages=(
   python3-pytest        # the Python module's tests
   python3-pytest-timeout  # a time limit on each of them
   python3-torch         # the Python example that trains a policy in PyTorch on lookat data
+  chromium              # tests only: the study's web page is opened in a real (headless) browser
+  python3-websocket     # tests only: the page test drives Chromium through the DevTools protocol
 )
 
 missing=()

@@ -80,6 +80,12 @@ lookat_command_test(Teleop.TheKeyboardDrivesTheGripperThroughTheWindow
           $<TARGET_FILE:lookat>
   PASS "the keyboard drove the gripper along" TIMEOUT 120)
 
+# The study's web page, opened from file:// in headless Chromium (DevTools protocol).
+lookat_command_test(Pages.TheStudysPageOpensInChromium
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pages/report_page_in_chromium.py $<TARGET_FILE:lookat>
+          ${CMAKE_SOURCE_DIR}
+  PASS "the study's page opens in Chromium" TIMEOUT 240)
+
 # No test without a time limit: reads ctest's own list of this build's tests.
 lookat_command_test(Tests.EveryTestHasATimeLimit
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/every_test_has_a_time_limit.py ${CMAKE_CTEST_COMMAND}

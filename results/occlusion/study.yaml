@@ -15,6 +15,11 @@ epochs: 12
 eval_every: 4
 rollouts: 50
 eval_seed: 1000000
+validation_rollouts: 0
+validation_seed: 2000000
 videos: 1
 workers: 1
+training_seeds: 1
+seeded_spaces: []
 viewpoint_ablation: true
+ablations: []

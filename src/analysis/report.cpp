@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/claims.h"
+#include "analysis/pages.h"
 #include "analysis/plot.h"
 #include "analysis/statistics.h"
 #include "data/atomic_file.h"
@@ -738,6 +739,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   const fs::path path = dir / "REPORT.md";
   data::write_file_atomically(path, md.str(), /*force=*/true);
   write_summary_json(dir, report);
+  write_report_page(dir, report);
   return path;
 }
 

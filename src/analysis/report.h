@@ -1,10 +1,12 @@
 // The study's report: Table I, success versus epochs (Fig. 3), the frequency
 // heatmaps and HFC table (Fig. 4) with rank correlations, wall times and the
-// configuration, as REPORT.md with PNG plots beside it.
+// configuration, as REPORT.md with PNG plots beside it, summary.json, and a
+// web page (analysis/pages.h).
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -24,6 +26,15 @@ struct EvalPoint {
   double success_paper_limit = NAN;            ///< successes within the paper's 500 steps, over all rollouts
   double target_in_view = NAN;                 ///< policy frames with the target in the ego view (eval's visible_fraction)
   std::map<std::uint64_t, bool> outcomes;      ///< each rollout's success by seed (rollouts.csv), for paired comparisons
+};
+
+/// A rollout video of a cell's test evaluation, with what its row says.
+struct RolloutVideo {
+  std::string path;  ///< relative to the study's folder
+  std::uint64_t seed = 0;
+  bool success = false;
+  int steps = 0;                                               ///< control steps
+  double target_in_view = std::numeric_limits<double>::quiet_NaN();  ///< share of its policy frames
 };
 
 /// The last checkpoint evaluated with the viewpoint arm held after some seconds.
@@ -70,6 +81,8 @@ struct CellResult {
   /// fields above), each with its own chosen checkpoint.
   std::vector<TrainingRun> further_runs;
   std::string video;             ///< a rollout video, relative to the report
+  std::vector<RolloutVideo> videos;  ///< every video of its test evaluation, in seed order
+  std::string run;               ///< its (first) run's folder, relative to the study's; empty: unknown
   std::vector<HeldViewpoint> held;  ///< the viewpoint ablation, ascending hold_after_s
   std::vector<AblatedEval> ablated;  ///< the other ablations, in the config's order
   std::string policy;            ///< the exported policy, relative to the repository (or the report); empty: none
@@ -146,8 +159,10 @@ const CellResult* best_cell(const TaskResult& task);
 /// "episodes", "success_rate", "success_ci95", "success_rate_within_paper_limit",
 /// "duration_mean_steps", "viewpoint_ablation": [{"hold_after_s",
 /// "success_rate"}], "policy", "policy_evaluation": null or {"episodes",
-/// "success_rate", "success_ci95"}}], "provenance"}, one cell per cell with
-/// its test evaluation.
+/// "success_rate", "success_ci95"}, "ablations": {name: {"episodes",
+/// "success_rate", "success_ci95", "difference", "difference_ci95",
+/// "paired_seeds"}}}], "claims", "provenance"}, one cell per cell with its test
+/// evaluation; and the web page report/ (analysis/pages.h).
 std::filesystem::path write_report(const std::filesystem::path& dir, const StudyReport& report);
 
 }  // namespace lookat::analysis

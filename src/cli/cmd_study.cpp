@@ -30,7 +30,7 @@ struct StudyArgs {
   bool allow_binary_change = false;
   int cell = -1;    // --cell
   int threads = 0;  // --threads; 0: SLURM_CPUS_PER_TASK, else every core
-  bool report = false, slurm = false;
+  bool report = false, report_only = false, slurm = false;
   study::SlurmOptions slurm_options;
 };
 
@@ -44,7 +44,9 @@ study::StudyOptions study_options(const StudyArgs& a) {
   o.out = a.out;
   o.force = a.force;
   o.allow_binary_change = a.allow_binary_change;
-  if ((a.cell >= 0) + a.report + a.slurm > 1) throw std::invalid_argument("choose one of --cell, --report and --slurm");
+  if ((a.cell >= 0) + a.report + a.report_only + a.slurm > 1) {
+    throw std::invalid_argument("choose one of --cell, --report, --report-only and --slurm");
+  }
   const study::SlurmOptions& so = a.slurm_options;
   if (!a.slurm && (!so.partition.empty() || !so.time_limit.empty() || so.max_parallel != 0 || so.gpus_per_cell != 0 ||
                    so.cpus_per_cell != study::SlurmOptions{}.cpus_per_cell || so.dry_run)) {
@@ -62,6 +64,7 @@ study::StudyOptions study_options(const StudyArgs& a) {
     o.threads = a.threads > 0 ? a.threads : study::slurm_cpus_per_task();
   }
   if (a.report) o.part = study::StudyPart::report;
+  if (a.report_only) o.part = study::StudyPart::report_only;
   return o;
 }
 
@@ -233,6 +236,9 @@ void add_study_commands(CLI::App& app, Action& action) {
                   "threads a whole study gives a cell (cores / workers) repeat its runs to the bit")
       ->check(CLI::Range(1, 4096));
   cmd->add_flag("--report", a->report, "only write REPORT.md of what is finished (and export finished tasks' best policies)");
+  cmd->add_flag("--report-only", a->report_only,
+                "only write REPORT.md, summary.json and the web page report/index.html of what is finished; "
+                "nothing is trained, evaluated or exported (a study's clone, or a running study)");
   cmd->add_flag("--slurm", a->slurm, "write slurm/ in the study folder and submit it: one array task per cell, then the report");
   auto& so = a->slurm_options;
   cmd->add_option("--partition", so.partition, "with --slurm: the partition");

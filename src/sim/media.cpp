@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -116,6 +117,23 @@ void Mp4Writer::finish() {
   }
   fs::remove(ffmpeg_log(temporary_));
   fs::rename(temporary_, path_);
+}
+
+void transcode_for_web(const fs::path& in, const fs::path& out, int height) {
+  if (!fs::exists(in)) throw std::runtime_error(in.string() + " does not exist");
+  const fs::path temporary = temporary_for(out);
+  const std::string command = "ffmpeg -loglevel error -y -i '" + in.string() + "' -vf scale=-2:" + std::to_string(height) +
+                              " -c:v libx264 -pix_fmt yuv420p -crf 32 -preset veryfast -an -movflags +faststart -f mp4 '" +
+                              temporary.string() + "' 2>'" + ffmpeg_log(temporary).string() + "' </dev/null";
+  const int status = std::system(command.c_str());
+  if (status != 0 || !fs::exists(temporary)) {
+    const std::string why = last_ffmpeg_line(ffmpeg_log(temporary));
+    fs::remove(temporary);
+    fs::remove(ffmpeg_log(temporary));
+    throw std::runtime_error("ffmpeg failed to re-encode " + in.string() + " for the page" + why);
+  }
+  fs::remove(ffmpeg_log(temporary));
+  fs::rename(temporary, out);
 }
 
 }  // namespace lookat::sim

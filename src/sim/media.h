@@ -45,4 +45,10 @@ class Mp4Writer {
   std::FILE* pipe_ = nullptr;
 };
 
+/// \brief Re-encodes an MP4 for a web page: H.264 (yuv420p, which every
+/// browser plays), `height` rows, a low bit rate (CRF 32), the index first
+/// (faststart) so that it plays before it has loaded. Written atomically;
+/// throws naming ffmpeg's last line if it fails.
+void transcode_for_web(const std::filesystem::path& in, const std::filesystem::path& out, int height = 240);
+
 }  // namespace lookat::sim

@@ -101,10 +101,12 @@ analysis::StudyReport StudyRunner::gather() const {
       cell.space = c.space;
       cell.camera = c.camera;
       cell.dim = spaces::by_name(c.space).dim;
+      cell.run = fs::relative(layout_.run_dir(c), o_.out).string();
       cell.hfc = hfc.count(c.space) ? hfc[c.space] : NAN;
       const int chosen = read_run(c, cell.evals, cell.chosen, cell.test);
       if (cell.test) {
         if (const std::string video = first_video(layout_.summary(c, chosen), o_.out); !video.empty()) cell.video = video;
+        cell.videos = rollout_videos(layout_.summary(c, chosen), o_.out);
       }
       // Its further training runs: those scheduled, and a best cell's, begun once the best was known.
       for (const Cell& run : c_.further_runs(c)) {
@@ -139,6 +141,13 @@ analysis::StudyReport StudyRunner::gather() const {
     {
       const std::lock_guard lock(data_mutex_);
       if (ablation() && first_view_s_.count(task)) t.first_view_s = first_view_s_.at(task);
+    }
+    if (!std::isfinite(t.first_view_s)) {  // a clone without the data: T as the held evaluations used it
+      for (const analysis::CellResult& c : t.cells) {
+        for (const analysis::HeldViewpoint& h : c.held) {
+          if (h.hold_after_s > 0) t.first_view_s = h.hold_after_s;
+        }
+      }
     }
     r.tasks.push_back(t);
   }

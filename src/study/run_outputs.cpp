@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
@@ -72,6 +73,46 @@ analysis::EvalPoint eval_point(const fs::path& file) {
     if (fields >> seed >> comma >> success && comma == ',') e.outcomes[seed] = success != 0;
   }
   return e;
+}
+
+std::vector<analysis::RolloutVideo> rollout_videos(const fs::path& summary, const fs::path& study) {
+  const fs::path videos = summary.parent_path() / "videos";
+  std::map<std::uint64_t, analysis::RolloutVideo> found;
+  if (!fs::is_directory(videos)) return {};
+  for (const auto& f : fs::directory_iterator(videos)) {
+    const std::string name = f.path().filename().string();
+    if (name.rfind("seed_", 0) != 0 || f.path().extension() != ".mp4") continue;
+    analysis::RolloutVideo v;
+    try {
+      v.seed = std::stoull(name.substr(5));
+    } catch (const std::exception&) {
+      continue;
+    }
+    v.path = fs::relative(f.path(), study).string();
+    found[v.seed] = v;
+  }
+  // rollouts.csv: seed,success,steps,ik_failures,target_in_view (empty when not measured)
+  std::istringstream rows(read_text(summary.parent_path() / "rollouts.csv"));
+  std::string row;
+  std::getline(rows, row);
+  while (std::getline(rows, row)) {
+    std::vector<std::string> fields;
+    std::istringstream cells(row);
+    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
+    if (fields.size() < 3) continue;
+    try {
+      const auto at = found.find(std::stoull(fields[0]));
+      if (at == found.end()) continue;
+      at->second.success = fields[1] == "1";
+      at->second.steps = std::stoi(fields[2]);
+      if (fields.size() >= 5 && !fields[4].empty()) at->second.target_in_view = std::stod(fields[4]);
+    } catch (const std::exception&) {
+      continue;  // a torn row
+    }
+  }
+  std::vector<analysis::RolloutVideo> out;
+  for (const auto& [seed, v] : found) out.push_back(v);
+  return out;
 }
 
 std::string loss_difference(const std::vector<double>& recorded, const std::vector<double>& again) {

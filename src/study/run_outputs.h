@@ -29,6 +29,10 @@ std::string last_line(const std::filesystem::path& path);
 /// \brief One evaluation's summary.json as the report reads it, with each
 /// rollout's outcome from the rollouts.csv beside it.
 analysis::EvalPoint eval_point(const std::filesystem::path& summary);
+/// \brief The videos of an evaluation (its videos/seed_N.mp4), in seed order,
+/// each with its rollouts.csv row; paths relative to `study`.
+std::vector<analysis::RolloutVideo> rollout_videos(const std::filesystem::path& summary,
+                                                   const std::filesystem::path& study);
 /// \brief How a retrain's epoch losses differ from the recorded run's; empty:
 /// they agree, epoch by epoch, within kRetrainLossTolerance.
 std::string loss_difference(const std::vector<double>& recorded, const std::vector<double>& again);

@@ -54,10 +54,34 @@ std::vector<double> StudyRunner::holds(const Cell& cell) const {
       !spaces::by_name(cell.space).viewpoint_arm) {
     return {};
   }
-  const std::lock_guard lock(data_mutex_);
-  const auto known = first_view_s_.find(cell.task);
-  const double t = known != first_view_s_.end() ? known->second : 2.0;
+  double t = 2.0;
+  {
+    const std::lock_guard lock(data_mutex_);
+    const auto known = first_view_s_.find(cell.task);
+    if (known != first_view_s_.end()) {
+      t = known->second;
+    } else if (const double held = held_on_disk(cell); held > 0) {
+      t = held;  // a clone of the study, without its data: T as its evaluations used it
+    }
+  }
   return t > 0 ? std::vector<double>{0.0, t} : std::vector<double>{0.0};
+}
+
+double StudyRunner::held_on_disk(const Cell& cell) const {
+  const fs::path evals = layout_.run_dir(cell) / "eval";
+  if (!fs::is_directory(evals)) return 0;
+  const std::string marker = "-hold-after-";
+  for (const auto& entry : fs::directory_iterator(evals)) {
+    const std::string name = entry.path().filename().string();
+    const size_t at = name.find(marker);
+    if (at == std::string::npos || name.back() != 's') continue;
+    const std::string seconds = name.substr(at + marker.size(), name.size() - at - marker.size() - 1);
+    try {
+      if (const double t = std::stod(seconds); t > 0) return t;
+    } catch (const std::exception&) {
+    }
+  }
+  return 0;
 }
 
 std::vector<eval::Ablation> StudyRunner::ablations(const Cell& cell) const {
@@ -179,7 +203,7 @@ void StudyRunner::prepare() {
       return std::string();  // damaged or from an unknown version: another configuration
     }
   };
-  if (o_.part == StudyPart::cell || o_.part == StudyPart::report) {
+  if (o_.part == StudyPart::cell || o_.part == StudyPart::report || o_.part == StudyPart::report_only) {
     // The parts of a cluster's study run on the folder its prepare step made.
     if (!fs::exists(config)) {
       throw std::runtime_error(o_.out.string() + " holds no study.yaml: prepare the study first (lookat study --slurm, "
@@ -203,6 +227,10 @@ void StudyRunner::prepare() {
   for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
   data::write_file_atomically(config, yaml, true);
   progress_.load_timings();
+  if (o_.part == StudyPart::report_only) {
+    program_ = o_.program;  // it runs nothing: no binary is frozen, no stage stamped
+    return;
+  }
   // The parts run the copy the prepare step froze (copying it again while
   // other parts run it would race); a whole study freezes its own.
   const fs::path frozen = o_.out / "bin" / "lookat";
@@ -287,6 +315,11 @@ StudyResult StudyRunner::run() {
         }
         for (const analysis::TaskResult& t : gather().tasks) {
           if (task_finished(t)) export_best(t);
+        }
+        break;
+      case StudyPart::report_only:
+        for (const DatasetRef& d : layout_.datasets()) {
+          if (fs::exists(layout_.dataset(d))) collect(d);  // T of the ablation, where the data are here
         }
         break;
     }

@@ -83,6 +83,9 @@ class StudyRunner {
   /// cell has no viewpoint to hold.
   bool ablation() const { return c_.viewpoint_ablation && policy::through_camera(policy_.obs); }
   std::vector<double> holds(const Cell& cell) const;
+  /// T of a held evaluation already in a cell's run folder (0: none), for a
+  /// study's clone that has its evaluations and not its data.
+  double held_on_disk(const Cell& cell) const;
   /// The evaluations of a cell's chosen checkpoint on the test seeds besides
   /// its own: the held viewpoints, then the config's ablations that apply to
   /// it (of its first training run, its camera the ego one).

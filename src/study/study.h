@@ -38,6 +38,7 @@ enum class StudyPart {
   prepare,  ///< check and fix the configuration, freeze the binary; no stage
   cell,     ///< one cell: its datasets and spectra if missing, its training and evaluations
   report,   ///< the report of what is finished, and the best policies of finished tasks
+  report_only,  ///< the report of what is finished (REPORT.md, summary.json, report/); nothing else runs
 };
 
 struct StudyOptions {

@@ -17,6 +17,7 @@
 #include "analysis/claims.h"
 #include "analysis/frequency.h"
 #include "analysis/plot.h"
+#include "analysis/pages.h"
 #include "analysis/report.h"
 #include "analysis/statistics.h"
 #include "analysis/viewpoint.h"
@@ -564,6 +565,13 @@ TEST(Report, AblationsGiveEachChangeWithItsPairedDifference) {
   EXPECT_EQ(ablations.at("black_image").at("paired_seeds"), 50);
   EXPECT_DOUBLE_EQ(ablations.at("expert_viewpoint").at("difference").get<double>(), 0.0);
   EXPECT_TRUE(summary.at("cells")[1].at("ablations").empty());
+  // The web page beside it has the same table rows and ablations.
+  std::ifstream page_in(dir / "report" / "index.html");
+  const std::string page((std::istreambuf_iterator<char>(page_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("<tr data-task=\"pick_place\" data-space=\"L_E\""), std::string::npos);
+  EXPECT_NE(page.find("<tr data-ablation=\"black_image\"><td>black_image</td><td class=\"n\">0.20 ["), std::string::npos);
+  EXPECT_NE(page.find("-0.60 ["), std::string::npos);
+  EXPECT_EQ(html_escape("a<b & \"c\"'"), "a&lt;b &amp; &quot;c&quot;&#39;");
 }
 
 // Each claim: its difference on the same seeds, its interval and verdict.
