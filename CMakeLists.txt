@@ -156,9 +156,9 @@ target_link_libraries(lookat_teleop PUBLIC lookat_sim lookat_viewer lookat_ik PR
   nlohmann_json::nlohmann_json PkgConfig::SDL2 ${SPNAV_LIBRARY})
 
 # view: playing back datasets and rollouts in the viewer.
-add_library(lookat_view src/view/playback.cpp)
+add_library(lookat_view src/view/playback.cpp src/view/browse.cpp)
 target_include_directories(lookat_view PUBLIC src)
-target_link_libraries(lookat_view PUBLIC lookat_viewer PRIVATE lookat_data lookat_spaces lookat_ik)
+target_link_libraries(lookat_view PUBLIC lookat_viewer PRIVATE lookat_data lookat_spaces lookat_ik nlohmann_json::nlohmann_json)
 
 # study: the comparative study as one resumable job; its configs are embedded too.
 set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)

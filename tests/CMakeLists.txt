@@ -85,6 +85,10 @@ lookat_command_test(Pages.TheStudysPageOpensInChromium
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pages/report_page_in_chromium.py $<TARGET_FILE:lookat>
           ${CMAKE_SOURCE_DIR}
   PASS "the study's page opens in Chromium" TIMEOUT 240)
+lookat_command_test(Pages.BrowseOpensInChromium
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pages/browse_in_chromium.py $<TARGET_FILE:lookat>
+          ${CMAKE_SOURCE_DIR}
+  PASS "lookat browse opens in Chromium" TIMEOUT 600)
 
 # No test without a time limit: reads ctest's own list of this build's tests.
 lookat_command_test(Tests.EveryTestHasATimeLimit

@@ -4,7 +4,9 @@
 
 #include "cli/commands.h"
 #include "cli/interrupt.h"
+#include "cli/progress.h"
 #include "sim/world.h"
+#include "view/browse.h"
 #include "view/playback.h"
 
 namespace lookat::cli {
@@ -43,6 +45,46 @@ void add_view_command(CLI::App& app, Action& action) {
       }
       install_interrupt_handler();
       view::play(*o, interrupt_requested);
+      return 0;
+    };
+  });
+}
+
+void add_browse_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand(
+      "browse",
+      "A dataset's demonstrations, or the rollouts lookat eval --save-rollouts kept, as a web page that opens\n"
+      "from file:// without network: per episode the camera's view beside the overview, and plots of the state\n"
+      "and the commanded actions in a space, the gripper, the target-in-view flag and a rollout's predicted\n"
+      "chunks, kept in step with the video; a scrubber, play and pause, and the list of episodes. Each episode\n"
+      "loads when it is picked. Stop it at any time: run it again to continue.");
+  auto o = std::make_shared<view::BrowseOptions>();
+  o->model = &robot::default_model();
+  cmd->add_option("source", o->source, "a dataset (.h5), an eval folder, or a run directory with one saved evaluation")
+      ->required();
+  cmd->add_option("--out", o->out, "the page's folder (index.html, episodes/, videos/)")->required();
+  cmd->add_option("--space", o->space, "the space the state and actions are plotted in (default: the rollouts' "
+                                       "policy's, else L_E)");
+  cmd->add_option("--episodes", o->episodes, "the first N episodes (0: all)")->capture_default_str();
+  cmd->add_flag("--force", o->force, "write the page again over an existing one");
+  cmd->callback([&action, o] {
+    action = [=] {
+      install_interrupt_handler();
+      std::unique_ptr<Progress> bar;
+      const auto page = view::browse(
+          *o,
+          [&](const view::BrowseProgress& p) {
+            if (!bar) bar = std::make_unique<Progress>("browse", p.total);
+            bar->set_already(p.reused);
+            bar->update(p.done);
+          },
+          interrupt_requested);
+      if (page.empty()) {
+        std::cerr << "\nstopped; the finished episodes are kept in " << o->out.string() << "; run it again to continue\n";
+        return 130;
+      }
+      if (bar) bar->finish(o->episodes);
+      std::cout << "wrote " << page.string() << "\n";
       return 0;
     };
   });

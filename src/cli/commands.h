@@ -28,6 +28,7 @@ void add_freq_command(CLI::App& app, Action& action);
 void add_visibility_command(CLI::App& app, Action& action);
 void add_teleop_command(CLI::App& app, Action& action);
 void add_view_command(CLI::App& app, Action& action);
+void add_browse_command(CLI::App& app, Action& action);
 void add_study_commands(CLI::App& app, Action& action);  ///< study, demo
 
 /// \brief Names for a help text: "a|b|c".

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   add_visibility_command(app, action);
   add_teleop_command(app, action);
   add_view_command(app, action);
+  add_browse_command(app, action);
   add_study_commands(app, action);
   add_mjcf_command(app, action);
   auto* bench = app.add_subcommand("bench", "Benchmarks (JSON with --json); run them on a quiet machine");

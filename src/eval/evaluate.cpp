@@ -92,6 +92,7 @@ void save_rollouts_dataset(const fs::path& out, const std::map<std::uint64_t, Ro
                                  {"type", "lookat-eval"},
                                  {"env_kwargs", {{"policy", o.run_dir.string()}, {"space", std::string(net.space().name)},
                                                  {"first_seed", o.first_seed}, {"episodes", o.episodes},
+                                                 {"frame_stride", net.config().frame_stride},
                                                  {"viewpoint", to_string(o.ablation.viewpoint)},
                                                  {"image", to_string(o.ablation.image)}}}}
                       .dump();

@@ -60,7 +60,8 @@ Image video_frame(const Image& ego, const Image& overview) {
   return pad_to_even(side_by_side(video_ego(ego), overview));
 }
 
-Mp4Writer::Mp4Writer(const fs::path& path, double fps) : path_(path), temporary_(temporary_for(path)), fps_(fps) {}
+Mp4Writer::Mp4Writer(const fs::path& path, double fps, int crf)
+    : path_(path), temporary_(temporary_for(path)), fps_(fps), crf_(crf) {}
 
 namespace {
 // ffmpeg's own words go to a log beside the video, and its last line into our error.
@@ -91,7 +92,7 @@ void Mp4Writer::add(const Image& frame) {
     height_ = frame.height;
     const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(width_) +
                                 "x" + std::to_string(height_) + " -r " + std::to_string(fps_) +
-                                " -i - -c:v libx264 -pix_fmt yuv420p -crf 20 -f mp4 '" + temporary_.string() + "' 2>'" +
+                                " -i - -c:v libx264 -pix_fmt yuv420p -crf " + std::to_string(crf_) + " -movflags +faststart -f mp4 '" + temporary_.string() + "' 2>'" +
                                 ffmpeg_log(temporary_).string() + "'";
     pipe_ = ::popen(command.c_str(), "w");
     if (!pipe_) throw std::runtime_error("cannot start ffmpeg; install it (scripts/install-deps.sh does)");

@@ -31,8 +31,9 @@ Image video_frame(const Image& ego, const Image& overview);
 
 class Mp4Writer {
  public:
-  /// \brief ffmpeg starts with the first frame, whose size (even) all frames must have.
-  Mp4Writer(const std::filesystem::path& path, double fps);
+  /// \brief ffmpeg starts with the first frame, whose size (even) all frames
+  /// must have. crf: x264's quality (lower is better; 30 for a web page's).
+  Mp4Writer(const std::filesystem::path& path, double fps, int crf = 20);
   ~Mp4Writer();
   void add(const Image& frame);
   /// \brief Waits for ffmpeg and renames the file into place; throws if ffmpeg failed.
@@ -41,6 +42,7 @@ class Mp4Writer {
  private:
   std::filesystem::path path_, temporary_;
   double fps_;
+  int crf_;
   int width_ = 0, height_ = 0;
   std::FILE* pipe_ = nullptr;
 };
