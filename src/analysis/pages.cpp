@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "analysis/claims.h"
+#include "analysis/interval_text.h"
 #include "analysis/statistics.h"
 #include "data/atomic_file.h"
 #include "data/number_text.h"
@@ -23,14 +24,6 @@ namespace {
 constexpr const char* kColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442"};
 
 std::string number(double v) { return std::isfinite(v) ? fixed(v, 2) : "-"; }
-
-std::string rate_text(const EvalPoint& e) {
-  return fixed(e.success, 2) + " [" + fixed(e.ci_low, 2) + ", " + fixed(e.ci_high, 2) + "]";
-}
-
-std::string signed_text(const Difference& d) {
-  return (d.estimate >= 0 ? "+" : "") + fixed(d.estimate, 2) + " [" + fixed(d.low, 2) + ", " + fixed(d.high, 2) + "]";
-}
 
 std::string cell_id(const std::string& task, const CellResult& c) {
   std::string id = task + "_" + c.space + (c.camera == robot::mjcf::kEgoCamera ? "" : "_" + c.camera);
@@ -217,7 +210,7 @@ fs::path write_report_page(const fs::path& study, const StudyReport& report) {
       html << "<tr data-task=\"" << html_escape(t.task) << "\" data-space=\"" << html_escape(c.space) << "\" data-camera=\""
            << html_escape(c.camera) << "\"><td><a href=\"#cell-" << cell_id(t.task, c) << "\">" << html_escape(c.space)
            << "</a></td><td>" << html_escape(c.camera) << "</td><td class=\"n\">" << e.epoch << "</td><td class=\"n success"
-           << (best == &c ? " best" : "") << "\">" << rate_text(e) << "</td><td class=\"n\">" << number(e.success_paper_limit)
+           << (best == &c ? " best" : "") << "\">" << success_text(e) << "</td><td class=\"n\">" << number(e.success_paper_limit)
            << "</td><td class=\"n\">" << (e.success > 0 ? fixed(e.duration_mean, 1) : "-") << "</td><td class=\"n\">"
            << number(e.target_in_view) << "</td><td class=\"n\">" << number(paper_success(t.task, c.space)) << "</td></tr>\n";
       rows.push_back({space_label(c), e.success, e.ci_low, e.ci_high, paper_success(t.task, c.space)});
@@ -274,8 +267,8 @@ fs::path write_report_page(const fs::path& study, const StudyReport& report) {
             "<th>Interval</th><th>Verdict</th></tr>\n";
     for (const Claim& c : claims) {
       html << "<tr><td>" << html_escape(c.task) << "</td><td>" << html_escape(c.claim) << "</td><td>"
-           << html_escape(c.comparison) << "</td><td class=\"n\">" << (c.shown >= 0 ? "+" : "") << fixed(c.shown, 2) << " ["
-           << fixed(c.shown_low, 2) << ", " << fixed(c.shown_high, 2) << "]</td><td>" << html_escape(c.interval)
+           << html_escape(c.comparison) << "</td><td class=\"n\">"
+           << signed_interval(c.shown, c.shown_low, c.shown_high) << "</td><td>" << html_escape(c.interval)
            << "</td><td>" << html_escape(to_string(c.verdict)) << "</td></tr>\n";
     }
     html << "</table>\n";
@@ -296,7 +289,7 @@ fs::path write_report_page(const fs::path& study, const StudyReport& report) {
               "<th>Success (95 % CI)</th><th>Difference from its own</th></tr>\n";
       const auto row = [&](const std::string& name, const EvalPoint& e) {
         html << "<tr data-ablation=\"" << html_escape(name) << "\"><td>" << html_escape(name) << "</td><td class=\"n\">"
-             << rate_text(e) << "</td><td class=\"n\">" << signed_text(paired_difference(e.outcomes, c.test->outcomes))
+             << success_text(e) << "</td><td class=\"n\">" << signed_interval(ablation_difference(*c.test, e))
              << "</td></tr>\n";
         rows.push_back({name, e.success, e.ci_low, e.ci_high});
       };
@@ -313,9 +306,9 @@ fs::path write_report_page(const fs::path& study, const StudyReport& report) {
       const std::string id = cell_id(t.task, c);
       html << "<section id=\"cell-" << id << "\"><h3>" << html_escape(cell_title(t.task, c)) << "</h3>\n";
       if (c.test) {
-        html << "<p>Chosen epoch " << c.test->epoch << "; test success " << rate_text(*c.test) << " over "
+        html << "<p>Chosen epoch " << c.test->epoch << "; test success " << success_text(*c.test) << " over "
              << c.test->episodes << " rollouts";
-        if (c.chosen && report.seeds.validated()) html << "; validation success " << rate_text(*c.chosen);
+        if (c.chosen && report.seeds.validated()) html << "; validation success " << success_text(*c.chosen);
         html << ".</p>\n";
       } else {
         html << "<p>Not yet evaluated on the test seeds.</p>\n";

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/claims.h"
+#include "analysis/interval_text.h"
 #include "analysis/pages.h"
 #include "analysis/plot.h"
 #include "analysis/statistics.h"
@@ -35,10 +36,6 @@ std::vector<double> ranks(const std::vector<double>& v) {
     i = j + 1;
   }
   return r;
-}
-
-std::string success_text(const EvalPoint& e) {
-  return fixed(e.success, 2) + " [" + fixed(e.ci_low, 2) + ", " + fixed(e.ci_high, 2) + "]";
 }
 
 bool has_duration(const EvalPoint& e) { return e.success > 0; }
@@ -260,8 +257,8 @@ void write_claims(std::ostream& md, const StudyReport& report) {
         "not shown otherwise.\n\n"
         "| Task | Claim | Comparison | Estimate (95 % CI) | Interval | Verdict |\n|---|---|---|---|---|---|\n";
   for (const Claim& c : claims) {
-    md << "| " << c.task << " | " << c.claim << " | " << c.comparison << " | " << (c.shown >= 0 ? "+" : "")
-       << fixed(c.shown, 2) << " [" << fixed(c.shown_low, 2) << ", " << fixed(c.shown_high, 2) << "] | " << c.interval
+    md << "| " << c.task << " | " << c.claim << " | " << c.comparison << " | "
+       << signed_interval(c.shown, c.shown_low, c.shown_high) << " | " << c.interval
        << " | " << bold_if(c.verdict != Verdict::not_shown, to_string(c.verdict)) << " |\n";
   }
   md << "\n";
@@ -283,15 +280,6 @@ std::map<std::string, const EvalPoint*> ablated_by_column(const CellResult& c) {
   for (const AblatedEval& a : c.ablated) out[a.name] = &a.eval;
   for (const HeldViewpoint& h : c.held) out[h.hold_after_s == 0 ? "held_from_start" : "held_after_t"] = &h.eval;
   return out;
-}
-
-// An ablation's success minus the cell's own, on the seeds both ran.
-Difference ablation_difference(const EvalPoint& own, const EvalPoint& ablated) {
-  return paired_difference(ablated.outcomes, own.outcomes);
-}
-
-std::string signed_interval(const Difference& d) {
-  return (d.estimate >= 0 ? "+" : "") + fixed(d.estimate, 2) + " [" + fixed(d.low, 2) + ", " + fixed(d.high, 2) + "]";
 }
 
 void write_ablations(std::ostream& md, const StudyReport& report) {

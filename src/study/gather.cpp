@@ -22,16 +22,6 @@ std::string join(const std::vector<std::string>& parts, const std::string& separ
   return out;
 }
 
-// The first video of an evaluation, from the study's folder ("" without one).
-std::string first_video(const fs::path& summary, const fs::path& study) {
-  const fs::path videos = summary.parent_path() / "videos";
-  if (!fs::is_directory(videos)) return "";
-  std::vector<fs::path> files;
-  for (const auto& f : fs::directory_iterator(videos)) files.push_back(f.path());
-  std::sort(files.begin(), files.end());
-  return files.empty() ? "" : fs::relative(files.front(), study).string();
-}
-
 }  // namespace
 
 analysis::StudyReport StudyRunner::gather() const {
@@ -105,8 +95,8 @@ analysis::StudyReport StudyRunner::gather() const {
       cell.hfc = hfc.count(c.space) ? hfc[c.space] : NAN;
       const int chosen = read_run(c, cell.evals, cell.chosen, cell.test);
       if (cell.test) {
-        if (const std::string video = first_video(layout_.summary(c, chosen), o_.out); !video.empty()) cell.video = video;
         cell.videos = rollout_videos(layout_.summary(c, chosen), o_.out);
+        if (!cell.videos.empty()) cell.video = cell.videos.front().path;
       }
       // Its further training runs: those scheduled, and a best cell's, begun once the best was known.
       for (const Cell& run : c_.further_runs(c)) {
