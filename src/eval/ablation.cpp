@@ -61,4 +61,14 @@ std::string eval_folder_name(const std::string& checkpoint_name, const Ablation&
   return text.str();
 }
 
+double hold_after_of_folder_name(const std::string& name) {
+  const std::string marker = "-hold-after-";
+  const size_t at = name.find(marker);
+  if (at == std::string::npos || name.back() != 's') return 0;
+  const std::string seconds = name.substr(at + marker.size(), name.size() - at - marker.size() - 1);
+  char* end = nullptr;
+  const double t = std::strtod(seconds.c_str(), &end);
+  return !seconds.empty() && end == seconds.c_str() + seconds.size() && std::isfinite(t) && t > 0 ? t : 0;
+}
+
 }  // namespace lookat::eval

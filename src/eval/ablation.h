@@ -49,5 +49,7 @@ std::string to_string(ImageContent image);
 /// \brief The evaluation folder's name: the checkpoint's, then "-hold-after-Ts"
 /// or "-expert-viewpoint", then "-black-image" or "-other-image".
 std::string eval_folder_name(const std::string& checkpoint_name, const Ablation& ablation);
+/// \brief T of a held evaluation's folder name ("epoch_12-hold-after-1.1s": 1.1); 0 for any other name.
+double hold_after_of_folder_name(const std::string& folder_name);
 
 }  // namespace lookat::eval

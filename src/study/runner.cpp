@@ -70,16 +70,8 @@ std::vector<double> StudyRunner::holds(const Cell& cell) const {
 double StudyRunner::held_on_disk(const Cell& cell) const {
   const fs::path evals = layout_.run_dir(cell) / "eval";
   if (!fs::is_directory(evals)) return 0;
-  const std::string marker = "-hold-after-";
   for (const auto& entry : fs::directory_iterator(evals)) {
-    const std::string name = entry.path().filename().string();
-    const size_t at = name.find(marker);
-    if (at == std::string::npos || name.back() != 's') continue;
-    const std::string seconds = name.substr(at + marker.size(), name.size() - at - marker.size() - 1);
-    try {
-      if (const double t = std::stod(seconds); t > 0) return t;
-    } catch (const std::exception&) {
-    }
+    if (const double t = eval::hold_after_of_folder_name(entry.path().filename().string()); t > 0) return t;
   }
   return 0;
 }

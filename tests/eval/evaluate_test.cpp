@@ -121,6 +121,11 @@ TEST(Ablation, ParsesViewpointsAndImagesAndNamesBadForms) {
   EXPECT_EQ(eval_folder_name("epoch_3", {{}, parse_image_content("other-rollout")}), "epoch_3-other-image");
   for (const char* name : {"seen", "black", "other-rollout"}) EXPECT_EQ(to_string(parse_image_content(name)), name);
   EXPECT_TRUE(Ablation{}.none());
+  // A held folder's name gives its T back; no other name does.
+  EXPECT_DOUBLE_EQ(hold_after_of_folder_name(eval_folder_name("epoch_12", {v, ImageContent::seen})), 2.5);
+  for (const char* other : {"epoch_12", "epoch_12-hold-after-0s", "epoch_3-expert-viewpoint", "epoch_3-hold-after-xs"}) {
+    EXPECT_EQ(hold_after_of_folder_name(other), 0.0) << other;
+  }
   for (const char* bad : {"hold", "hold-after:", "hold-after:-1", "hold-after:2s", "hold-after:nan", "freeze"}) {
     EXPECT_THROW(parse_viewpoint(bad), std::invalid_argument) << bad;
   }
