@@ -9,6 +9,11 @@ epochs: {microwave: 6, pick_place: 12}
 eval_every: 4
 rollouts: 50
 eval_seed: 1000000
+validation_rollouts: 0
+validation_seed: 2000000
 videos: 1
 workers: 1
+training_seeds: 1
+seeded_spaces: []
 viewpoint_ablation: true
+ablations: []

@@ -80,8 +80,19 @@ std::vector<BinaryIdentity> frozen_binaries(const fs::path& out) {
 }
 
 std::string provenance_summary(const fs::path& out) {
+  const auto read = [&out](const char* name) {
+    return fs::exists(out / name) ? data::read_json_file<nlohmann::ordered_json>(out / name, "delete it")
+                                  : nlohmann::ordered_json::object();
+  };
+  const nlohmann::ordered_json stamps = read("stages.json"), timings = read("timings.json");
   const std::vector<BinaryIdentity> ids = frozen_binaries(out);
-  if (ids.empty()) return "";
+  if (ids.empty()) {
+    if (timings.empty()) return "";
+    // A study from before binary.json: say so rather than say nothing.
+    return "No binary was recorded: this study's " + std::to_string(timings.size()) +
+           " stages were made before lookat froze one binary per study, possibly by several (each summary.json's "
+           "`commit` names the commit that wrote it).";
+  }
   const auto describe = [](const BinaryIdentity& id) {
     std::string features;
     for (const auto& f : id.cpu_features) features += (features.empty() ? "" : ", ") + f;
@@ -90,11 +101,6 @@ std::string provenance_summary(const fs::path& out) {
   };
   const BinaryIdentity& first = ids.front();
   std::string text = "The study's binary (binary.json; its copy: bin/lookat): " + describe(first) + ".";
-  const auto read = [&out](const char* name) {
-    return fs::exists(out / name) ? data::read_json_file<nlohmann::ordered_json>(out / name, "delete it")
-                                  : nlohmann::ordered_json::object();
-  };
-  const nlohmann::ordered_json stamps = read("stages.json"), timings = read("timings.json");
   std::vector<std::string> other, unrecorded;
   for (const auto& [stage, stamp] : stamps.items()) {
     const BinaryIdentity id = BinaryIdentity::from_json(stamp);

@@ -45,7 +45,8 @@ std::pair<std::filesystem::path, BinaryIdentity> freeze_binary(const std::filesy
 /// \brief For the report: the binary, CPU and precision of a study folder's stages
 /// (binary.json, stages.json, timings.json), naming every stage made by
 /// another binary than the study's first or before binaries were recorded;
-/// "" when the study has no binary.json.
+/// for a study without binary.json, that none was recorded ("" when it has
+/// run no stage either).
 std::string provenance_summary(const std::filesystem::path& out);
 
 /// \brief The identities binary.json holds, the first (the study's own) first.

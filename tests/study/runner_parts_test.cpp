@@ -222,6 +222,14 @@ TEST(StudyBinary, IsFrozenOnceAndAnotherIsRefusedUnlessAllowed) {
   EXPECT_NE(text.find("- train pick_place L_E: commit"), std::string::npos) << text;
   EXPECT_EQ(text.find("- collect pick_place"), std::string::npos) << text;
   EXPECT_NE(text.find("1 stages were made before binaries were recorded: eval old."), std::string::npos) << text;
+
+  // A study from before binary.json says that no binary was recorded; one
+  // that has run nothing says nothing.
+  fs::remove(out / "binary.json");
+  fs::remove(out / "stages.json");
+  EXPECT_NE(provenance_summary(out).find("No binary was recorded: this study's 3 stages"), std::string::npos);
+  fs::remove(out / "timings.json");
+  EXPECT_EQ(provenance_summary(out), "");
 }
 
 }  // namespace
