@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""The study's web page in a real browser: a committed study (results/occlusion) is copied, its page written by
-`lookat study --report-only`, and opened from file:// in headless Chromium. No console errors, every video loads with
-a duration, Table I holds summary.json's numbers, a cell's link leads to its videos, and the screenshot is not blank."""
+"""The study's web page in a real browser, opened from file:// in headless Chromium: a committed study
+(results/occlusion) copied and its page written again by `lookat study --report-only`, and the committed pages of
+results/cpu and results/occlusion as a clone has them. In each: no console errors, every video loads with a
+duration, Table I holds summary.json's numbers, a cell's link leads to its videos, and the screenshot is not blank."""
 import json
 import pathlib
 import shutil
@@ -12,13 +13,12 @@ import tempfile
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 from devtools import Browser, VIDEO_DURATIONS, png_ink  # noqa: E402
 
-lookat, source = sys.argv[1], pathlib.Path(sys.argv[2])
-with tempfile.TemporaryDirectory() as tmp:
-    study = pathlib.Path(tmp) / "occlusion"
-    shutil.copytree(source / "results" / "occlusion", study, ignore=shutil.ignore_patterns("report"))
-    subprocess.run([lookat, "study", "--config", str(study / "study.yaml"), "--out", str(study), "--report-only"],
-                   check=True, stdout=subprocess.DEVNULL, timeout=300)
+
+def check_page(study, screenshot):
+    """The page of the study folder `study` in Chromium: a list of failures and a line of what was seen."""
     page = study / "report" / "index.html"
+    if not page.exists():
+        return [f"{page} is missing: run lookat study --config {study / 'study.yaml'} --out {study} --report-only"], ""
     summary = json.loads((study / "summary.json").read_text())
     browser = Browser()
     try:
@@ -37,7 +37,7 @@ with tempfile.TemporaryDirectory() as tmp:
         errors = list(browser.errors)
     finally:
         browser.close()
-    (pathlib.Path(tmp) / "page.png").write_bytes(shot)
+    screenshot.write_bytes(shot)
     failures = []
     if errors:
         failures.append(f"console errors: {errors}")
@@ -53,9 +53,25 @@ with tempfile.TemporaryDirectory() as tmp:
     ink = png_ink(shot)
     if ink < 0.03:
         failures.append(f"the screenshot is (nearly) blank: {ink:.3f} of its pixels are not white")
-    if failures:
-        sys.exit("\n".join(failures))
     size = sum(f.stat().st_size for f in (study / "report").rglob("*") if f.is_file())
-    print(f"the study's page opens in Chromium: {len(durations)} videos with durations "
-          f"{min(durations):.1f}-{max(durations):.1f} s, {len(rows)} rows of Table I as summary.json says, "
-          f"{size / 1e6:.1f} MB; {ink:.2f} of the screenshot inked")
+    seen = (f"{len(durations)} videos with durations {min(durations or [0]):.1f}-{max(durations or [0]):.1f} s, "
+            f"{len(rows)} rows of Table I as summary.json says, {size / 1e6:.1f} MB; {ink:.2f} of the screenshot inked")
+    return [f"{page}: {f}" for f in failures], seen
+
+
+lookat, source = sys.argv[1], pathlib.Path(sys.argv[2])
+failures, seen = [], []
+with tempfile.TemporaryDirectory() as tmp:
+    study = pathlib.Path(tmp) / "occlusion"
+    shutil.copytree(source / "results" / "occlusion", study, ignore=shutil.ignore_patterns("report"))
+    subprocess.run([lookat, "study", "--config", str(study / "study.yaml"), "--out", str(study), "--report-only"],
+                   check=True, stdout=subprocess.DEVNULL, timeout=300)
+    pages = [("occlusion, written again", study)] + [(f"{name}, as committed", source / "results" / name)
+                                                    for name in ("cpu", "occlusion")]
+    for i, (name, folder) in enumerate(pages):
+        page_failures, what = check_page(folder, pathlib.Path(tmp) / f"page_{i}.png")
+        failures += page_failures
+        seen.append(f"{name}: {what}")
+if failures:
+    sys.exit("\n".join(failures))
+print("the study's page opens in Chromium: " + "; ".join(seen))
