@@ -216,13 +216,13 @@ void StudyRunner::prepare() {
     for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "stages.json", "binary.json", "bin", "REPORT.md"}) fs::remove_all(o_.out / owned);
     for (const auto& t : c_.tasks) fs::remove(o_.out / ("success_" + t + ".png"));
   }
-  for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
   data::write_file_atomically(config, yaml, true);
   progress_.load_timings();
   if (o_.part == StudyPart::report_only) {
-    program_ = o_.program;  // it runs nothing: no binary is frozen, no stage stamped
+    program_ = o_.program;  // it runs nothing: no binary is frozen, no stage stamped, no folder made
     return;
   }
+  for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
   // The parts run the copy the prepare step froze (copying it again while
   // other parts run it would race); a whole study freezes its own.
   const fs::path frozen = o_.out / "bin" / "lookat";

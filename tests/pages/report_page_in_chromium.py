@@ -63,9 +63,14 @@ lookat, source = sys.argv[1], pathlib.Path(sys.argv[2])
 failures, seen = [], []
 with tempfile.TemporaryDirectory() as tmp:
     study = pathlib.Path(tmp) / "occlusion"
-    shutil.copytree(source / "results" / "occlusion", study, ignore=shutil.ignore_patterns("report"))
+    # As a clone has it: without the page, and without the data and logs of a local run.
+    shutil.copytree(source / "results" / "occlusion", study,
+                    ignore=shutil.ignore_patterns("report", "data", "logs", "bin", "binary.json", "stages.json"))
     subprocess.run([lookat, "study", "--config", str(study / "study.yaml"), "--out", str(study), "--report-only"],
                    check=True, stdout=subprocess.DEVNULL, timeout=300)
+    made = [name for name in ("data", "logs", "bin", "binary.json") if (study / name).exists()]
+    if made:  # --report-only runs nothing: it freezes no binary and makes no folder of the stages
+        failures.append(f"--report-only made {made}")
     pages = [("occlusion, written again", study)] + [(f"{name}, as committed", source / "results" / name)
                                                     for name in ("cpu", "occlusion")]
     for i, (name, folder) in enumerate(pages):
