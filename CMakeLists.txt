@@ -156,7 +156,7 @@ target_link_libraries(lookat_teleop PUBLIC lookat_sim lookat_viewer lookat_ik PR
   nlohmann_json::nlohmann_json PkgConfig::SDL2 ${SPNAV_LIBRARY})
 
 # view: playing back datasets and rollouts in the viewer.
-add_library(lookat_view src/view/playback.cpp src/view/browse.cpp)
+add_library(lookat_view src/view/playback.cpp src/view/browse.cpp src/view/episode_frames.cpp)
 target_include_directories(lookat_view PUBLIC src)
 target_link_libraries(lookat_view PUBLIC lookat_viewer PRIVATE lookat_data lookat_spaces lookat_ik nlohmann_json::nlohmann_json)
 

@@ -50,6 +50,7 @@ lookat_test(test_env SOURCES env/env_test.cpp LIBS lookat_env lookat_expert)
 lookat_test(test_eval SOURCES eval/evaluate_test.cpp LIBS lookat_eval lookat_expert lookat_policy)
 lookat_test(test_analysis SOURCES analysis/analysis_test.cpp analysis/target_view_test.cpp
             LIBS lookat_analysis lookat_data lookat_expert stb)
+lookat_test(test_view SOURCES view/episode_frames_test.cpp LIBS lookat_view lookat_expert)
 lookat_test(test_teleop SOURCES teleop/teleop_test.cpp LIBS lookat_teleop lookat_data)
 lookat_test(test_study SOURCES study/config_test.cpp study/stage_lock_test.cpp study/runner_parts_test.cpp
             LIBS lookat_study lookat_policy_config)

@@ -14,8 +14,8 @@
 #include "data/zarr.h"
 #include "expert/collect.h"
 #include "sim/media.h"
-#include "sim/world.h"
 #include "spaces/spaces.h"
+#include "view/episode_frames.h"
 
 namespace lookat::cli {
 namespace {
@@ -152,7 +152,8 @@ void add_video(CLI::App& app, Action& action) {
   cmd->add_option("--demo", *demo, "demo index")->capture_default_str();
   cmd->add_option("--out", *out, "output .mp4 (or .png with --png)")->required();
   cmd->add_option("--camera", *camera,
-                  "ego (the recorded camera's images: the ego one unless collected with --camera), overview or both")
+                  "ego (the recorded camera's images: the ego one unless collected with --camera; rendered again\n"
+                  "from the states where none were recorded), overview or both")
       ->capture_default_str()
       ->check(
       CLI::IsMember({"ego", "overview", "both"}));
@@ -164,33 +165,14 @@ void add_video(CLI::App& app, Action& action) {
       data::refuse_to_overwrite(*out, *force);
       const data::DatasetReader reader(*file);
       const data::Episode e = reader.episode(*demo, true);
-      if (*camera != "overview" && e.image_width == 0) throw std::runtime_error(*file + " has no images");
       if (*png && (*frame < 0 || *frame >= e.length())) {
         throw std::out_of_range("--frame " + std::to_string(*frame) + " is not in 0.." + std::to_string(e.length() - 1));
       }
-      const size_t frame_bytes = static_cast<size_t>(e.image_width) * e.image_height * 3;
-      const auto ego = [&](int t) {
-        sim::Image image{e.image_width, e.image_height,
-                         std::vector<std::uint8_t>(e.rgb.begin() + t * frame_bytes,
-                                                   e.rgb.begin() + (t + 1) * frame_bytes)};
-        return image;
-      };
-      // The overview is not stored: pose the recorded states again (reset
-      // with the demo's seed places the fixtures the object state lacks).
-      std::unique_ptr<sim::World> world;
-      if (*camera != "ego") {
-        world = std::make_unique<sim::World>(reader.info().task, robot::default_model());
-        world->reset(e.seed);
-      }
+      view::EpisodeFrames frames(reader.info().task, reader.info().camera, e, robot::default_model());
       const auto compose = [&](int t) {
-        sim::Image view;
-        if (world) {
-          world->set_pose(e.qpos[t], e.object[t]);
-          view = world->render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight);
-        }
-        if (*camera == "ego") return sim::video_ego(ego(t));
-        if (*camera == "overview") return view;
-        return sim::video_frame(ego(t), view);
+        if (*camera == "ego") return sim::video_ego(frames.camera_view(t));
+        if (*camera == "overview") return frames.overview(t);
+        return frames.side_by_side(t);
       };
       if (*png) {
         sim::write_png(*out, compose(*frame));

@@ -10,6 +10,7 @@
 #include "sim/media.h"
 #include "sim/world.h"
 #include "spaces/spaces.h"
+#include "view/episode_frames.h"
 #include "view/playback.h"
 
 namespace lookat::view {
@@ -48,24 +49,13 @@ void write_episode(const data::DatasetReader& reader, int index, const spaces::S
                    const robot::RobotModel& model, const fs::path& out) {
   const data::DatasetInfo& info = reader.info();
   const data::Episode e = reader.episode(index, /*images=*/true);
-  const sim::View camera = sim::parse_view(info.camera);
-  sim::World world(info.task, model);
-  world.reset(e.seed);  // the fixtures the object state lacks
-  const size_t frame_bytes = static_cast<size_t>(e.image_width) * e.image_height * 3;
+  EpisodeFrames frames(info.task, info.camera, e, model);
   std::vector<double> in_view;
   {
     sim::Mp4Writer video(out / "videos" / ("ep_" + std::to_string(index) + ".mp4"), info.control_hz, /*crf=*/30);
     for (int t = 0; t < e.length(); ++t) {
-      world.set_pose(e.qpos[t], e.object[t]);
-      sim::Image seen;
-      if (frame_bytes > 0 && e.rgb.size() >= (t + 1) * frame_bytes) {
-        seen = {e.image_width, e.image_height,
-                std::vector<std::uint8_t>(e.rgb.begin() + t * frame_bytes, e.rgb.begin() + (t + 1) * frame_bytes)};
-      } else {
-        seen = world.render(camera, 96, 96);
-      }
-      in_view.push_back(world.target_visible_fraction(camera) >= sim::kTargetInViewFraction ? 1.0 : 0.0);
-      video.add(sim::video_frame(seen, world.render(sim::View::overview, sim::kOverviewWidth, sim::kVideoHeight)));
+      in_view.push_back(frames.target_visible_fraction(t) >= sim::kTargetInViewFraction ? 1.0 : 0.0);
+      video.add(frames.side_by_side(t));
     }
     video.finish();
   }
