@@ -104,7 +104,7 @@ add_custom_target(lookat_commit_header
 find_path(BLOSC_INCLUDE_DIR blosc.h REQUIRED)
 find_library(BLOSC_LIBRARY blosc REQUIRED)
 add_library(lookat_data src/data/dataset.cpp src/data/atomic_file.cpp src/data/normalizer.cpp src/data/provenance.cpp
-  src/data/kill_point.cpp src/data/zarr.cpp)
+  src/data/kill_point.cpp src/data/zarr.cpp src/data/rollout_table.cpp)
 add_dependencies(lookat_data lookat_commit_header)
 target_include_directories(lookat_data PRIVATE ${CMAKE_BINARY_DIR}/generated ${BLOSC_INCLUDE_DIR})
 target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES} ${BLOSC_LIBRARY} nlohmann_json::nlohmann_json)

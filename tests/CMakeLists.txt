@@ -38,7 +38,7 @@ lookat_test(test_ik SOURCES ik/ik_solver_test.cpp LIBS lookat_ik)
 lookat_test(test_spaces SOURCES spaces/spaces_test.cpp LIBS lookat_spaces)
 lookat_test(test_sim SOURCES sim/world_test.cpp sim/visibility_test.cpp LIBS lookat_sim lookat_ik)
 lookat_test(test_expert SOURCES expert/expert_test.cpp LIBS lookat_expert lookat_spaces)
-lookat_test(test_data SOURCES data/dataset_test.cpp data/normalizer_test.cpp data/provenance_test.cpp LIBS lookat_data lookat_expert ${HDF5_C_LIBRARIES})
+lookat_test(test_data SOURCES data/dataset_test.cpp data/normalizer_test.cpp data/provenance_test.cpp data/rollout_table_test.cpp LIBS lookat_data lookat_expert ${HDF5_C_LIBRARIES})
 target_include_directories(test_data PRIVATE ${HDF5_C_INCLUDE_DIRS})  # to write a format-1 file as old lookat did
 lookat_test(test_observation SOURCES observation/observation_test.cpp LIBS lookat_observation lookat_sim)
 lookat_test(test_policy SOURCES policy/policy_test.cpp policy/data_parallel_test.cpp policy/clock_test.cpp

@@ -23,48 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kRolloutsHeader = "seed,success,steps,ik_failures,target_in_view\n";
-
-std::string rollout_row(const Rollout& r) {
-  char in_view[32] = "";
-  if (std::isfinite(r.target_in_view)) std::snprintf(in_view, sizeof in_view, "%.17g", r.target_in_view);  // exact: a resume reads it back
-  return std::to_string(r.seed) + "," + (r.success ? "1" : "0") + "," + std::to_string(r.steps) + "," +
-         std::to_string(r.ik_failures) + "," + in_view + "\n";
-}
-
-// The finished rollouts of an interrupted evaluation. A process killed while
-// writing leaves a torn last row: only complete, well-formed rows count.
-std::vector<Rollout> read_rollouts(const fs::path& csv) {
-  std::vector<Rollout> done;
-  std::ifstream in(csv);
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string line;
-  std::getline(text, line);  // header
-  while (std::getline(text, line)) {
-    if (text.eof()) break;  // no newline after it: torn
-    Rollout r;
-    int success = 0;
-    std::istringstream row(line);
-    char c1 = 0, c2 = 0, c3 = 0;
-    if (!(row >> r.seed >> c1 >> success >> c2 >> r.steps >> c3 >> r.ik_failures) || c1 != ',' || c2 != ',' ||
-        c3 != ',' || (success != 0 && success != 1) || r.steps < 0) {
-      continue;
-    }
-    // target_in_view: absent in rows of older versions, empty when not measured.
-    if (row.peek() == ',') {
-      row.get();
-      double in_view = 0;
-      if (row >> in_view) r.target_in_view = in_view;
-      row.clear();
-    }
-    if (!(row >> std::ws).eof()) continue;
-    r.success = success != 0;
-    done.push_back(r);
-  }
-  return done;
-}
-
 fs::path rollout_part(const fs::path& out, std::uint64_t seed) {
   return out / "rollouts.parts" / ("seed_" + std::to_string(seed) + ".h5");
 }
@@ -123,7 +81,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
       o.donor.empty() ? DonorRollouts{} : load_donor_rollouts(o.donor, net.task());
   const std::string checkpoint_name = o.checkpoint == "latest" ? "latest" : "epoch_" + o.checkpoint;
   const fs::path out = o.out.empty() ? o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.ablation) : o.out;
-  const fs::path csv = out / "rollouts.csv";
+  const fs::path csv = out / data::kRolloutTableFile;
   data::refuse_to_overwrite(out / "summary.json", o.force, "evaluate again");
   if (fs::exists(csv) && !o.resume) {
     if (!o.force) {
@@ -137,10 +95,10 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   std::map<std::uint64_t, Rollout> finished;
   {
     // Start from a clean file holding exactly the finished rows.
-    std::string kept = kRolloutsHeader;
+    std::string kept = data::rollout_table_header();
     if (o.resume) {
-      for (const Rollout& r : read_rollouts(csv)) {
-        if (finished.emplace(r.seed, r).second) kept += rollout_row(r);
+      for (const Rollout& r : data::read_rollout_table(csv)) {
+        if (finished.emplace(r.seed, r).second) kept += data::rollout_table_row(r);
       }
     }
     data::write_file_atomically(csv, kept, /*force=*/true);
@@ -174,7 +132,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
       data::write_episode_file(rollout_part(out, r.seed), record.episode);  // before its row: a kept row has its part
     }
     finished[r.seed] = r;
-    csv_out << rollout_row(r) << std::flush;
+    csv_out << data::rollout_table_row(r) << std::flush;
     if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
     data::kill_point("eval-rollout");
     progress.last = r;
@@ -192,8 +150,8 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!complete) return s;
   // Finished: the rows in seed order, whatever order the workers ended in.
-  std::string rows = kRolloutsHeader;
-  for (const auto& [seed, r] : finished) rows += rollout_row(r);
+  std::string rows = data::rollout_table_header();
+  for (const auto& [seed, r] : finished) rows += data::rollout_table_row(r);
   csv_out.close();
   data::write_file_atomically(csv, rows, /*force=*/true);
   if (o.save_rollouts) save_rollouts_dataset(out, finished, net, o);

@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "data/episode.h"
+#include "data/rollout_table.h"
 #include "eval/ablation.h"
 #include "observation/observation.h"
 #include "robot/robot_model.h"
@@ -65,16 +66,8 @@ struct Actor {
 Actor actor_of(policy::Policy& net, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
                const std::string& name);
 
-struct Rollout {
-  std::uint64_t seed = 0;
-  bool success = false;
-  int steps = 0;
-  int ik_failures = 0;
-  /// Policy frames at which the actor's camera had the task's target in view
-  /// (sim::kTargetInViewFraction), over all its policy frames; NaN where no
-  /// camera is seen through (and in rows written before it was measured).
-  double target_in_view = std::numeric_limits<double>::quiet_NaN();
-};
+/// A rollout's outcome, as rollouts.csv holds it.
+using Rollout = data::RolloutOutcome;
 
 /// What a rollout may write besides its result.
 struct Recording {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "data/json_file.h"
+#include "data/rollout_table.h"
 
 namespace lookat::study {
 namespace fs = std::filesystem;
@@ -60,17 +61,9 @@ analysis::EvalPoint eval_point(const fs::path& file) {
                         s.at("success_ci95")[1], number(s.at("duration_mean_steps")), number(s.at("duration_std_steps"))};
   if (s.contains("success_rate_within_paper_limit")) e.success_paper_limit = s.at("success_rate_within_paper_limit");
   if (s.contains("visible_fraction")) e.target_in_view = number(s.at("visible_fraction"));  // newer evaluations
-  // Each rollout's outcome, for comparisons on the same seeds (eval writes
-  // rollouts.csv as seed,success,...; a row it cannot read is left out).
-  std::istringstream rows(read_text(file.parent_path() / "rollouts.csv"));
-  std::string row;
-  std::getline(rows, row);  // the header
-  while (std::getline(rows, row)) {
-    std::uint64_t seed = 0;
-    int success = 0;
-    char comma = 0;
-    std::istringstream fields(row);
-    if (fields >> seed >> comma >> success && comma == ',') e.outcomes[seed] = success != 0;
+  // Each rollout's outcome, for comparisons on the same seeds.
+  for (const data::RolloutOutcome& r : data::read_rollout_table(file.parent_path() / data::kRolloutTableFile)) {
+    e.outcomes[r.seed] = r.success;
   }
   return e;
 }
@@ -91,24 +84,12 @@ std::vector<analysis::RolloutVideo> rollout_videos(const fs::path& summary, cons
     v.path = fs::relative(f.path(), study).string();
     found[v.seed] = v;
   }
-  // rollouts.csv: seed,success,steps,ik_failures,target_in_view (empty when not measured)
-  std::istringstream rows(read_text(summary.parent_path() / "rollouts.csv"));
-  std::string row;
-  std::getline(rows, row);
-  while (std::getline(rows, row)) {
-    std::vector<std::string> fields;
-    std::istringstream cells(row);
-    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
-    if (fields.size() < 3) continue;
-    try {
-      const auto at = found.find(std::stoull(fields[0]));
-      if (at == found.end()) continue;
-      at->second.success = fields[1] == "1";
-      at->second.steps = std::stoi(fields[2]);
-      if (fields.size() >= 5 && !fields[4].empty()) at->second.target_in_view = std::stod(fields[4]);
-    } catch (const std::exception&) {
-      continue;  // a torn row
-    }
+  for (const data::RolloutOutcome& r : data::read_rollout_table(summary.parent_path() / data::kRolloutTableFile)) {
+    const auto at = found.find(r.seed);
+    if (at == found.end()) continue;
+    at->second.success = r.success;
+    at->second.steps = r.steps;
+    at->second.target_in_view = r.target_in_view;
   }
   std::vector<analysis::RolloutVideo> out;
   for (const auto& [seed, v] : found) out.push_back(v);

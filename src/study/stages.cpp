@@ -8,6 +8,7 @@
 #include "analysis/frequency.h"
 #include "analysis/viewpoint.h"
 #include "data/dataset.h"
+#include "data/rollout_table.h"
 #include "expert/collect.h"
 #include "robot/mjcf.h"
 #include "sim/world.h"
@@ -177,11 +178,11 @@ void StudyRunner::evaluate_run(const Cell& cell, const fs::path& run, const std:
     args.insert(args.end(), {"--donor", StudyLayout::summary_in(run, e.epoch).parent_path().string()});
   }
   if (e.save_rollouts) args.push_back("--save-rollouts");
-  if (fs::exists(out / "rollouts.csv")) args.push_back("--resume");
+  if (fs::exists(out / data::kRolloutTableFile)) args.push_back("--resume");
   const std::string log = std::string(run == layout_.run_dir(cell) ? "" : "retrain_") + StudyLayout::cell_name(cell) +
                           "_eval_" + out.filename().string();
   child(stage, cost_.eval(n), args, layout_.log(log), [&] {
-    const long rows = std::max(0L, count_lines(out / "rollouts.csv") - 1);
+    const long rows = std::max(0L, count_lines(out / data::kRolloutTableFile) - 1);
     return std::pair{std::to_string(rows) + "/" + std::to_string(n) + " rollouts", double(rows) / n};
   });
   write_report();  // so that a long study's results can be read as they come
