@@ -88,10 +88,27 @@ std::string provenance_summary(const fs::path& out) {
   const std::vector<BinaryIdentity> ids = frozen_binaries(out);
   if (ids.empty()) {
     if (timings.empty()) return "";
-    // A study from before binary.json: say so rather than say nothing.
-    return "No binary was recorded: this study's " + std::to_string(timings.size()) +
-           " stages were made before lookat froze one binary per study, possibly by several (each summary.json's "
-           "`commit` names the commit that wrote it).";
+    // A study from before binary.json: say so, with the commits its runs and
+    // evaluations name, rather than say nothing.
+    std::set<std::string> commits;
+    for (const char* folder : {"runs", "retrain"}) {
+      if (!fs::is_directory(out / folder)) continue;
+      for (const auto& f : fs::recursive_directory_iterator(out / folder)) {
+        const std::string name = f.path().filename().string();
+        if (name != "run.json" && name != "summary.json") continue;
+        const auto j = data::read_json_file<nlohmann::json>(f.path(), "delete it");
+        if (j.contains("commit") && j.at("commit").is_string()) commits.insert(j.at("commit").get<std::string>());
+      }
+    }
+    std::string text = "No binary was recorded: this study's " + std::to_string(timings.size()) +
+                       " stages were made before lookat froze one binary per study.";
+    if (!commits.empty()) {
+      text += " Its runs and evaluations name " + std::to_string(commits.size()) +
+              (commits.size() == 1 ? " commit:" : " commits:");
+      for (const auto& c : commits) text += " " + c;
+      text += ".";
+    }
+    return text;
   }
   const auto describe = [](const BinaryIdentity& id) {
     std::string features;

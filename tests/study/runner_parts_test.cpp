@@ -228,6 +228,12 @@ TEST(StudyBinary, IsFrozenOnceAndAnotherIsRefusedUnlessAllowed) {
   fs::remove(out / "binary.json");
   fs::remove(out / "stages.json");
   EXPECT_NE(provenance_summary(out).find("No binary was recorded: this study's 3 stages"), std::string::npos);
+  fs::create_directories(out / "runs" / "pick_place_L_E" / "eval" / "epoch_4");
+  std::ofstream(out / "runs" / "pick_place_L_E" / "run.json") << R"({"commit": "aaa"})";
+  std::ofstream(out / "runs" / "pick_place_L_E" / "eval" / "epoch_4" / "summary.json") << R"({"commit": "bbb-dirty"})";
+  EXPECT_NE(provenance_summary(out).find("Its runs and evaluations name 2 commits: aaa bbb-dirty."), std::string::npos)
+      << provenance_summary(out);
+  fs::remove_all(out / "runs");
   fs::remove(out / "timings.json");
   EXPECT_EQ(provenance_summary(out), "");
 }
