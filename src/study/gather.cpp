@@ -75,7 +75,7 @@ analysis::StudyReport StudyRunner::gather() const {
         curve.push_back(eval_point(file));
       }
       evals_total += evaluations_after_curve(c);
-      const int chosen = chosen_epoch(c);
+      const int chosen = chosen_on(task, curve);  // the curve just read is the one that chooses
       if (chosen == 0) return 0;
       for (const analysis::EvalPoint& e : curve) {
         if (e.epoch == chosen) at_chosen = e;

@@ -110,6 +110,12 @@ int StudyRunner::chosen_epoch(const Cell& c) const {
     if (!fs::exists(file)) return 0;
     curve.push_back(eval_point(file));
   }
+  return chosen_on(c.task, curve);
+}
+
+int StudyRunner::chosen_on(const std::string& task, const std::vector<analysis::EvalPoint>& curve) const {
+  if (!c_.validated()) return c_.epochs_for(task);
+  if (curve.size() < c_.eval_epochs(task).size()) return 0;
   return analysis::chosen_epoch(curve);
 }
 
@@ -216,13 +222,17 @@ void StudyRunner::prepare() {
     for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "stages.json", "binary.json", "bin", "REPORT.md"}) fs::remove_all(o_.out / owned);
     for (const auto& t : c_.tasks) fs::remove(o_.out / ("success_" + t + ".png"));
   }
+  // A report runs nothing: it makes no folder, freezes no binary, stamps no stage.
+  const bool runs_stages = o_.part != StudyPart::report_only;
+  if (runs_stages) {
+    for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
+  }
   data::write_file_atomically(config, yaml, true);
   progress_.load_timings();
-  if (o_.part == StudyPart::report_only) {
-    program_ = o_.program;  // it runs nothing: no binary is frozen, no stage stamped, no folder made
+  if (!runs_stages) {
+    program_ = o_.program;
     return;
   }
-  for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
   // The parts run the copy the prepare step froze (copying it again while
   // other parts run it would race); a whole study freezes its own.
   const fs::path frozen = o_.out / "bin" / "lookat";

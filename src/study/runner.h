@@ -100,6 +100,8 @@ class StudyRunner {
   /// The checkpoint a cell reports: chosen on its validation curve once that
   /// is complete (0 before), or the last without validation seeds.
   int chosen_epoch(const Cell& c) const;
+  /// The same, from a cell's curve already read (on curve_seeds(), in epoch order).
+  int chosen_on(const std::string& task, const std::vector<analysis::EvalPoint>& curve) const;
   /// The evaluations of a cell after its curve: the chosen checkpoint on the
   /// test seeds (where the curve is not already on them), then held.
   int evaluations_after_curve(const Cell& c) const { return (c_.validated() ? 1 : 0) + static_cast<int>(ablations(c).size()); }
