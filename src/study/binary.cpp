@@ -131,6 +131,16 @@ std::string provenance_summary(const fs::path& out) {
   std::string precision;
   for (const auto& p : precisions) precision += (precision.empty() ? "" : " and ") + p;
   if (!precision.empty()) text += " Precision: " + precision + ".";
+  // The threads a cell trained on set its bits: a study resumed with other workers mixes them.
+  std::set<int> threads;
+  for (const auto& [stage, stamp] : stamps.items()) {
+    if (stamp.contains("threads")) threads.insert(stamp.at("threads").get<int>());
+  }
+  if (!threads.empty()) {
+    std::string list;
+    for (int t : threads) list += (list.empty() ? "" : " and ") + std::to_string(t);
+    text += " libtorch threads per cell: " + list + (threads.size() > 1 ? " (resumed with other workers)." : ".");
+  }
   if (other.empty() && unrecorded.empty()) return text + " Every stage was made by it.";
   if (!other.empty()) {
     text += " " + std::to_string(other.size()) + " stages were made otherwise (--allow-binary-change):";

@@ -146,6 +146,10 @@ int StudyRunner::cell_threads() const {
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / workers());
 }
 
+int StudyRunner::part_threads() const {
+  return o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 int StudyRunner::workers() const {
   return std::max(1, std::min<int>(c_.workers, static_cast<int>(layout_.cells().size())));
 }
@@ -188,15 +192,21 @@ void StudyRunner::prepare() {
       throw std::invalid_argument("cell {" + c.task + ", " + c.space + ", " + c.camera + "}: " + e.what());
     }
   }
-  StudyConfig fixed = c_;
-  fixed.workers = 1;  // how many cells run at once does not change the results
-  const std::string yaml = to_yaml(fixed);
+  // study.yaml keeps how many cells run at once, so that a resume from it runs
+  // as many, but a resume with other workers is the same study: they are left
+  // out of the comparison. They set the threads each cell gets, and with them
+  // a training's bits, so each stage's stamp records those threads.
+  const auto settings = [](StudyConfig c) {
+    c.workers = 1;
+    return to_yaml(c);
+  };
+  const std::string yaml = to_yaml(c_);
   const fs::path config = o_.out / "study.yaml";
   // Compared as settings, not as text: a key added to lookat since the study
   // began reads as its default and does not stop the study from resuming.
-  const auto stored_yaml = [&] {
+  const auto stored_settings = [&] {
     try {
-      return to_yaml(parse_study_config(read_text(config), config.string()));
+      return settings(parse_study_config(read_text(config), config.string()));
     } catch (const std::invalid_argument&) {
       return std::string();  // damaged or from an unknown version: another configuration
     }
@@ -214,12 +224,17 @@ void StudyRunner::prepare() {
     throw std::invalid_argument("--cell " + std::to_string(o_.cell) + " is out of range: this study has " +
                                 std::to_string(cells) + " cells, numbered 0 to " + std::to_string(cells - 1));
   }
-  if (fs::exists(config) && stored_yaml() != yaml) {
+  if (fs::exists(config) && stored_settings() != settings(c_)) {
     if (!o_.force) {
       throw std::runtime_error(o_.out.string() + " holds a study with another configuration (see its study.yaml); "
                                "use the same config to resume it, another --out, or --force to start it again");
     }
-    for (const char* owned : {"data", "freq", "runs", "logs", "timings.json", "stages.json", "binary.json", "bin", "REPORT.md"}) fs::remove_all(o_.out / owned);
+    // Everything the study made, its exported policies too: a policy left
+    // there would pass for the new study's export of the same cell.
+    for (const char* owned : {"data", "freq", "runs", "retrain", "policies", "logs", "timings.json", "stages.json",
+                              "binary.json", "bin", "REPORT.md"}) {
+      fs::remove_all(o_.out / owned);
+    }
     for (const auto& t : c_.tasks) fs::remove(o_.out / ("success_" + t + ".png"));
   }
   // A report runs nothing: it makes no folder, freezes no binary, stamps no stage.
@@ -248,6 +263,7 @@ void StudyRunner::prepare() {
   // Each stage made from now on: by this binary, on this CPU, at the cells' precision.
   nlohmann::ordered_json stamp = identity.to_json();
   stamp["precision"] = policy::to_string(policy::resolved_precision(policy_));
+  stamp["threads"] = o_.part == StudyPart::cell ? part_threads() : cell_threads();
   progress_.stamp_stages(o_.out / "stages.json", stamp);
 }
 
@@ -306,7 +322,7 @@ StudyResult StudyRunner::run() {
         const Cell& c = layout_.cells().at(static_cast<size_t>(o_.cell));
         for (const DatasetRef& d : layout_.datasets_of(c)) collect(d);
         frequency(c.task);
-        const int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        const int threads = part_threads();
         cell(c, threads);
         break;
       }

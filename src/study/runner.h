@@ -116,6 +116,8 @@ class StudyRunner {
   std::filesystem::path final_checkpoint(const std::filesystem::path& run, const std::string& task) const;
   /// libtorch threads of a cell when the study's workers share the machine.
   int cell_threads() const;
+  /// libtorch threads of a cell run alone (--cell): --threads, else every core.
+  int part_threads() const;
   /// Cells run at once: the config's workers, no more than there are cells.
   int workers() const;
   double train_cost(const std::string& task) const;

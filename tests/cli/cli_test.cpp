@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include <stb/stb_image.h>
 
@@ -605,6 +606,16 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("(0 stages run, 9 reused)"), std::string::npos) << r.out;
   for (size_t i = 0; i < kept.size(); ++i) EXPECT_EQ(fs::last_write_time(kept[i]), times[i]) << kept[i];
+  // study.yaml keeps the workers, so that a resume from it runs as many cells
+  // at once; a resume with other workers is the same study. Each stage's stamp
+  // records the threads its cell had (cores / workers).
+  const json stamps = json::parse(slurp(out + "/stages.json"));
+  EXPECT_EQ(stamps.at("pick_place L_E train").at("threads"),
+            static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));  // smoke: workers 1
+  r = lookat("study --config " + out + "/study.yaml --out " + out + " --workers 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(0 stages run, 9 reused)"), std::string::npos) << r.out;
+  EXPECT_NE(slurp(out + "/study.yaml").find("\nworkers: 2\n"), std::string::npos) << slurp(out + "/study.yaml");
   // Another configuration over the same folder is refused, and nothing changes.
   r = lookat("study --config smoke --out " + out + " rollouts=3");
   EXPECT_NE(r.exit_code, 0);

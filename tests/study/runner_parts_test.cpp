@@ -212,12 +212,16 @@ TEST(StudyBinary, IsFrozenOnceAndAnotherIsRefusedUnlessAllowed) {
   EXPECT_TRUE(fs::exists(bin / "lookat"));
 
   // The report's paragraph: the stage made by the second binary is named.
-  std::ofstream(out / "stages.json") << nlohmann::json{{"collect pick_place", first.to_json()},
-                                                       {"train pick_place L_E", second.to_json()}}.dump();
+  nlohmann::json one_thread = first.to_json(), two_threads = second.to_json();
+  one_thread["threads"] = 1;
+  two_threads["threads"] = 2;
+  std::ofstream(out / "stages.json") << nlohmann::json{{"collect pick_place", one_thread},
+                                                       {"train pick_place L_E", two_threads}}.dump();
   std::ofstream(out / "timings.json") << R"({"collect pick_place": 3, "train pick_place L_E": 9, "eval old": 1})";
   const std::string text = provenance_summary(out);
   EXPECT_NE(text.find("hash " + first.hash), std::string::npos) << text;
   EXPECT_NE(text.find("Precision: fp32."), std::string::npos) << text;
+  EXPECT_NE(text.find("libtorch threads per cell: 1 and 2 (resumed with other workers)."), std::string::npos) << text;
   EXPECT_NE(text.find("1 stages were made otherwise"), std::string::npos) << text;
   EXPECT_NE(text.find("- train pick_place L_E: commit"), std::string::npos) << text;
   EXPECT_EQ(text.find("- collect pick_place"), std::string::npos) << text;
