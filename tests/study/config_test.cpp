@@ -38,6 +38,15 @@ TEST(StudyConfig, EmbeddedConfigsLoadAndRoundTrip) {
   EXPECT_FALSE(StudyConfig{}.validated());  // a study from before the keys reads as it was
   EXPECT_EQ(load_study_config("cpu-privileged").policy_config().obs, policy::ObsMode::privileged);
   EXPECT_EQ(load_study_config("cpu-visible").policy_config().obs, policy::ObsMode::visible);
+  // pick_place toward the paper's budget: its 282 demonstrations, 3x the cpu
+  // study's steps, the validation curve every 4 000, the cpu study's policy.
+  const StudyConfig budget = load_study_config("pick_place-282");
+  EXPECT_EQ(budget.demos_for("pick_place"), 282);
+  EXPECT_EQ(budget.epochs_for("pick_place") * budget.policy_config().steps_per_epoch,
+            3 * cpu.epochs_for("pick_place") * cpu.policy_config().steps_per_epoch);
+  EXPECT_EQ(budget.eval_epochs("pick_place").front() * budget.policy_config().steps_per_epoch, 4000);
+  EXPECT_TRUE(budget.validated());
+  EXPECT_EQ(policy::to_yaml(budget.policy_config()), policy::to_yaml(cpu.policy_config()));
   const StudyConfig demo = load_study_config("demo");
   EXPECT_EQ(demo.policy_config().obs, policy::ObsMode::visible);  // image training does not fit its 15 minutes
   EXPECT_EQ(demo.rollouts, 20);
