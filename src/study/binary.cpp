@@ -118,28 +118,30 @@ std::string provenance_summary(const fs::path& out) {
   };
   const BinaryIdentity& first = ids.front();
   std::string text = "The study's binary (binary.json; its copy: bin/lookat): " + describe(first) + ".";
+  // One pass over the stamps: the stages made by another binary, the
+  // precisions, and the threads a cell had (they set its training's bits: a
+  // study resumed with other workers mixes them).
   std::vector<std::string> other, unrecorded;
+  std::set<std::string> precisions;
+  std::set<int> threads;
   for (const auto& [stage, stamp] : stamps.items()) {
     const BinaryIdentity id = BinaryIdentity::from_json(stamp);
     if (!difference(first, id).empty()) other.push_back(stage + ": " + describe(id));
+    precisions.insert(stamp.value("precision", "fp32"));
+    if (stamp.contains("threads")) threads.insert(stamp.at("threads").get<int>());
   }
   for (const auto& [stage, seconds] : timings.items()) {
     if (!stamps.contains(stage)) unrecorded.push_back(stage);
   }
-  std::set<std::string> precisions;
-  for (const auto& [stage, stamp] : stamps.items()) precisions.insert(stamp.value("precision", "fp32"));
-  std::string precision;
-  for (const auto& p : precisions) precision += (precision.empty() ? "" : " and ") + p;
-  if (!precision.empty()) text += " Precision: " + precision + ".";
-  // The threads a cell trained on set its bits: a study resumed with other workers mixes them.
-  std::set<int> threads;
-  for (const auto& [stage, stamp] : stamps.items()) {
-    if (stamp.contains("threads")) threads.insert(stamp.at("threads").get<int>());
-  }
-  if (!threads.empty()) {
+  const auto joined = [](const auto& values, const auto& text_of) {
     std::string list;
-    for (int t : threads) list += (list.empty() ? "" : " and ") + std::to_string(t);
-    text += " libtorch threads per cell: " + list + (threads.size() > 1 ? " (resumed with other workers)." : ".");
+    for (const auto& v : values) list += (list.empty() ? "" : " and ") + text_of(v);
+    return list;
+  };
+  if (!precisions.empty()) text += " Precision: " + joined(precisions, [](const std::string& p) { return p; }) + ".";
+  if (!threads.empty()) {
+    text += " libtorch threads per cell: " + joined(threads, [](int t) { return std::to_string(t); }) +
+            (threads.size() > 1 ? " (resumed with other workers)." : ".");
   }
   if (other.empty() && unrecorded.empty()) return text + " Every stage was made by it.";
   if (!other.empty()) {

@@ -11,9 +11,12 @@ EpisodeFrames::EpisodeFrames(const std::string& task, const std::string& camera,
                              const robot::RobotModel& model)
     : task_(task), camera_(sim::parse_view(camera)), episode_(episode), model_(model) {}
 
+size_t EpisodeFrames::frame_bytes() const {
+  return static_cast<size_t>(episode_.image_width) * episode_.image_height * 3;
+}
+
 bool EpisodeFrames::has_images() const {
-  const size_t frame_bytes = static_cast<size_t>(episode_.image_width) * episode_.image_height * 3;
-  return frame_bytes > 0 && episode_.rgb.size() >= frame_bytes * episode_.length();
+  return frame_bytes() > 0 && episode_.rgb.size() >= frame_bytes() * episode_.length();
 }
 
 void EpisodeFrames::check_step(int t) const {
@@ -36,10 +39,9 @@ sim::World& EpisodeFrames::posed_at(int t) {
 sim::Image EpisodeFrames::camera_view(int t) {
   if (!has_images()) return posed_at(t).render(camera_, 96, 96);
   check_step(t);
-  const size_t frame_bytes = static_cast<size_t>(episode_.image_width) * episode_.image_height * 3;
-  const auto first = episode_.rgb.begin() + static_cast<std::ptrdiff_t>(t * frame_bytes);
+  const auto first = episode_.rgb.begin() + static_cast<std::ptrdiff_t>(t * frame_bytes());
   return {episode_.image_width, episode_.image_height,
-          std::vector<std::uint8_t>(first, first + static_cast<std::ptrdiff_t>(frame_bytes))};
+          std::vector<std::uint8_t>(first, first + static_cast<std::ptrdiff_t>(frame_bytes()))};
 }
 
 sim::Image EpisodeFrames::overview(int t) {

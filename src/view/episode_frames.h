@@ -33,6 +33,7 @@ class EpisodeFrames {
   double target_visible_fraction(int t);
 
  private:
+  size_t frame_bytes() const;    // of one recorded image (0 without images)
   void check_step(int t) const;  // out_of_range naming the episode's steps
   sim::World& posed_at(int t);  // made on first use; reset with the seed for the fixtures the states lack
 
