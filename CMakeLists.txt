@@ -53,7 +53,8 @@ target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp PRIVATE
 # policy below; with the settings, all a GPU machine needs (LOOKAT_POLICY_ONLY).
 # A CUDA libtorch: -DTorch_DIR=.../share/cmake/Torch (scripts/build.sh: LOOKAT_TORCH_DIR).
 find_package(Torch REQUIRED)
-add_library(lookat_policy_core src/policy/network.cpp src/policy/diffusion.cpp src/policy/bench.cpp src/policy/gpu_check.cpp)
+add_library(lookat_policy_core src/policy/network.cpp src/policy/diffusion.cpp src/policy/bench.cpp src/policy/flop_counter.cpp
+            src/policy/gpu_check.cpp)
 target_link_libraries(lookat_policy_core PUBLIC lookat_policy_config ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(lookat_policy_core PRIVATE -Wno-unused-parameter)
 add_executable(lookat-gpu-check src/cli/gpu_check_main.cpp)

@@ -1,9 +1,11 @@
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "data/cpu.h"
 #include "policy/diffusion.h"
+#include "policy/flop_counter.h"
 #include "policy/policy.h"
 
 namespace lookat::policy {
@@ -88,14 +90,8 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   // The same step in its parts, each timed on its own. The U-Net's backward
   // stops at the condition (a leaf of its own), whose gradient the encoder's
   // backward then takes: the gradients of the whole step, in two pieces.
-  BenchResult r;
-  const auto part = [&r](const char* name, Clock::time_point since) {
-    for (auto& [n, ms] : r.step_parts_ms) {
-      if (n == name) return void(ms += ms_since(since));
-    }
-    r.step_parts_ms.emplace_back(name, ms_since(since));
-  };
-  for (int i = 0; i < steps; ++i) {
+  // A step in its parts; after each, `part(name, since)` is told where it ended.
+  const auto one_step_in_parts = [&](const std::function<void(const char*, Clock::time_point)>& part) {
     auto t = Clock::now();
     const TrainingDraws draws = draw_training(c, shapes, next_keys());
     part("draws", t);
@@ -120,6 +116,21 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
     averager.update(++step);
     (void)loss.item<double>();
     part("ema", t);
+  };
+  BenchResult r;
+  const auto add_to = [](std::vector<std::pair<std::string, double>>& parts, const char* name, double value) {
+    for (auto& [n, v] : parts) {
+      if (n == name) return void(v += value);
+    }
+    parts.emplace_back(name, value);
+  };
+  for (int i = 0; i < steps; ++i) {
+    one_step_in_parts([&](const char* name, Clock::time_point since) { add_to(r.step_parts_ms, name, ms_since(since)); });
+  }
+  {
+    // One more step, untimed (the counter's callback costs time), for the FLOPs of each part.
+    FlopCounter counter;
+    one_step_in_parts([&](const char* name, Clock::time_point) { add_to(r.step_parts_gflop, name, counter.take() / 1e9); });
   }
   for (auto& [name, ms] : r.step_parts_ms) ms /= steps;
   r.step_ms = step_ms;
@@ -152,12 +163,22 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
 
 std::string to_json(const BenchResult& r) {
   const auto round2 = [](double v) { return std::round(v * 100) / 100; };
-  nlohmann::json parts = nlohmann::json::object();
+  nlohmann::json parts = nlohmann::json::object(), gflop = nlohmann::json::object(), rates = nlohmann::json::object();
   for (const auto& [name, ms] : r.step_parts_ms) parts[name] = round2(ms);
+  // The parts that run convolutions or matrix products, with their attained rate.
+  for (const auto& [name, g] : r.step_parts_gflop) {
+    if (g <= 0) continue;
+    gflop[name] = std::round(g * 1000) / 1000;
+    for (const auto& [n, ms] : r.step_parts_ms) {
+      if (n == name && ms > 0) rates[name] = std::round(g / (ms / 1000) * 10) / 10;
+    }
+  }
   const data::CpuDescription& cpu = data::this_cpu();
   return nlohmann::json{{"preset", r.preset},
                         {"step_ms", round2(r.step_ms)},
                         {"step_parts_ms", parts},
+                        {"step_parts_gflop", gflop},
+                        {"step_parts_gflop_per_s", rates},
                         {"precision", r.precision},
                         {"cpu", {{"model", cpu.model}, {"cores", cpu.cores}, {"features", cpu.features}}},
                         {"machine_gflops", {{"gemm_fp32_1024", std::round(r.gemm_gflops)},

@@ -15,11 +15,25 @@ torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim) {
   return torch::cat({angles.sin(), angles.cos()}, 1);
 }
 
+torch::Tensor same_conv1d(nn::Conv1dImpl& conv, const torch::Tensor& x) {
+  const int64_t length = x.size(2);
+  const bool gemm = length <= kGemmConv1dMaxLength && x.size(0) * length >= kGemmConv1dMinRows && x.device().is_cpu();
+  if (!gemm) return conv.forward(x);
+  const torch::Tensor& w = conv.weight;  // (out, in, kernel)
+  const int64_t B = x.size(0), in = x.size(1), out = w.size(0), kernel = w.size(2), pad = kernel / 2;
+  // Each output step's window of `kernel` input steps as one row: (B L, in kernel).
+  const torch::Tensor padded = pad > 0 ? torch::constant_pad_nd(x, {pad, pad}) : x;
+  const torch::Tensor windows = padded.unfold(2, kernel, 1).permute({0, 2, 1, 3}).reshape({B * length, in * kernel});
+  const torch::Tensor w_rows = w.reshape({out, in * kernel}).t();
+  const torch::Tensor y = conv.bias.defined() ? torch::addmm(conv.bias, windows, w_rows) : torch::mm(windows, w_rows);
+  return y.view({B, length, out}).permute({0, 2, 1});
+}
+
 Conv1dBlockImpl::Conv1dBlockImpl(int in, int out, int kernel, int groups)
     : conv(register_module("conv", nn::Conv1d(nn::Conv1dOptions(in, out, kernel).padding(kernel / 2)))),
       norm(register_module("norm", nn::GroupNorm(groups, out))) {}
 
-torch::Tensor Conv1dBlockImpl::forward(const torch::Tensor& x) { return torch::mish(norm(conv(x))); }
+torch::Tensor Conv1dBlockImpl::forward(const torch::Tensor& x) { return torch::mish(norm(same_conv1d(*conv, x))); }
 
 ConditionalResidualBlockImpl::ConditionalResidualBlockImpl(int in, int out, int cond_dim, int kernel, int groups)
     : block0(register_module("block0", Conv1dBlock(in, out, kernel, groups))),
@@ -35,7 +49,7 @@ torch::Tensor ConditionalResidualBlockImpl::forward(const torch::Tensor& x, cons
   const torch::Tensor film_out = film(torch::mish(cond)).view({-1, 2, out_channels, 1});
   h = film_out.select(1, 0) * h + film_out.select(1, 1);
   h = block1(h);
-  return h + (residual ? residual(x) : x);
+  return h + (residual ? same_conv1d(*residual, x) : x);
 }
 
 ConditionalUnet1dImpl::ConditionalUnet1dImpl(int action_dim, int global_cond_dim, const PolicyConfig& c)

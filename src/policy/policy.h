@@ -28,6 +28,9 @@ struct BenchResult {
   /// The step's parts, each timed on its own (ms): draws, encoder_forward,
   /// unet_forward, unet_backward, encoder_backward, optimizer, ema.
   std::vector<std::pair<std::string, double>> step_parts_ms;
+  /// The same parts' convolution and matrix-product GFLOP (FlopCounter: a
+  /// multiply-add counts 2; elementwise work is not counted), from one more step.
+  std::vector<std::pair<std::string, double>> step_parts_gflop;
   std::string precision = "fp32";
   double gemm_gflops = 0, conv2d_gflops = 0;  ///< the machine's measured kernel rates at these threads
 };

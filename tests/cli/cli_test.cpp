@@ -269,6 +269,17 @@ TEST(Cli, BenchPolicyBreaksTheTrainingStepDown) {
   EXPECT_GT(j["step_parts_ms"]["encoder_forward"].get<double>(), 0.0);  // --obs image: an encoder to time
   EXPECT_NEAR(sum, step, 0.5 * step) << r.out;
   EXPECT_NEAR(j["train_samples_per_s"].get<double>(), 8 / (step / 1000), 0.01 * 8 / (step / 1000) + 0.1);
+  // The networks' parts with their counted GFLOP and attained rate: a backward
+  // costs up to twice its forward (less where an input wants no gradient).
+  for (const char* part : {"encoder_forward", "unet_forward", "unet_backward", "encoder_backward"}) {
+    ASSERT_TRUE(j["step_parts_gflop"].contains(part)) << r.out;
+    EXPECT_GT(j["step_parts_gflop_per_s"][part].get<double>(), 0.0) << part;
+  }
+  EXPECT_FALSE(j["step_parts_gflop"].contains("optimizer"));  // elementwise: not counted
+  const double unet_ratio =
+      j["step_parts_gflop"]["unet_backward"].get<double>() / j["step_parts_gflop"]["unet_forward"].get<double>();
+  EXPECT_GT(unet_ratio, 1.5) << r.out;
+  EXPECT_LE(unet_ratio, 2.0) << r.out;
 }
 
 TEST(Cli, BenchIkPrintsJsonPerRun) {

@@ -19,6 +19,8 @@
 #include "policy/config.h"
 #include "policy/corpus.h"
 #include "policy/diffusion.h"
+#include "policy/flop_counter.h"
+#include "policy/network.h"
 #include "policy/policy.h"
 #include "policy/run_files.h"
 #include "policy/schedule.h"
@@ -199,6 +201,79 @@ TEST(Batches, TheStreamIsAPermutationPerPassWhateverTheBatch) {
   bool differs = false;
   for (long i = 0; i < 10; ++i) differs |= other_seed.at(i).window != first_pass[i];
   EXPECT_TRUE(differs);
+}
+
+// The GEMM over unfolded windows that short sequences take computes oneDNN's
+// convolution: the same output and the same gradients (input, weight, bias)
+// to float rounding, for the U-Net's kernels (5, and the residual's 1), at
+// the lengths it takes (in a batch of 32: 64 and 128 windows) and at one it
+// leaves to oneDNN.
+TEST(Network, ShortSequenceConvolutionsAreOneDnnsToFloatRounding) {
+  torch::manual_seed(3);
+  for (const auto& [in, out, kernel, length] :
+       {std::tuple{64, 128, 5, 4}, std::tuple{256, 64, 1, 4}, std::tuple{10, 32, 5, 2}, std::tuple{32, 32, 5, 16}}) {
+    SCOPED_TRACE(std::to_string(in) + "->" + std::to_string(out) + " k" + std::to_string(kernel) + " L" +
+                 std::to_string(length));
+    torch::nn::Conv1d conv(torch::nn::Conv1dOptions(in, out, kernel).padding(kernel / 2));
+    const int64_t batch = kGemmConv1dMinRows / 2;  // at 2 and 4 steps, enough windows for the GEMM
+    const torch::Tensor x = torch::randn({batch, in, length}, torch::requires_grad());
+    const torch::Tensor upstream = torch::randn({batch, out, length});
+    const auto run = [&](bool gemm_path) {
+      conv->zero_grad();
+      if (x.grad().defined()) x.grad().zero_();
+      const torch::Tensor y = gemm_path ? same_conv1d(*conv, x) : conv->forward(x);
+      (y * upstream).sum().backward();
+      return std::vector<torch::Tensor>{y.detach().clone(), x.grad().clone(), conv->weight.grad().clone(),
+                                        conv->bias.grad().clone()};
+    };
+    const std::vector<torch::Tensor> ours = run(true), onednn = run(false);
+    ASSERT_EQ(ours[0].sizes(), onednn[0].sizes());
+    for (size_t i = 0; i < ours.size(); ++i) {
+      const double scale = onednn[i].abs().max().item<double>();
+      EXPECT_LT((ours[i] - onednn[i]).abs().max().item<double>(), 1e-5 * scale + 1e-6) << "tensor " << i;
+    }
+  }
+}
+
+// The counter's FLOPs are the layers' multiply-adds x 2: a strided conv1d,
+// a strided conv2d, a transposed conv1d and a linear layer forward, and their
+// backward: twice the forward where the input wants its gradient, once where
+// only the weights do.
+TEST(FlopCounter, CountsConvolutionsAndMatrixProductsForwardAndBackward) {
+  FlopCounter counter;
+  namespace nn = torch::nn;
+  const auto forward_and_backward = [&](auto& layer, const torch::Tensor& x) {
+    counter.take();
+    const torch::Tensor y = layer->forward(x);
+    const double forward = counter.take();
+    y.sum().backward();
+    return std::pair{forward, counter.take()};
+  };
+  {
+    nn::Conv1d conv(nn::Conv1dOptions(6, 8, 3).stride(2).padding(1));  // 10 steps -> 5
+    const auto [fwd, bwd] = forward_and_backward(conv, torch::randn({4, 6, 10}, torch::requires_grad()));
+    EXPECT_DOUBLE_EQ(fwd, 2.0 * 4 * 8 * 6 * 3 * 5);
+    EXPECT_DOUBLE_EQ(bwd, 2 * fwd);
+  }
+  {
+    nn::Conv2d conv(nn::Conv2dOptions(3, 5, 8).stride(4).padding(3));  // 96 x 96 -> 24 x 24, as the encoder's first
+    const auto [fwd, bwd] = forward_and_backward(conv, torch::randn({2, 3, 96, 96}));
+    EXPECT_DOUBLE_EQ(fwd, 2.0 * 2 * 5 * 3 * 64 * 24 * 24);
+    EXPECT_DOUBLE_EQ(bwd, fwd);  // an image wants no gradient: only the weights'
+  }
+  {
+    nn::ConvTranspose1d conv(nn::ConvTranspose1dOptions(6, 4, 4).stride(2).padding(1));  // 5 steps -> 10
+    const auto [fwd, bwd] = forward_and_backward(conv, torch::randn({3, 6, 5}, torch::requires_grad()));
+    EXPECT_DOUBLE_EQ(fwd, 2.0 * 3 * 6 * 4 * 4 * 5);
+    EXPECT_DOUBLE_EQ(bwd, 2 * fwd);
+  }
+  {
+    nn::Linear linear(7, 9);
+    const auto [fwd, bwd] = forward_and_backward(linear, torch::randn({5, 7}, torch::requires_grad()));
+    EXPECT_DOUBLE_EQ(fwd, 2.0 * 5 * 7 * 9);
+    EXPECT_DOUBLE_EQ(bwd, 2 * fwd);
+  }
+  EXPECT_THROW(FlopCounter second, std::logic_error);
 }
 
 TEST(Diffusion, PaperPresetHasTheReferenceParameterCounts) {
