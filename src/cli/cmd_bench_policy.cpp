@@ -37,8 +37,13 @@ void add_bench_policy_command(CLI::App& bench, Action& action) {
       } else {
         std::cout << "preset " << r.preset << " (obs " << r.obs << "), " << r.params << " parameters, " << r.threads
                   << " threads\n  training   " << j["train_samples_per_s"] << " samples/s at batch " << r.batch
-                  << "\n  inference  " << j["infer_ms_ddim"] << " ms per chunk with DDIM-" << r.ddim_steps << ", "
-                  << j["infer_ms_ddpm"] << " ms with DDPM\n";
+                  << "\n  inference  ";
+        if (r.head == "flow") {
+          std::cout << j["infer_ms_flow"] << " ms per chunk with the flow head's " << r.flow_steps << " steps\n";
+        } else {
+          std::cout << j["infer_ms_ddim"] << " ms per chunk with DDIM-" << r.ddim_steps << ", " << j["infer_ms_ddpm"]
+                    << " ms with DDPM\n";
+        }
       }
       return 0;
     };

@@ -144,19 +144,25 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   r.batch = batch;
   r.threads = c.threads;
   r.image_size = shapes.image_height;
-  r.ddim_steps = c.ddim_steps;
   model->eval();
   const torch::Tensor one_image = images.defined() ? images.slice(0, 0, 1) : torch::Tensor();
   const torch::Tensor one_state = states.slice(0, 0, 1);
   // .cpu(): on a GPU, a chunk is done when it is back on the host (a no-op on the CPU).
-  (void)model->sample(one_image, one_state, true, c.ddim_steps).cpu();
-  const int repeats = 10;
-  t0 = Clock::now();
-  for (int i = 0; i < repeats; ++i) (void)model->sample(one_image, one_state, true, c.ddim_steps).cpu();
-  r.infer_ms_ddim = ms_since(t0) / repeats;
-  t0 = Clock::now();
-  (void)model->sample(one_image, one_state, false, c.ddim_steps).cpu();
-  r.infer_ms_ddpm = ms_since(t0);
+  const auto chunk_ms = [&](const std::function<torch::Tensor()>& chunk, int repeats) {
+    (void)chunk().cpu();
+    const auto t = Clock::now();
+    for (int i = 0; i < repeats; ++i) (void)chunk().cpu();
+    return ms_since(t) / repeats;
+  };
+  r.head = to_string(c.head);
+  if (c.head == Head::flow) {
+    r.flow_steps = c.flow_steps;
+    r.infer_ms_flow = chunk_ms([&] { return model->sample_flow(one_image, one_state, c.flow_steps); }, 10);
+  } else {
+    r.ddim_steps = c.ddim_steps;
+    r.infer_ms_ddim = chunk_ms([&] { return model->sample_diffusion(one_image, one_state, true, c.ddim_steps); }, 10);
+    r.infer_ms_ddpm = chunk_ms([&] { return model->sample_diffusion(one_image, one_state, false, c.ddim_steps); }, 1);
+  }
   r.device = to_string(c.device);
   return r;
 }
@@ -174,26 +180,33 @@ std::string to_json(const BenchResult& r) {
     }
   }
   const data::CpuDescription& cpu = data::this_cpu();
-  return nlohmann::json{{"preset", r.preset},
-                        {"step_ms", round2(r.step_ms)},
-                        {"step_parts_ms", parts},
-                        {"step_parts_gflop", gflop},
-                        {"step_parts_gflop_per_s", rates},
-                        {"precision", r.precision},
-                        {"cpu", {{"model", cpu.model}, {"cores", cpu.cores}, {"features", cpu.features}}},
-                        {"machine_gflops", {{"gemm_fp32_1024", std::round(r.gemm_gflops)},
-                                            {"conv2d_fp32_3x3_64ch", std::round(r.conv2d_gflops)}}},
-                        {"obs", r.obs},
-                        {"params", r.params},
-                        {"train_samples_per_s", std::round(r.train_samples_per_s * 10) / 10},
-                        {"infer_ms_ddim", std::round(r.infer_ms_ddim * 100) / 100},
-                        {"ddim_steps", r.ddim_steps},
-                        {"infer_ms_ddpm", std::round(r.infer_ms_ddpm * 100) / 100},
-                        {"batch", r.batch},
-                        {"image_size", r.image_size},
-                        {"threads", r.threads},
-                        {"device", r.device}}
-      .dump();
+  nlohmann::json j{{"preset", r.preset},
+                {"step_ms", round2(r.step_ms)},
+                {"step_parts_ms", parts},
+                {"step_parts_gflop", gflop},
+                {"step_parts_gflop_per_s", rates},
+                {"precision", r.precision},
+                {"cpu", {{"model", cpu.model}, {"cores", cpu.cores}, {"features", cpu.features}}},
+                {"machine_gflops", {{"gemm_fp32_1024", std::round(r.gemm_gflops)},
+                                    {"conv2d_fp32_3x3_64ch", std::round(r.conv2d_gflops)}}},
+                {"obs", r.obs},
+                {"params", r.params},
+                {"train_samples_per_s", std::round(r.train_samples_per_s * 10) / 10},
+                {"head", r.head},
+                {"batch", r.batch},
+                {"image_size", r.image_size},
+                {"threads", r.threads},
+                {"device", r.device}};
+  // The chunk's latency by the head's samplers.
+  if (r.head == "flow") {
+    j["flow_steps"] = r.flow_steps;
+    j["infer_ms_flow"] = round2(r.infer_ms_flow);
+  } else {
+    j["ddim_steps"] = r.ddim_steps;
+    j["infer_ms_ddim"] = round2(r.infer_ms_ddim);
+    j["infer_ms_ddpm"] = round2(r.infer_ms_ddpm);
+  }
+  return j.dump();
 }
 
 }  // namespace lookat::policy

@@ -37,6 +37,11 @@ struct Choices<Precision> {
       {"fp32", Precision::fp32}, {"bf16", Precision::bf16}, {"auto", Precision::automatic}};
 };
 template <>
+struct Choices<Head> {
+  static constexpr const char* key = "head";
+  static constexpr std::pair<const char*, Head> list[] = {{"diffusion", Head::diffusion}, {"flow", Head::flow}};
+};
+template <>
 struct Choices<Inference> {
   static constexpr const char* key = "inference";
   static constexpr std::pair<const char*, Inference> list[] = {{"ddim", Inference::ddim}, {"ddpm", Inference::ddpm}};
@@ -84,7 +89,8 @@ T parse_text(const std::string& text) {
 
 using Member = std::variant<int PolicyConfig::*, double PolicyConfig::*, bool PolicyConfig::*,
                             std::vector<int> PolicyConfig::*, ObsMode PolicyConfig::*, Encoder PolicyConfig::*,
-                            Inference PolicyConfig::*, Device PolicyConfig::*, Precision PolicyConfig::*>;
+                            Inference PolicyConfig::*, Head PolicyConfig::*, Device PolicyConfig::*,
+                            Precision PolicyConfig::*>;
 
 struct Key {
   const char* name;
@@ -108,8 +114,10 @@ const std::vector<Key>& keys() {
       {"crop_ratio", &PolicyConfig::crop_ratio},
       {"num_train_timesteps", &PolicyConfig::num_train_timesteps},
       {"clip_sample", &PolicyConfig::clip_sample},
+      {"head", &PolicyConfig::head},
       {"inference", &PolicyConfig::inference},
       {"ddim_steps", &PolicyConfig::ddim_steps},
+      {"flow_steps", &PolicyConfig::flow_steps},
       {"batch_size", &PolicyConfig::batch_size},
       {"lr", &PolicyConfig::lr},
       {"weight_decay", &PolicyConfig::weight_decay},
@@ -186,6 +194,7 @@ void require(bool ok, const std::string& message) {
 std::string to_string(ObsMode mode) { return name_of(mode); }
 std::string to_string(Encoder encoder) { return name_of(encoder); }
 std::string to_string(Inference inference) { return name_of(inference); }
+std::string to_string(Head head) { return name_of(head); }
 std::string to_string(Precision precision) { return name_of(precision); }
 
 Precision resolved_precision(const PolicyConfig& c) {
@@ -258,6 +267,7 @@ void validate(const PolicyConfig& c) {
   require(c.crop_ratio > 0.0 && c.crop_ratio <= 1.0, "crop_ratio must be in (0, 1]");
   require(c.num_train_timesteps >= 2, "num_train_timesteps must be at least 2");
   require(c.ddim_steps >= 1 && c.ddim_steps <= c.num_train_timesteps, "ddim_steps must be in [1, num_train_timesteps]");
+  require(c.flow_steps >= 1 && c.flow_steps <= c.num_train_timesteps, "flow_steps must be in [1, num_train_timesteps]");
   require(c.batch_size >= 1, "batch_size must be at least 1");
   require(c.lr > 0.0, "lr must be positive");
   require(c.weight_decay >= 0.0, "weight_decay must not be negative");

@@ -16,6 +16,11 @@ using observation::ObsMode;
 using observation::through_camera;
 enum class Encoder { small, flat, resnet18 };
 enum class Inference { ddim, ddpm };
+/// What the U-Net learns and how a chunk is drawn: diffusion (DDPM's noise
+/// prediction, sampled by `inference`: DDIM or DDPM) or flow (flow matching:
+/// the velocity from noise to the chunk along a straight path, integrated
+/// from noise in flow_steps Euler steps).
+enum class Head { diffusion, flow };
 /// The arithmetic of the image encoder's convolutions on the CPU: fp32, bf16
 /// (libtorch's CPU autocast: oneDNN's bf16 kernels, fast where the CPU has
 /// AVX512_BF16 or AMX), or automatic: bf16 where the CPU has them, else fp32.
@@ -30,6 +35,7 @@ struct Device {
 std::string to_string(ObsMode mode);
 std::string to_string(Encoder encoder);
 std::string to_string(Inference inference);
+std::string to_string(Head head);
 std::string to_string(Precision precision);
 std::string to_string(const Device& device);
 /// \brief Parses a mode by name ("state" is read as privileged); throws
@@ -55,8 +61,10 @@ struct PolicyConfig {
   double crop_ratio = 0.9;
   int num_train_timesteps = 100;
   bool clip_sample = true;
-  Inference inference = Inference::ddim;
+  Head head = Head::diffusion;
+  Inference inference = Inference::ddim;  ///< the diffusion head's sampler
   int ddim_steps = 10;
+  int flow_steps = 4;  ///< the flow head's Euler steps per chunk
   int batch_size = 64;
   double lr = 1e-4;
   double weight_decay = 1e-6;

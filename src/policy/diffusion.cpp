@@ -4,6 +4,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace lookat::policy {
@@ -80,6 +81,13 @@ torch::Tensor DiffusionPolicyImpl::denoising_loss(const torch::Tensor& cond, con
   const torch::Tensor clean = actions.to(device);
   const torch::Tensor noise = draws.noise.to(device);
   const torch::Tensor steps = draws.timesteps.to(device);
+  if (config.head == Head::flow) {
+    // Flow matching (rectified flow): on the straight path from noise (time 0)
+    // to the chunk (time 1), the velocity is clean - noise everywhere.
+    const torch::Tensor time = ((steps.to(torch::kFloat) + 0.5) / schedule.train_timesteps()).view({B, 1, 1});
+    const torch::Tensor on_path = (1 - time) * noise + time * clean;
+    return torch::mse_loss(unet(on_path, steps, cond), clean - noise);
+  }
   const torch::Tensor abar = torch::tensor(schedule.alphas_cumprod(), torch::kDouble)
                                  .to(device, torch::kFloat)
                                  .index_select(0, steps)
@@ -107,21 +115,31 @@ torch::Tensor DiffusionPolicyImpl::ddpm_step(const torch::Tensor& x, const torch
   return prev;
 }
 
-torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const torch::Tensor& states, bool ddim,
-                                          int ddim_steps, std::vector<at::Generator> generators) {
-  torch::NoGradGuard no_grad;
-  const int64_t B = states.size(0);
+double DiffusionPolicyImpl::flow_time(double t) const { return (t + 0.5) / schedule.train_timesteps(); }
+
+torch::Tensor DiffusionPolicyImpl::start_noise(int64_t B, std::vector<at::Generator>& generators) const {
   if (!generators.empty() && static_cast<int64_t>(generators.size()) != B) {
     throw std::invalid_argument("sample needs one generator per batch row");
   }
-  const auto gaussian = [&] {
-    if (generators.empty()) return torch::randn({B, config.horizon, shapes.action_dim});
-    std::vector<torch::Tensor> rows;
-    for (at::Generator& g : generators) rows.push_back(torch::randn({1, config.horizon, shapes.action_dim}, g, torch::TensorOptions()));
-    return torch::cat(rows, 0);
-  };
+  if (generators.empty()) return torch::randn({B, config.horizon, shapes.action_dim}).to(device);
+  std::vector<torch::Tensor> rows;
+  for (at::Generator& g : generators) rows.push_back(torch::randn({1, config.horizon, shapes.action_dim}, g, torch::TensorOptions()));
+  return torch::cat(rows, 0).to(device);
+}
+
+torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const torch::Tensor& states,
+                                          std::vector<at::Generator> generators) {
+  if (config.head == Head::flow) return sample_flow(images, states, config.flow_steps, std::move(generators));
+  return sample_diffusion(images, states, config.inference == Inference::ddim, config.ddim_steps, std::move(generators));
+}
+
+torch::Tensor DiffusionPolicyImpl::sample_diffusion(const torch::Tensor& images, const torch::Tensor& states, bool ddim,
+                                                    int ddim_steps, std::vector<at::Generator> generators) {
+  if (config.head != Head::diffusion) throw std::logic_error("a flow head's policy has no diffusion sampler");
+  torch::NoGradGuard no_grad;
+  const int64_t B = states.size(0);
   const torch::Tensor cond = condition(images, states, torch::Tensor());
-  torch::Tensor x = gaussian().to(device);
+  torch::Tensor x = start_noise(B, generators);
   const auto eps_at = [&](int t) { return unet(x, torch::full({B}, t, torch::kLong).to(device), cond); };
   if (ddim) {
     const std::vector<int> steps = schedule.ddim_timesteps(ddim_steps);
@@ -130,9 +148,29 @@ torch::Tensor DiffusionPolicyImpl::sample(const torch::Tensor& images, const tor
   } else {
     for (int t = schedule.train_timesteps() - 1; t >= 0; --t) {
       const torch::Tensor eps = eps_at(t);
-      x = ddpm_step(x, eps, t, t > 0 ? gaussian().to(device) : torch::Tensor());
+      x = ddpm_step(x, eps, t, t > 0 ? start_noise(B, generators) : torch::Tensor());
     }
   }
+  return x.to(torch::kCPU);
+}
+
+torch::Tensor DiffusionPolicyImpl::sample_flow(const torch::Tensor& images, const torch::Tensor& states, int steps,
+                                               std::vector<at::Generator> generators) {
+  if (config.head != Head::flow) throw std::logic_error("a diffusion head's policy has no flow sampler");
+  if (steps < 1) throw std::invalid_argument("the flow needs at least one step");
+  torch::NoGradGuard no_grad;
+  const int64_t B = states.size(0);
+  const torch::Tensor cond = condition(images, states, torch::Tensor());
+  torch::Tensor x = start_noise(B, generators);
+  const int train_steps = schedule.train_timesteps();
+  for (int k = 0; k < steps; ++k) {
+    // Euler from time k / steps, told to the U-Net as the training step whose
+    // time it is (flow_time), within the trained range.
+    const double time = static_cast<double>(k) / steps;
+    const double step = std::clamp(time * train_steps - 0.5, 0.0, train_steps - 1.0);
+    x = x + unet(x, torch::full({B}, step, torch::kFloat).to(device), cond) / steps;
+  }
+  if (config.clip_sample) x = x.clamp(-1, 1);
   return x.to(torch::kCPU);
 }
 

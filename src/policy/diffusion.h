@@ -1,6 +1,7 @@
 // The diffusion policy model: observation encoder + conditional U-Net, the
 // DDPM training loss (epsilon prediction) and DDPM / DDIM sampling
-// (policy/schedule.h). Internal to policy.
+// (policy/schedule.h), or a flow-matching head (the velocity along a straight
+// path from noise to the chunk, a few Euler steps to sample). Internal to policy.
 #pragma once
 
 #include <torch/torch.h>
@@ -33,20 +34,33 @@ struct DiffusionPolicyImpl : torch::nn::Module {
   /// \param states (B, n_obs, state_dim), normalised
   /// \param crop_offsets (B * n_obs, 2) random crops in training; undefined: centre crops
   torch::Tensor condition(const torch::Tensor& images, const torch::Tensor& states, const torch::Tensor& crop_offsets);
-  /// Mean squared error of the predicted noise; actions (B, horizon, action_dim), normalised.
+  /// The head's loss (config.head): the mean squared error of the predicted
+  /// noise (diffusion) or velocity (flow); actions (B, horizon, action_dim), normalised.
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& states, const torch::Tensor& actions,
                      const TrainingDraws& draws);
   /// The U-Net's part of loss(): loss = denoising_loss(condition(...), actions, draws).
   torch::Tensor denoising_loss(const torch::Tensor& cond, const torch::Tensor& actions, const TrainingDraws& draws);
-  /// Denoises a chunk (B, horizon, action_dim) from Gaussian noise. With one
+  /// A chunk (B, horizon, action_dim) by the config's head and sampler: the
+  /// flow's flow_steps, or the diffusion's DDIM (ddim_steps) or DDPM. With one
   /// generator per batch row, all its noise (the start, and DDPM's at each
   /// step) comes from that row's generator; else from the global one.
-  torch::Tensor sample(const torch::Tensor& images, const torch::Tensor& states, bool ddim, int ddim_steps,
+  torch::Tensor sample(const torch::Tensor& images, const torch::Tensor& states,
                        std::vector<at::Generator> generators = {});
+  /// The diffusion head's chunk, denoised from Gaussian noise by DDIM in
+  /// ddim_steps or by DDPM in every training step.
+  torch::Tensor sample_diffusion(const torch::Tensor& images, const torch::Tensor& states, bool ddim, int ddim_steps,
+                                 std::vector<at::Generator> generators = {});
+  /// The flow head's chunk: the velocity integrated from Gaussian noise
+  /// (time 0) to the chunk (time 1) in `steps` Euler steps.
+  torch::Tensor sample_flow(const torch::Tensor& images, const torch::Tensor& states, int steps,
+                            std::vector<at::Generator> generators = {});
   /// One update rule applied to x_t with predicted noise eps (exposed for tests).
   torch::Tensor ddim_step(const torch::Tensor& x, const torch::Tensor& eps, int t, int t_prev) const;
   /// `noise` is DDPM's fresh noise for this step (like x; unused at t = 0).
   torch::Tensor ddpm_step(const torch::Tensor& x, const torch::Tensor& eps, int t, const torch::Tensor& noise) const;
+  /// The flow head's time of a training step t: (t + 1/2) / num_train_timesteps,
+  /// in (0, 1); the U-Net is told the step, so both heads embed time alike.
+  double flow_time(double t) const;
 
   PolicyConfig config;
   Shapes shapes;
@@ -54,6 +68,9 @@ struct DiffusionPolicyImpl : torch::nn::Module {
   torch::Device device;  ///< where the weights live; inputs are moved here
   ImageEncoder encoder{nullptr};
   ConditionalUnet1d unet{nullptr};
+
+ private:
+  torch::Tensor start_noise(int64_t batch, std::vector<at::Generator>& generators) const;
 };
 TORCH_MODULE(DiffusionPolicy);
 

@@ -223,8 +223,7 @@ std::vector<std::vector<Eigen::VectorXd>> Policy::act(const std::vector<std::vec
   }
   std::vector<at::Generator> generators;
   for (std::uint64_t seed : noise_seeds) generators.push_back(at::detail::createCPUGenerator(seed));
-  const torch::Tensor chunk =
-      s.model->sample(images, states, s.config.inference == Inference::ddim, s.config.ddim_steps, std::move(generators));
+  const torch::Tensor chunk = s.model->sample(images, states, std::move(generators));
   std::vector<std::vector<Eigen::VectorXd>> out(B);
   const torch::Tensor actions = chunk.to(torch::kDouble).contiguous();
   const PolicyClock clock(s.config);

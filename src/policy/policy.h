@@ -20,6 +20,9 @@ struct BenchResult {
   double infer_ms_ddim = 0;      ///< one chunk, batch 1
   int ddim_steps = 0;
   double infer_ms_ddpm = 0;      ///< one chunk, batch 1, all training steps
+  std::string head = "diffusion";
+  double infer_ms_flow = 0;      ///< one chunk, batch 1, flow_steps (the flow head)
+  int flow_steps = 0;
   int batch = 0;
   int threads = 0;
   int image_size = 0;            ///< 0 without images

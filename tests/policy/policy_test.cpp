@@ -71,6 +71,8 @@ TEST(PolicyConfig, BadSettingsNameTheProblem) {
   expect_error([&] { apply_override(c, "device=gpu"); }, "device must be cpu, cuda or cuda:N");
   expect_error([&] { apply_override(c, "device=cuda:x"); }, "device must be cpu, cuda or cuda:N");
   expect_error([&] { apply_override(c, "steps_per_epoch=-1"); }, "steps_per_epoch must not be negative");
+  expect_error([&] { apply_override(c, "head=consistency"); }, "head must be diffusion or flow");
+  expect_error([&] { apply_override(c, "flow_steps=0"); }, "flow_steps must be in [1, num_train_timesteps]");
   EXPECT_EQ(to_yaml(c), to_yaml(load_config("cpu")));  // failed overrides changed nothing
 }
 
@@ -122,7 +124,7 @@ TEST(Diffusion, OutputShapesForEveryPreset) {
       const torch::Tensor actions = torch::zeros({2, c.horizon, 10});
       EXPECT_EQ(model->loss(images, states, actions, draw_training(c, shapes, {0, 1})).dim(), 0)
           << name << " " << to_string(obs);
-      const torch::Tensor chunk = model->sample(images, states, true, 2);
+      const torch::Tensor chunk = model->sample_diffusion(images, states, true, 2);
       EXPECT_EQ(chunk.sizes(), (std::vector<int64_t>{2, c.horizon, 10})) << name << " " << to_string(obs);
     }
   }
@@ -288,10 +290,14 @@ TEST(Diffusion, PaperPresetHasTheReferenceParameterCounts) {
   EXPECT_NEAR(count_parameters(*with_images) / 1e6, 80.0, 80.0 * 0.05);
 }
 
-TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) {
+// Half the demonstrations go to -0.8, half to +0.8, from the same
+// observation: both heads learn both modes, the flow head in its default 4
+// Euler steps (a single step would give their mean), with few samples between.
+void expect_both_modes_learned(Head head) {
   torch::manual_seed(0);
   PolicyConfig c = load_config("tiny");
   c.lr = 3e-3;
+  c.head = head;
   const Shapes shapes{1, 1, 0, 0};
   DiffusionPolicy model(c, shapes);
   torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(c.lr));
@@ -299,7 +305,6 @@ TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) {
   std::vector<std::uint64_t> keys(B);
   const torch::Tensor states = torch::zeros({B, c.n_obs_steps, 1});
   for (int step = 0; step < 400; ++step) {
-    // Half the demonstrations go to -0.8, half to +0.8, from the same observation.
     const torch::Tensor sign = torch::randint(0, 2, {B, 1, 1}).to(torch::kFloat) * 2 - 1;
     const torch::Tensor actions = (0.8 * sign).expand({B, c.horizon, 1});
     optimizer.zero_grad();
@@ -308,13 +313,41 @@ TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) {
     optimizer.step();
   }
   model->eval();
-  const torch::Tensor chunk = model->sample(torch::Tensor(), torch::zeros({200, c.n_obs_steps, 1}), true, 10);
+  const torch::Tensor chunk = model->sample(torch::Tensor(), torch::zeros({200, c.n_obs_steps, 1}));
   const torch::Tensor mean = chunk.mean({1, 2});
   const double high = (mean > 0.5).to(torch::kFloat).mean().item<double>();
   const double low = (mean < -0.5).to(torch::kFloat).mean().item<double>();
   EXPECT_GT(high, 0.2);
   EXPECT_GT(low, 0.2);
   EXPECT_GT(high + low, 0.9);  // few samples between the modes
+}
+
+TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) { expect_both_modes_learned(Head::diffusion); }
+
+TEST(FlowHead, LearnsBothModesOfATwoModeActionDistribution) { expect_both_modes_learned(Head::flow); }
+
+// The flow head's samplers are its own: a chunk from per-row generators
+// repeats, its Euler steps move it (one step is not four), and asking a
+// head for the other's sampler is refused.
+TEST(FlowHead, SamplesRepeatPerGeneratorAndEachHeadKeepsItsSampler) {
+  torch::manual_seed(1);
+  PolicyConfig c = load_config("tiny");
+  c.head = Head::flow;
+  DiffusionPolicy flow(c, Shapes{3, 2, 0, 0});
+  flow->eval();
+  const torch::Tensor states = torch::rand({2, c.n_obs_steps, 3});
+  const auto generators = [] {
+    return std::vector<at::Generator>{at::detail::createCPUGenerator(7), at::detail::createCPUGenerator(8)};
+  };
+  const torch::Tensor a = flow->sample(torch::Tensor(), states, generators());
+  EXPECT_EQ(a.sizes(), (std::vector<int64_t>{2, c.horizon, 2}));
+  EXPECT_TRUE(torch::equal(a, flow->sample(torch::Tensor(), states, generators())));
+  EXPECT_TRUE(torch::equal(a, flow->sample_flow(torch::Tensor(), states, c.flow_steps, generators())));
+  EXPECT_FALSE(torch::allclose(a, flow->sample_flow(torch::Tensor(), states, 1, generators())));
+  EXPECT_THROW(flow->sample_diffusion(torch::Tensor(), states, true, 10), std::logic_error);
+  c.head = Head::diffusion;
+  DiffusionPolicy diffusion(c, Shapes{3, 2, 0, 0});
+  EXPECT_THROW(diffusion->sample_flow(torch::Tensor(), states, 4), std::logic_error);
 }
 
 using testing::TempDir;
@@ -471,7 +504,7 @@ TEST(Diffusion, CudaIsUsedWhenPresent) {
   const torch::Tensor loss = model->loss(images, states, actions, draws);
   loss.backward();
   EXPECT_TRUE(std::isfinite(loss.item<double>()));
-  const torch::Tensor chunk = model->sample(images, states, true, c.ddim_steps, {});
+  const torch::Tensor chunk = model->sample_diffusion(images, states, true, c.ddim_steps, {});
   EXPECT_TRUE(chunk.device().is_cuda());
   EXPECT_EQ(chunk.size(1), c.horizon);
 }
