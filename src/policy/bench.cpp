@@ -181,22 +181,22 @@ std::string to_json(const BenchResult& r) {
   }
   const data::CpuDescription& cpu = data::this_cpu();
   nlohmann::json j{{"preset", r.preset},
-                {"step_ms", round2(r.step_ms)},
-                {"step_parts_ms", parts},
-                {"step_parts_gflop", gflop},
-                {"step_parts_gflop_per_s", rates},
-                {"precision", r.precision},
-                {"cpu", {{"model", cpu.model}, {"cores", cpu.cores}, {"features", cpu.features}}},
-                {"machine_gflops", {{"gemm_fp32_1024", std::round(r.gemm_gflops)},
-                                    {"conv2d_fp32_3x3_64ch", std::round(r.conv2d_gflops)}}},
-                {"obs", r.obs},
-                {"params", r.params},
-                {"train_samples_per_s", std::round(r.train_samples_per_s * 10) / 10},
-                {"head", r.head},
-                {"batch", r.batch},
-                {"image_size", r.image_size},
-                {"threads", r.threads},
-                {"device", r.device}};
+                   {"step_ms", round2(r.step_ms)},
+                   {"step_parts_ms", parts},
+                   {"step_parts_gflop", gflop},
+                   {"step_parts_gflop_per_s", rates},
+                   {"precision", r.precision},
+                   {"cpu", {{"model", cpu.model}, {"cores", cpu.cores}, {"features", cpu.features}}},
+                   {"machine_gflops", {{"gemm_fp32_1024", std::round(r.gemm_gflops)},
+                                       {"conv2d_fp32_3x3_64ch", std::round(r.conv2d_gflops)}}},
+                   {"obs", r.obs},
+                   {"params", r.params},
+                   {"train_samples_per_s", std::round(r.train_samples_per_s * 10) / 10},
+                   {"head", r.head},
+                   {"batch", r.batch},
+                   {"image_size", r.image_size},
+                   {"threads", r.threads},
+                   {"device", r.device}};
   // The chunk's latency by the head's samplers.
   if (r.head == "flow") {
     j["flow_steps"] = r.flow_steps;

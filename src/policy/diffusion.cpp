@@ -84,7 +84,7 @@ torch::Tensor DiffusionPolicyImpl::denoising_loss(const torch::Tensor& cond, con
   if (config.head == Head::flow) {
     // Flow matching (rectified flow): on the straight path from noise (time 0)
     // to the chunk (time 1), the velocity is clean - noise everywhere.
-    const torch::Tensor time = ((steps.to(torch::kFloat) + 0.5) / schedule.train_timesteps()).view({B, 1, 1});
+    const torch::Tensor time = flow_time(steps).view({B, 1, 1});
     const torch::Tensor on_path = (1 - time) * noise + time * clean;
     return torch::mse_loss(unet(on_path, steps, cond), clean - noise);
   }
@@ -115,7 +115,9 @@ torch::Tensor DiffusionPolicyImpl::ddpm_step(const torch::Tensor& x, const torch
   return prev;
 }
 
-double DiffusionPolicyImpl::flow_time(double t) const { return (t + 0.5) / schedule.train_timesteps(); }
+torch::Tensor DiffusionPolicyImpl::flow_time(const torch::Tensor& steps) const {
+  return (steps.to(torch::kFloat) + 0.5) / schedule.train_timesteps();
+}
 
 torch::Tensor DiffusionPolicyImpl::start_noise(int64_t B, std::vector<at::Generator>& generators) const {
   if (!generators.empty() && static_cast<int64_t>(generators.size()) != B) {
@@ -165,7 +167,7 @@ torch::Tensor DiffusionPolicyImpl::sample_flow(const torch::Tensor& images, cons
   const int train_steps = schedule.train_timesteps();
   for (int k = 0; k < steps; ++k) {
     // Euler from time k / steps, told to the U-Net as the training step whose
-    // time it is (flow_time), within the trained range.
+    // time it is (flow_time's inverse), within the trained range.
     const double time = static_cast<double>(k) / steps;
     const double step = std::clamp(time * train_steps - 0.5, 0.0, train_steps - 1.0);
     x = x + unet(x, torch::full({B}, step, torch::kFloat).to(device), cond) / steps;

@@ -58,9 +58,9 @@ struct DiffusionPolicyImpl : torch::nn::Module {
   torch::Tensor ddim_step(const torch::Tensor& x, const torch::Tensor& eps, int t, int t_prev) const;
   /// `noise` is DDPM's fresh noise for this step (like x; unused at t = 0).
   torch::Tensor ddpm_step(const torch::Tensor& x, const torch::Tensor& eps, int t, const torch::Tensor& noise) const;
-  /// The flow head's time of a training step t: (t + 1/2) / num_train_timesteps,
+  /// The flow head's time of training steps t (B): (t + 1/2) / num_train_timesteps,
   /// in (0, 1); the U-Net is told the step, so both heads embed time alike.
-  double flow_time(double t) const;
+  torch::Tensor flow_time(const torch::Tensor& steps) const;
 
   PolicyConfig config;
   Shapes shapes;
