@@ -9,6 +9,8 @@
 #include <random>
 #include <stdexcept>
 
+#include <Eigen/Dense>
+
 #include "robot/mjcf.h"
 #include "sim/gl_context.h"
 #include "sim/task.h"
@@ -127,6 +129,9 @@ class Renderer {
   }
   std::string_view backend() const { return gl_->backend(); }
 
+  bool cull_outside_view = true;  ///< off only to test that culling changes no pixel
+  int dropped_outside_view = 0;   ///< geoms the last frame culled
+
  private:
   void update_scene(const mjModel* m, mjData* d, int camera_id, int width, int height,
                     const std::vector<int>* only = nullptr) {
@@ -138,6 +143,7 @@ class Renderer {
     camera_.type = mjCAMERA_FIXED;
     camera_.fixedcamid = camera_id;
     mjv_updateScene(m, d, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+    dropped_outside_view = cull_outside_view ? drop_geoms_outside_view(m, static_cast<double>(width) / height) : 0;
     if (only) {  // keep the listed geoms, in order (segids are their scene indices, kept for segment())
       int kept = 0;
       for (int i = 0; i < scene_.ngeom; ++i) {
@@ -148,6 +154,44 @@ class Renderer {
       }
       scene_.ngeom = kept;
     }
+  }
+  /// Removes the geoms whose bounding sphere lies wholly outside the camera's
+  /// view volume. Nothing of them could reach a pixel (the scene has no
+  /// shadows or reflections), so the image is the same, and a software
+  /// rasteriser, which transforms and lights every vertex it is given, is
+  /// spared them. Planes (no bounding sphere) and decor are kept.
+  int drop_geoms_outside_view(const mjModel* m, double aspect) {
+    // The two eyes sit ipd apart even in mono; mjr_render draws from their mean.
+    const mjvGLCamera cam = mjv_averageCamera(&scene_.camera[0], &scene_.camera[1]);
+    const Eigen::Vector3d p_world_cam(cam.pos[0], cam.pos[1], cam.pos[2]);
+    const Eigen::Vector3d forward(cam.forward[0], cam.forward[1], cam.forward[2]);
+    const Eigen::Vector3d up(cam.up[0], cam.up[1], cam.up[2]);
+    const Eigen::Vector3d right = forward.cross(up);
+    const double near = cam.frustum_near, far = cam.frustum_far;
+    const double half_width = 0.5 * (cam.frustum_top - cam.frustum_bottom) * aspect;
+    const double left = cam.frustum_center - half_width, right_edge = cam.frustum_center + half_width;
+    // Each side plane passes through the eye; `outside` is the sphere
+    // centre's distance beyond it (positive outside the view).
+    const auto beyond = [near](double lateral, double depth, double edge) {
+      return (lateral * near - edge * depth) / std::hypot(near, edge);
+    };
+    int kept = 0;
+    for (int i = 0; i < scene_.ngeom; ++i) {
+      const mjvGeom& g = scene_.geoms[i];
+      const double radius = g.objtype == mjOBJ_GEOM && g.objid >= 0 ? m->geom_rbound[g.objid] : 0.0;
+      bool outside = false;
+      if (radius > 0) {
+        const Eigen::Vector3d c = Eigen::Vector3d(g.pos[0], g.pos[1], g.pos[2]) - p_world_cam;
+        const double x = c.dot(right), y = c.dot(up), z = c.dot(forward);
+        const double r = radius * 1.01 + 1e-4;  // float slack: never drop a geom that shows
+        outside = z < near - r || z > far + r || beyond(x, z, right_edge) > r || beyond(-x, z, -left) > r ||
+                  beyond(y, z, cam.frustum_top) > r || beyond(-y, z, -cam.frustum_bottom) > r;
+      }
+      if (!outside) scene_.geoms[kept++] = g;
+    }
+    const int dropped = scene_.ngeom - kept;
+    scene_.ngeom = kept;
+    return dropped;
   }
   /// Draws the scene and reads its colours into flipped_ (and its depth into
   /// `depth`), the one GL work of a frame.
@@ -409,9 +453,12 @@ double World::target_visible_fraction(View view) {
     return std::count_if(v.geom.begin(), v.geom.end(),
                          [&](int g) { return std::find(target.begin(), target.end(), g) != target.end(); });
   };
+  // The full view first: where it shows none of the target, the share is 0
+  // whatever the target alone would cover, and the second frame is spared.
+  const long seen = count(s.segment_now(camera));
+  if (seen == 0) return 0.0;
   const long alone = count(s.renderer().segment(m, d, camera, kVisibleViewSize, kVisibleViewSize, &target));
   if (alone == 0) return 0.0;
-  const long seen = count(s.segment_now(camera));
   return std::min(1.0, static_cast<double>(seen) / alone);
 }
 
@@ -420,5 +467,7 @@ std::string_view World::gl_backend() const { return impl_->gl ? impl_->gl->backe
 const mjModel* WorldInternals::model(const World& world) { return world.impl_->model.get(); }
 mjData* WorldInternals::data(World& world) { return world.impl_->data.get(); }
 int WorldInternals::camera_id(const World& world, View view) { return world.impl_->camera_of[static_cast<int>(view)]; }
+void WorldInternals::set_view_culling(World& world, bool on) { world.impl_->renderer().cull_outside_view = on; }
+int WorldInternals::geoms_culled_last_frame(World& world) { return world.impl_->renderer().dropped_outside_view; }
 
 }  // namespace lookat::sim

@@ -5,11 +5,13 @@
 #include <cstdlib>
 #include <future>
 #include <memory>
+#include <random>
 #include <set>
 #include <thread>
 
 #include "ik/ik_solver.h"
 #include "robot/kinematics.h"
+#include "sim/world_internals.h"
 
 namespace lookat::sim {
 namespace {
@@ -171,6 +173,40 @@ TEST(World, ARecordedStatePosedAgainIsTheSameState) {
     }
   }
   EXPECT_THROW(World("pick_place", robot::default_model()).set_pose(robot::default_model().home, {1.0, 2.0}), std::invalid_argument);
+}
+
+// The renderer leaves out geoms wholly outside the camera's view; that must
+// change no pixel of any camera's image and no target share, in poses where
+// it does leave some out.
+TEST(World, ViewCullingChangesNoPixel) {
+  for (const std::string& task : task_names()) {
+    World culled(task, robot::default_model()), full(task, robot::default_model());
+    WorldInternals::set_view_culling(full, false);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+    int frames = 0, frames_culled = 0;
+    for (std::uint64_t seed = 0; seed < 6; ++seed) {
+      culled.reset(seed);
+      robot::Config c = culled.command();
+      c[robot::kViewRail + 1] -= 1.0;  // the camera towards the table, as the tasks turn it
+      for (int i = 1; i < robot::kSolveDim; ++i) {
+        if (i != robot::kViewRail) c[i] += jitter(rng);
+      }
+      const std::vector<double> objects = culled.object_state();
+      culled.set_pose(c, objects);
+      full.reset(seed);
+      full.set_pose(c, objects);
+      for (View v : {View::ego, View::wrist, View::overview, View::top}) {
+        const Image a = culled.render(v);
+        frames_culled += WorldInternals::geoms_culled_last_frame(culled) > 0;
+        EXPECT_EQ(WorldInternals::geoms_culled_last_frame(full), 0);
+        ASSERT_EQ(a.rgb, full.render(v).rgb) << task << " seed " << seed << " " << view_name(v);
+        EXPECT_EQ(culled.target_visible_fraction(v), full.target_visible_fraction(v)) << task << " " << view_name(v);
+        ++frames;
+      }
+    }
+    EXPECT_GT(frames_culled, frames / 4) << task;  // the test would pass vacuously without culling
+  }
 }
 
 TEST(World, CamerasAreNamedAsUsersTypeThem) {
