@@ -17,7 +17,8 @@ torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim) {
 
 torch::Tensor same_conv1d(nn::Conv1dImpl& conv, const torch::Tensor& x) {
   const int64_t length = x.size(2);
-  const bool gemm = length <= kGemmConv1dMaxLength && x.size(0) * length >= kGemmConv1dMinRows && x.device().is_cpu();
+  const bool training_batch = length <= kGemmConv1dMaxLength && x.size(0) * length >= kGemmConv1dMinRows;
+  const bool gemm = x.device().is_cpu() && (training_batch || x.size(0) == 1);
   if (!gemm) return conv.forward(x);
   const torch::Tensor& w = conv.weight;  // (out, in, kernel)
   const int64_t B = x.size(0), in = x.size(1), out = w.size(0), kernel = w.size(2), pad = kernel / 2;

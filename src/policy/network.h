@@ -15,19 +15,24 @@ namespace lookat::policy {
 /// Sinusoidal embedding of the diffusion step (a batch of integers).
 torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim);
 
-/// The U-Net's stride-1 convolutions ('same' padding, kernel / 2 a side) on
-/// sequences of at most kGemmConv1dMaxLength steps, in batches of at least
-/// kGemmConv1dMinRows windows, run as one GEMM over the unfolded windows on
-/// the CPU. At 4 steps (the deepest level of a 16-step horizon) and batch 64,
-/// oneDNN's convolution forward and backward took 1.4-2x the GEMM's time (AMD
-/// EPYC, AVX2, 128-512 channels); at 8 and 16 steps, and at batch 1 (a chunk's
-/// inference), oneDNN was as fast or faster. The weights are the nn::Conv1d's,
-/// so checkpoints and exports are unchanged; results agree to float rounding.
+/// The U-Net's stride-1 convolutions ('same' padding, kernel / 2 a side) run
+/// as one GEMM over the unfolded windows on the CPU in two cases:
+/// - sequences of at most kGemmConv1dMaxLength steps in batches of at least
+///   kGemmConv1dMinRows windows: at 4 steps (the deepest level of a 16-step
+///   horizon) and batch 64, oneDNN's convolution forward and backward took
+///   1.4-2x the GEMM's time (AMD EPYC, AVX2, 128-512 channels); at 8 and 16
+///   steps oneDNN was as fast or faster;
+/// - a batch of one (a chunk's inference), where libtorch does not call
+///   oneDNN but its own im2col convolution (`slow_conv2d`), slower than one
+///   GEMM over the same windows.
+/// The weights are the nn::Conv1d's, so checkpoints and exports are
+/// unchanged; results agree to float rounding.
 constexpr int64_t kGemmConv1dMaxLength = 4;
 constexpr int64_t kGemmConv1dMinRows = 64;
 
 /// `conv` (stride 1, padding kernel / 2) applied to x (B, in, L): oneDNN's
-/// convolution, or the GEMM above for short sequences in training batches on the CPU.
+/// convolution, or the GEMM above (short sequences in training batches, or a
+/// batch of one) on the CPU.
 torch::Tensor same_conv1d(torch::nn::Conv1dImpl& conv, const torch::Tensor& x);
 
 /// Conv1d -> GroupNorm -> Mish.

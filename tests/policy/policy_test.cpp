@@ -205,19 +205,21 @@ TEST(Batches, TheStreamIsAPermutationPerPassWhateverTheBatch) {
   EXPECT_TRUE(differs);
 }
 
-// The GEMM over unfolded windows that short sequences take computes oneDNN's
-// convolution: the same output and the same gradients (input, weight, bias)
-// to float rounding, for the U-Net's kernels (5, and the residual's 1), at
-// the lengths it takes (in a batch of 32: 64 and 128 windows) and at one it
-// leaves to oneDNN.
+// The GEMM over unfolded windows that short sequences and single chunks take
+// computes libtorch's convolution: the same output and the same gradients
+// (input, weight, bias) to float rounding, for the U-Net's kernels (5, and
+// the residual's 1), at the lengths it takes in a batch of 32 (64 and 128
+// windows), at one it leaves to oneDNN there, and at a batch of one, where it
+// takes every length.
 TEST(Network, ShortSequenceConvolutionsAreOneDnnsToFloatRounding) {
   torch::manual_seed(3);
-  for (const auto& [in, out, kernel, length] :
-       {std::tuple{64, 128, 5, 4}, std::tuple{256, 64, 1, 4}, std::tuple{10, 32, 5, 2}, std::tuple{32, 32, 5, 16}}) {
+  for (const auto& [in, out, kernel, length, batch] :
+       {std::tuple<int, int, int, int, int64_t>{64, 128, 5, 4, kGemmConv1dMinRows / 2}, {256, 64, 1, 4, kGemmConv1dMinRows / 2},
+        {10, 32, 5, 2, kGemmConv1dMinRows / 2}, {32, 32, 5, 16, kGemmConv1dMinRows / 2}, {256, 128, 5, 16, 1},
+        {10, 64, 5, 16, 1}, {128, 128, 5, 8, 1}, {512, 256, 1, 4, 1}}) {
     SCOPED_TRACE(std::to_string(in) + "->" + std::to_string(out) + " k" + std::to_string(kernel) + " L" +
-                 std::to_string(length));
+                 std::to_string(length) + " B" + std::to_string(batch));
     torch::nn::Conv1d conv(torch::nn::Conv1dOptions(in, out, kernel).padding(kernel / 2));
-    const int64_t batch = kGemmConv1dMinRows / 2;  // at 2 and 4 steps, enough windows for the GEMM
     const torch::Tensor x = torch::randn({batch, in, length}, torch::requires_grad());
     const torch::Tensor upstream = torch::randn({batch, out, length});
     const auto run = [&](bool gemm_path) {
