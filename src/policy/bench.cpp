@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -148,19 +149,26 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
   const torch::Tensor one_image = images.defined() ? images.slice(0, 0, 1) : torch::Tensor();
   const torch::Tensor one_state = states.slice(0, 0, 1);
   // .cpu(): on a GPU, a chunk is done when it is back on the host (a no-op on the CPU).
+  // The median chunk: a chunk is short, and a shared machine's pauses would
+  // move a mean of few.
   const auto chunk_ms = [&](const std::function<torch::Tensor()>& chunk, int repeats) {
     (void)chunk().cpu();
-    const auto t = Clock::now();
-    for (int i = 0; i < repeats; ++i) (void)chunk().cpu();
-    return ms_since(t) / repeats;
+    std::vector<double> ms;
+    for (int i = 0; i < repeats; ++i) {
+      const auto t = Clock::now();
+      (void)chunk().cpu();
+      ms.push_back(ms_since(t));
+    }
+    std::nth_element(ms.begin(), ms.begin() + repeats / 2, ms.end());
+    return ms[repeats / 2];
   };
   r.head = to_string(c.head);
   if (c.head == Head::flow) {
     r.flow_steps = c.flow_steps;
-    r.infer_ms_flow = chunk_ms([&] { return model->sample_flow(one_image, one_state, c.flow_steps); }, 10);
+    r.infer_ms_flow = chunk_ms([&] { return model->sample_flow(one_image, one_state, c.flow_steps); }, 31);
   } else {
     r.ddim_steps = c.ddim_steps;
-    r.infer_ms_ddim = chunk_ms([&] { return model->sample_diffusion(one_image, one_state, true, c.ddim_steps); }, 10);
+    r.infer_ms_ddim = chunk_ms([&] { return model->sample_diffusion(one_image, one_state, true, c.ddim_steps); }, 31);
     r.infer_ms_ddpm = chunk_ms([&] { return model->sample_diffusion(one_image, one_state, false, c.ddim_steps); }, 1);
   }
   r.device = to_string(c.device);
