@@ -119,6 +119,11 @@ torch::Tensor DiffusionPolicyImpl::flow_time(const torch::Tensor& steps) const {
   return (steps.to(torch::kFloat) + 0.5) / schedule.train_timesteps();
 }
 
+double DiffusionPolicyImpl::flow_step(double time) const {
+  const int train_steps = schedule.train_timesteps();
+  return std::clamp(time * train_steps - 0.5, 0.0, train_steps - 1.0);
+}
+
 torch::Tensor DiffusionPolicyImpl::start_noise(int64_t B, std::vector<at::Generator>& generators) const {
   if (!generators.empty() && static_cast<int64_t>(generators.size()) != B) {
     throw std::invalid_argument("sample needs one generator per batch row");
@@ -164,12 +169,9 @@ torch::Tensor DiffusionPolicyImpl::sample_flow(const torch::Tensor& images, cons
   const int64_t B = states.size(0);
   const torch::Tensor cond = condition(images, states, torch::Tensor());
   torch::Tensor x = start_noise(B, generators);
-  const int train_steps = schedule.train_timesteps();
   for (int k = 0; k < steps; ++k) {
-    // Euler from time k / steps, told to the U-Net as the training step whose
-    // time it is (flow_time's inverse), within the trained range.
-    const double time = static_cast<double>(k) / steps;
-    const double step = std::clamp(time * train_steps - 0.5, 0.0, train_steps - 1.0);
+    // Euler from time k / steps, told to the U-Net as the training step of that time.
+    const double step = flow_step(static_cast<double>(k) / steps);
     x = x + unet(x, torch::full({B}, step, torch::kFloat).to(device), cond) / steps;
   }
   if (config.clip_sample) x = x.clamp(-1, 1);

@@ -61,6 +61,9 @@ struct DiffusionPolicyImpl : torch::nn::Module {
   /// The flow head's time of training steps t (B): (t + 1/2) / num_train_timesteps,
   /// in (0, 1); the U-Net is told the step, so both heads embed time alike.
   torch::Tensor flow_time(const torch::Tensor& steps) const;
+  /// flow_time's inverse: the (fractional) training step whose time is `time`,
+  /// kept within the trained steps [0, num_train_timesteps - 1].
+  double flow_step(double time) const;
 
   PolicyConfig config;
   Shapes shapes;

@@ -328,6 +328,20 @@ TEST(Diffusion, LearnsBothModesOfATwoModeActionDistribution) { expect_both_modes
 
 TEST(FlowHead, LearnsBothModesOfATwoModeActionDistribution) { expect_both_modes_learned(Head::flow); }
 
+// The sampler tells the U-Net the training step of each Euler step's time:
+// flow_step undoes flow_time on every trained step and stays within them at
+// the path's ends.
+TEST(FlowHead, FlowStepIsFlowTimesInverseWithinTheTrainedSteps) {
+  PolicyConfig c = load_config("tiny");
+  c.head = Head::flow;
+  DiffusionPolicy flow(c, Shapes{3, 2, 0, 0});
+  const int T = c.num_train_timesteps;
+  const torch::Tensor times = flow->flow_time(torch::arange(T, torch::kLong));
+  for (int t = 0; t < T; ++t) EXPECT_NEAR(flow->flow_step(times[t].item<double>()), t, 1e-4) << t;
+  EXPECT_EQ(flow->flow_step(0.0), 0.0);
+  EXPECT_EQ(flow->flow_step(1.0), T - 1.0);
+}
+
 // The flow head's samplers are its own: a chunk from per-row generators
 // repeats, its Euler steps move it (one step is not four), and asking a
 // head for the other's sampler is refused.
