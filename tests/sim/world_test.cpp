@@ -197,10 +197,10 @@ TEST(World, ViewCullingChangesNoPixel) {
       full.reset(seed);
       full.set_pose(c, objects);
       for (View v : {View::ego, View::wrist, View::overview, View::top}) {
-        const Image a = culled.render(v);
+        const Image a = culled.render(v), b = full.render(v);
         frames_culled += WorldInternals::geoms_culled_last_frame(culled) > 0;
         EXPECT_EQ(WorldInternals::geoms_culled_last_frame(full), 0);
-        ASSERT_EQ(a.rgb, full.render(v).rgb) << task << " seed " << seed << " " << view_name(v);
+        ASSERT_EQ(a.rgb, b.rgb) << task << " seed " << seed << " " << view_name(v);
         EXPECT_EQ(culled.target_visible_fraction(v), full.target_visible_fraction(v)) << task << " " << view_name(v);
         ++frames;
       }
