@@ -90,16 +90,21 @@ struct AblationState {
 };
 
 // The viewpoint arm of a move's commands driven towards the expert's camera
-// pose at the expert's joint speed limit; the gripper arm's are the move's.
-void drive_viewpoint_arm(std::vector<robot::Config>& commands, const expert::ViewpointController& controller,
+// pose at the move's end, as the policy's action is its end: each control step
+// a share of the way, at most the expert's joint speed limit; the gripper
+// arm's are the move's.
+void drive_viewpoint_arm(std::vector<robot::Config>& commands, expert::ViewpointController& controller,
                          const sim::World& world, ik::Solver& solver) {
-  const robot::Config aimed = controller.aim(world, solver, commands.back());
+  const double end_s = static_cast<double>(world.step_count() + static_cast<long>(commands.size())) / sim::kControlHz;
+  const robot::Config aimed = controller.aim(world, solver, commands.back(), end_s);
   const double max_step = expert::Settings{}.max_joint_speed / sim::kControlHz;
   const int view = robot::arm_offset(robot::Arm::viewpoint);
-  robot::Config now = world.command();
-  for (robot::Config& q : commands) {
-    now = robot::step_towards(now, aimed, max_step);
-    q.segment<robot::kArmDofs>(view) = now.segment<robot::kArmDofs>(view);
+  const robot::Config from = world.command();
+  robot::Config now = from;
+  for (size_t k = 0; k < commands.size(); ++k) {
+    const double share = static_cast<double>(k + 1) / static_cast<double>(commands.size());
+    now = robot::step_towards(now, from + share * (aimed - from), max_step);
+    commands[k].segment<robot::kArmDofs>(view) = now.segment<robot::kArmDofs>(view);
   }
 }
 

@@ -33,6 +33,15 @@ constexpr Range kPickAzimuth{-0.6, 0.6}, kPickDistance{0.22, 0.30}, kPickHeight{
 // following kMicrowaveFollow of the handle's way as the door swings.
 constexpr Range kMicrowaveViewX{0.10, 0.18}, kMicrowaveViewY{-0.18, -0.08}, kMicrowaveViewZ{0.25, 0.33};
 constexpr Range kMicrowaveFollow{0.3, 0.7};
+// The pace of a demonstration (> 1 is slower) and the moves that carry the
+// camera, in seconds at pace 1: the reach (the camera from its first view to
+// its vantage point, both tasks), pick_place's lift (half way towards the
+// place view) and carry (the rest).
+constexpr Range kPace{0.85, 1.2};
+constexpr double kReachS = 1.4, kLiftS = 0.9, kCarryS = 1.5;
+// The viewpoint controller takes the cube as lifted this far above its rest
+// (a cube tipped onto an edge rises 1 cm).
+constexpr double kLiftedM = 0.015;
 
 Vec3 pick_vantage(const Vec3& cube, const Vec3& goal, double azimuth, double distance, double height) {
   const Vec3 centre = 0.7 * cube + 0.3 * goal;
@@ -78,7 +87,7 @@ Mat3 small_tilt(std::mt19937_64& rng, double amount) {
 // image. The survey's place and length do not depend on the cube.
 void plan_pick_place(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
   const Vec3 cube = o.point("cube"), goal = o.point("goal");
-  const double speed = uniform(rng, 0.85, 1.2);  // > 1 is slower
+  const double speed = uniform(rng, kPace);
   double cube_yaw = 2 * std::atan2(o["cube.qz"], o["cube.qw"]);  // the cube only turns about z
   cube_yaw = std::remainder(cube_yaw, kPi / 2);  // the cube looks the same every quarter turn
   const Mat3 R_grasp = rot_z(cube_yaw + uniform(rng, -0.03, 0.03)) * small_tilt(rng, 0.08);
@@ -95,13 +104,13 @@ void plan_pick_place(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
   const Vec3 survey(kSurvey.x() + uniform(rng, -0.02, 0.02), kSurvey.y() + uniform(rng, -0.03, 0.03),
                     kSurvey.z() + uniform(rng, -0.02, 0.02));
   plan.move_to({start.p_m, start.R_m, start.gripper, survey}, uniform(rng, kSurveyS));
-  plan.move_to({grasp + Vec3(0, 0, pre_height), R_grasp, kOpen, view_pick}, 1.4 * speed);
+  plan.move_to({grasp + Vec3(0, 0, pre_height), R_grasp, kOpen, view_pick}, kReachS * speed);
   maybe_pause(plan, rng);
   plan.move_to({grasp, R_grasp, kOpen, view_pick}, 0.9 * speed);
   plan.move_to({grasp, R_grasp, 0.0, view_pick}, 0.45);
   plan.pause(uniform(rng, 0.1, 0.25));
-  plan.move_to({Vec3(grasp.x(), grasp.y(), lift_height), R_grasp, 0.0, 0.5 * (view_pick + view_place)}, 0.9 * speed);
-  plan.move_to({Vec3(place.x(), place.y(), lift_height), R_place, 0.0, view_place}, 1.5 * speed);
+  plan.move_to({Vec3(grasp.x(), grasp.y(), lift_height), R_grasp, 0.0, 0.5 * (view_pick + view_place)}, kLiftS * speed);
+  plan.move_to({Vec3(place.x(), place.y(), lift_height), R_place, 0.0, view_place}, kCarryS * speed);
   maybe_pause(plan, rng);
   plan.move_to({place, R_place, 0.0, view_place}, 0.9 * speed);
   plan.move_to({place, R_place, kOpen, view_place}, 0.35, /*releases=*/true);
@@ -114,7 +123,7 @@ void plan_pick_place(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
 void plan_microwave(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
   const Vec3 hinge = o.point("hinge"), handle0 = o.point("handle");
   const double microwave_yaw = o["microwave.yaw"];
-  const double speed = uniform(rng, 0.85, 1.2);
+  const double speed = uniform(rng, kPace);
   const Mat3 tilt = small_tilt(rng, 0.06);
   // Fingers close along the door's outward normal: TCP y along it.
   const double finger_yaw = std::remainder(microwave_yaw + kPi / 2, 2 * kPi);
@@ -133,7 +142,7 @@ void plan_microwave(Plan& plan, const ObjectState& o, std::mt19937_64& rng) {
   const double grasp_width = 0.05;
 
   plan.move_to({handle0 + grip_offset + Vec3(0, 0, uniform(rng, 0.07, 0.11)), R_at(0), grasp_width, view_start},
-               1.4 * speed);
+               kReachS * speed);
   maybe_pause(plan, rng);
   plan.move_to({handle0 + grip_offset, R_at(0), grasp_width, view_start}, 0.8 * speed);
   plan.move_to({handle0 + grip_offset, R_at(0), 0.0, view_start}, 0.45);
@@ -243,28 +252,50 @@ Config Expert::act(const sim::World& world) {
   return command_;
 }
 
-ViewpointController::ViewpointController(const sim::World& world) : task_(world.task_id()) {
+ViewpointController::ViewpointController(const sim::World& world)
+    : task_(world.task_id()), camera_at_reset_(robot::forward_kinematics(world.model(), world.command()).camera.p_world) {
   const ObjectState o(world);
   if (task_ == sim::TaskId::microwave) {
     object_at_reset_ = o.point("handle");
     vantage_ = object_at_reset_ + Vec3(kMicrowaveViewX.mid(), kMicrowaveViewY.mid(), kMicrowaveViewZ.mid());
   } else {
     object_at_reset_ = o.point("cube");
-    vantage_ = pick_vantage(object_at_reset_, o.point("goal"), kPickAzimuth.mid(), kPickDistance.mid(), kPickHeight.mid());
+    const Vec3 goal = o.point("goal");
+    vantage_ = pick_vantage(object_at_reset_, goal, kPickAzimuth.mid(), kPickDistance.mid(), kPickHeight.mid());
+    place_view_ = vantage_ + kPickDrift.mid() * Vec3(goal.x() - object_at_reset_.x(), goal.y() - object_at_reset_.y(), 0.0);
   }
 }
 
-Vec3 ViewpointController::camera_position(const sim::World& world, double t_s) const {
+namespace {
+// The camera's way along a plan's minimum-jerk move from a to b, t_s of duration_s in.
+Vec3 along(const Vec3& a, const Vec3& b, double t_s, double duration_s) {
+  return a + min_jerk(t_s / duration_s) * (b - a);
+}
+}  // namespace
+
+Vec3 ViewpointController::camera_position(const sim::World& world, double t_s) {
   const ObjectState o(world);
-  if (task_ == sim::TaskId::microwave) return vantage_ + kMicrowaveFollow.mid() * (o.point("handle") - object_at_reset_);
-  if (t_s < kSurveyS.mid()) return kSurvey;
-  const Vec3 moved = o.point("cube") - object_at_reset_;
-  return vantage_ + kPickDrift.mid() * Vec3(moved.x(), moved.y(), 0.0);
+  const double reach_s = kReachS * kPace.mid();
+  if (task_ == sim::TaskId::microwave) {
+    if (t_s < reach_s) return along(camera_at_reset_, vantage_, t_s, reach_s);
+    return vantage_ + kMicrowaveFollow.mid() * (o.point("handle") - object_at_reset_);
+  }
+  const double survey_s = kSurveyS.mid();
+  if (t_s < survey_s) return along(camera_at_reset_, kSurvey, t_s, survey_s);
+  if (!lifted_at_s_ && o.point("cube").z() > object_at_reset_.z() + kLiftedM) lifted_at_s_ = t_s;
+  if (!lifted_at_s_) return along(kSurvey, vantage_, t_s - survey_s, reach_s);
+  // From where the reach had brought it when the cube rose (its end, unless
+  // the policy lifted sooner than any demonstration).
+  const Vec3 lifted_from = along(kSurvey, vantage_, *lifted_at_s_ - survey_s, reach_s);
+  const Vec3 half_way = 0.5 * (vantage_ + place_view_);
+  const double since_s = t_s - *lifted_at_s_, lift_s = kLiftS * kPace.mid(), carry_s = kCarryS * kPace.mid();
+  if (since_s < lift_s) return along(lifted_from, half_way, since_s, lift_s);
+  return along(half_way, place_view_, since_s - lift_s, carry_s);
 }
 
-Config ViewpointController::aim(const sim::World& world, ik::Solver& solver, const Config& q) const {
+Config ViewpointController::aim(const sim::World& world, ik::Solver& solver, const Config& q, double t_s) {
   const robot::Kinematics k = robot::forward_kinematics(solver.model(), q);
-  const ik::Result r = solver.solve(ik::LookAtTarget{k.tcp.p_world, k.tcp.R_world, camera_position(world, world.step_count() / sim::kControlHz)}, q);
+  const ik::Result r = solver.solve(ik::LookAtTarget{k.tcp.p_world, k.tcp.R_world, camera_position(world, t_s)}, q);
   Config aimed = q;
   const int view = robot::arm_offset(robot::Arm::viewpoint);
   aimed.segment<robot::kArmDofs>(view) = r.q.segment<robot::kArmDofs>(view);

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -112,29 +113,38 @@ class Expert {
 /// The expert's viewpoint rule as a controller of a live world, for a rollout
 /// whose camera the policy does not move (lookat eval --viewpoint expert). The
 /// expert plans its camera from the seed; this applies the same rule, at the
-/// middle of each range the plan draws from, to where the objects are now:
-/// - pick_place (and occluded_pick): the survey point above the table's far
-///   end for the plan's mean survey time, then the vantage point beside the
-///   cube towards the goal (as the cube lay at reset), drifting with the
-///   cube's horizontal way from there by the plan's mean drift;
-/// - microwave: the vantage point above and behind the door's free edge,
-///   following the handle by the plan's mean share of its way.
-/// The camera looks at the TCP (Look-At IK), as in the demonstrations.
+/// middle of each range the plan draws from, to where the objects are now,
+/// moving the camera along the plan's minimum-jerk moves at its mean pace:
+/// - pick_place (and occluded_pick): from its parked pose to the survey point
+///   above the table's far end (the plan's mean survey time), then over the
+///   reach to the vantage point beside the cube towards the goal (as the cube
+///   lay at reset); it stays there until the cube has been lifted, then moves,
+///   as the expert's camera does over the lift and the carry, to the place
+///   view: the vantage point moved by the plan's mean drift of the way from
+///   the cube's start to the goal;
+/// - microwave: over the reach to the vantage point above and behind the
+///   door's free edge, then following the handle by the plan's mean share of
+///   its way.
+/// The camera looks at the TCP (Look-At IK), as in the demonstrations. The
+/// rule keeps its phase (whether the cube has risen) from call to call: one
+/// controller per episode, asked in time order.
 class ViewpointController {
  public:
   /// \brief For the episode of a world just reset.
   explicit ViewpointController(const sim::World& world);
   /// \brief Where the camera should be t_s seconds after reset, the objects as they are in `world`.
-  Vec3 camera_position(const sim::World& world, double t_s) const;
-  /// \brief q with its viewpoint arm aimed from camera_position at the world's
-  /// time (its step count) at the TCP of q (Look-At IK, warm-started from q);
-  /// the gripper arm's joints are q's.
-  Config aim(const sim::World& world, ik::Solver& solver, const Config& q) const;
+  Vec3 camera_position(const sim::World& world, double t_s);
+  /// \brief q with its viewpoint arm aimed from camera_position at t_s at the
+  /// TCP of q (Look-At IK, warm-started from q); the gripper arm's joints are q's.
+  Config aim(const sim::World& world, ik::Solver& solver, const Config& q, double t_s);
 
  private:
   sim::TaskId task_;
+  Vec3 camera_at_reset_;
   Vec3 object_at_reset_;  ///< the cube (pick_place) or the handle (microwave)
   Vec3 vantage_;          ///< the camera's point before the object moves
+  Vec3 place_view_;       ///< pick_place: the camera's point over the place
+  std::optional<double> lifted_at_s_;  ///< pick_place: when the cube was first seen lifted
 };
 
 /// \brief Appends what the world shows now to an episode: the measured

@@ -264,7 +264,7 @@ TEST(Rollouts, AnExpertViewpointPutsTheCameraWhereTheExpertsRuleSays) {
     ASSERT_TRUE(driven.at(7).success) << task;
     sim::World world(task, model);
     world.reset(7);
-    const expert::ViewpointController rule(world);
+    expert::ViewpointController rule(world);
     const data::Episode& e = expert_kept.at(7);
     ASSERT_GT(e.length(), 150) << task;
     const int manip = robot::arm_offset(robot::Arm::manipulation);

@@ -126,5 +126,45 @@ TEST(Expert, RefusesAWorldOfAnotherRobotModel) {
   EXPECT_THROW(expert.begin(world, 1), std::invalid_argument);
 }
 
+// The expert's viewpoint rule on the live scene (lookat eval --viewpoint
+// expert) keeps to the path the expert's camera takes in its demonstrations,
+// phase by phase: it sets off from the parked pose, makes the glance and the
+// reach at the plan's pace and moves on towards the place view once the cube
+// rises. The demonstrations draw the vantage point from ranges whose middle
+// the rule takes, so the two part by at most about 0.2 m (pick_place: the
+// azimuth alone spans 1.2 rad at 0.26 m). A rule that jumps to a phase's
+// point at once (as the first one did: to the survey point at reset, to the
+// vantage point at the end of the glance) is 0.38-0.44 m away there.
+TEST(ViewpointController, KeepsToTheDemonstrationsCameraPathThroughEveryPhase) {
+  const robot::RobotModel& model = robot::default_model();
+  for (const std::string task : {"pick_place", "microwave"}) {
+    sim::World world(task, model);
+    Expert expert(world.model());
+    for (std::uint64_t seed = 100; seed < 104; ++seed) {
+      const data::Episode e = record_episode(world, expert, seed, false);
+      ASSERT_TRUE(e.success) << task << " seed " << seed;
+      world.reset(seed);
+      ViewpointController rule(world);
+      double worst = 0, fastest = 0, demo_fastest = 0;
+      Vec3 before = rule.camera_position(world, 0.0);
+      Vec3 demo_before = robot::forward_kinematics(model, e.qpos.front()).camera.p_world;
+      for (int t = 0; t < e.length(); ++t) {
+        world.set_pose(e.qpos[t], e.object[t]);
+        const Vec3 demo = robot::forward_kinematics(model, e.qpos[t]).camera.p_world;
+        const Vec3 ruled = rule.camera_position(world, t / sim::kControlHz);
+        worst = std::max(worst, (ruled - demo).norm());
+        fastest = std::max(fastest, (ruled - before).norm() * sim::kControlHz);
+        demo_fastest = std::max(demo_fastest, (demo - demo_before).norm() * sim::kControlHz);
+        before = ruled;
+        demo_before = demo;
+      }
+      EXPECT_LT(worst, 0.22) << task << " seed " << seed;
+      // No faster than the demonstration's own camera (0.5-0.9 m/s at its
+      // fastest; the first rule's jumps came to 20 m/s).
+      EXPECT_LT(fastest, 1.1 * demo_fastest) << task << " seed " << seed << ": m/s";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace lookat::expert
