@@ -175,7 +175,7 @@ target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_an
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
-  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_env.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_view.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
+  src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_env.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_compare.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_view.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
 target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study lookat_teleop lookat_view

@@ -23,6 +23,7 @@ void add_mjcf_command(CLI::App& app, Action& action);
 void add_data_commands(CLI::App& app, Action& action);  ///< collect, inspect, video
 void add_train_command(CLI::App& app, Action& action);
 void add_eval_command(CLI::App& app, Action& action);
+void add_compare_command(CLI::App& app, Action& action);  ///< two evaluations' paired difference
 void add_export_command(CLI::App& app, Action& action);
 void add_freq_command(CLI::App& app, Action& action);
 void add_visibility_command(CLI::App& app, Action& action);

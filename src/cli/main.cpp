@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add_data_commands(app, action);
   add_train_command(app, action);
   add_eval_command(app, action);
+  add_compare_command(app, action);
   add_export_command(app, action);
   add_freq_command(app, action);
   add_visibility_command(app, action);

@@ -19,8 +19,10 @@
 
 #include <stb/stb_image.h>
 
+#include <map>
 #include <set>
 
+#include "analysis/statistics.h"
 #include "cli/json_lines.h"
 #include "data/dataset.h"
 #include "study/study.h"
@@ -78,7 +80,7 @@ std::string q_json(const robot::Config& q) {
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"spaces", "fk", "ik", "bench", "bench ik", "bench sim", "bench policy", "mjcf", "collect",
-                          "inspect", "video", "train", "eval", "export", "freq", "visibility", "teleop", "study", "demo"}) {
+                          "inspect", "video", "train", "eval", "compare", "export", "freq", "visibility", "teleop", "study", "demo"}) {
     const Invocation r = lookat(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
@@ -88,6 +90,56 @@ TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"spaces", "fk", "ik", "bench", "mjcf", "collect", "inspect", "video", "train", "eval"}) {
     EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
   }
+}
+
+// Two evaluations' tables: compare pairs them by seed, counts the pairs and
+// gives the study's paired difference (the library's), and names bad input.
+TEST(Cli, CompareGivesThePairedDifferenceOverSharedSeeds) {
+  const fs::path dir = fs::temp_directory_path() / ("lookat_compare_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "a");
+  fs::create_directories(dir / "b");
+  const std::string header = "seed,success,steps,ik_failures,target_in_view\n";
+  // Seeds 10-29 in A, 15-34 in B: 15 shared. A succeeds on even seeds, B on multiples of 4.
+  std::ofstream a(dir / "a" / "rollouts.csv"), b(dir / "b" / "rollouts.csv");
+  a << header;
+  b << header;
+  std::map<std::uint64_t, bool> shared_a, shared_b;
+  for (int seed = 10; seed < 30; ++seed) a << seed << "," << (seed % 2 == 0) << ",100,0,\n";
+  for (int seed = 15; seed < 35; ++seed) b << seed << "," << (seed % 4 == 0) << ",100,0,\n";
+  for (int seed = 15; seed < 30; ++seed) {
+    shared_a[seed] = seed % 2 == 0;
+    shared_b[seed] = seed % 4 == 0;
+  }
+  a.close();
+  b.close();
+  const Invocation r = lookat("compare " + (dir / "a").string() + " " + (dir / "b" / "rollouts.csv").string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["shared_seeds"], 15);
+  EXPECT_EQ(j["a"]["rollouts"], 20);
+  // Shared seeds 15-29: A's 7 even ones; B's 16, 20, 24, 28, all even too.
+  EXPECT_EQ(j["pairs"]["both"], 4);
+  EXPECT_EQ(j["pairs"]["only_a"], 3);
+  EXPECT_EQ(j["pairs"]["only_b"], 0);
+  EXPECT_EQ(j["pairs"]["neither"], 8);
+  const analysis::Difference d = analysis::paired_difference(shared_a, shared_b);
+  EXPECT_NEAR(j["a_minus_b"]["estimate"].get<double>(), 3.0 / 15, 1e-12);
+  EXPECT_NEAR(j["a_minus_b"]["ci95"][0].get<double>(), d.low, 1e-12);
+  EXPECT_NEAR(j["a_minus_b"]["ci95"][1].get<double>(), d.high, 1e-12);
+  EXPECT_NEAR(j["b"]["success"].get<double>(), 4.0 / 15, 1e-12);
+  const Invocation text = lookat("compare " + (dir / "a").string() + " " + (dir / "b").string());
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("A - B: +0.20"), std::string::npos) << text.out;
+
+  const Invocation missing = lookat("compare " + (dir / "a").string() + " " + (dir / "nowhere").string());
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("holds no rollouts.csv"), std::string::npos) << missing.err;
+  fs::create_directories(dir / "c");
+  std::ofstream(dir / "c" / "rollouts.csv") << header << "99,1,100,0,\n";
+  const Invocation apart = lookat("compare " + (dir / "a").string() + " " + (dir / "c").string());
+  EXPECT_EQ(apart.exit_code, 1);
+  EXPECT_NE(apart.err.find("share no seed"), std::string::npos) << apart.err;
+  fs::remove_all(dir);
 }
 
 TEST(Cli, UnknownSubcommandOrOptionFails) {
