@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "data/cpu.h"
+
 namespace lookat::policy {
 namespace nn = torch::nn;
 
@@ -15,11 +17,19 @@ torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim) {
   return torch::cat({angles.sin(), angles.cos()}, 1);
 }
 
-torch::Tensor same_conv1d(nn::Conv1dImpl& conv, const torch::Tensor& x) {
+bool conv1d_takes_gemm(const torch::Tensor& x) {
+  static const bool gemm_pays = !data::cpu_has("avx512f");  // see kGemmConv1dMaxLength
   const int64_t length = x.size(2);
   const bool training_batch = length <= kGemmConv1dMaxLength && x.size(0) * length >= kGemmConv1dMinRows;
-  const bool gemm = x.device().is_cpu() && (training_batch || x.size(0) == 1);
-  if (!gemm) return conv.forward(x);
+  return gemm_pays && x.device().is_cpu() && (training_batch || x.size(0) == 1);
+}
+
+torch::Tensor same_conv1d(nn::Conv1dImpl& conv, const torch::Tensor& x) {
+  return conv1d_takes_gemm(x) ? gemm_conv1d(conv, x) : conv.forward(x);
+}
+
+torch::Tensor gemm_conv1d(nn::Conv1dImpl& conv, const torch::Tensor& x) {
+  const int64_t length = x.size(2);
   const torch::Tensor& w = conv.weight;  // (out, in, kernel)
   const int64_t B = x.size(0), in = x.size(1), out = w.size(0), kernel = w.size(2), pad = kernel / 2;
   // Each output step's window of `kernel` input steps as one row: (B L, in kernel).

@@ -16,7 +16,7 @@ namespace lookat::policy {
 torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim);
 
 /// The U-Net's stride-1 convolutions ('same' padding, kernel / 2 a side) run
-/// as one GEMM over the unfolded windows on the CPU in two cases:
+/// as one GEMM over the unfolded windows on a CPU without AVX-512 in two cases:
 /// - sequences of at most kGemmConv1dMaxLength steps in batches of at least
 ///   kGemmConv1dMinRows windows: at 4 steps (the deepest level of a 16-step
 ///   horizon) and batch 64, oneDNN's convolution forward and backward took
@@ -25,14 +25,21 @@ torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim);
 /// - a batch of one (a chunk's inference), where libtorch does not call
 ///   oneDNN but its own im2col convolution (`slow_conv2d`), slower than one
 ///   GEMM over the same windows.
+/// Where the CPU has AVX-512, oneDNN's convolutions are the faster at every
+/// shape: on an AMD EPYC with AVX-512 (2026-12-21, python3-torch, 2 threads,
+/// batch 64, forward and backward) a 256 -> 256 convolution at 4 steps took
+/// 2.6 ms in oneDNN against 7.7 ms as the GEMM (OpenBLAS runs its Haswell
+/// kernels there), and at batch 1 oneDNN was ahead at every shape too.
 /// The weights are the nn::Conv1d's, so checkpoints and exports are
 /// unchanged; results agree to float rounding.
 constexpr int64_t kGemmConv1dMaxLength = 4;
 constexpr int64_t kGemmConv1dMinRows = 64;
 
-/// `conv` (stride 1, padding kernel / 2) applied to x (B, in, L): oneDNN's
-/// convolution, or the GEMM above (short sequences in training batches, or a
-/// batch of one) on the CPU.
+/// \brief Whether same_conv1d takes the GEMM for x (B, in, L) on this machine's CPU.
+bool conv1d_takes_gemm(const torch::Tensor& x);
+/// `conv` (stride 1, padding kernel / 2) applied to x (B, in, L) as one GEMM over the unfolded windows.
+torch::Tensor gemm_conv1d(torch::nn::Conv1dImpl& conv, const torch::Tensor& x);
+/// `conv` applied to x: gemm_conv1d where conv1d_takes_gemm, else oneDNN's convolution.
 torch::Tensor same_conv1d(torch::nn::Conv1dImpl& conv, const torch::Tensor& x);
 
 /// Conv1d -> GroupNorm -> Mish.

@@ -206,7 +206,7 @@ TEST(Batches, TheStreamIsAPermutationPerPassWhateverTheBatch) {
 }
 
 // The GEMM over unfolded windows that short sequences and single chunks take
-// computes libtorch's convolution: the same output and the same gradients
+// on a CPU without AVX-512 (checked on every CPU) computes libtorch's convolution: the same output and the same gradients
 // (input, weight, bias) to float rounding, for the U-Net's kernels (5, and
 // the residual's 1), at the lengths it takes in a batch of 32 (64 and 128
 // windows), at one it leaves to oneDNN there, and at a batch of one, where it
@@ -225,7 +225,7 @@ TEST(Network, ShortSequenceConvolutionsAreOneDnnsToFloatRounding) {
     const auto run = [&](bool gemm_path) {
       conv->zero_grad();
       if (x.grad().defined()) x.grad().zero_();
-      const torch::Tensor y = gemm_path ? same_conv1d(*conv, x) : conv->forward(x);
+      const torch::Tensor y = gemm_path ? gemm_conv1d(*conv, x) : conv->forward(x);
       (y * upstream).sum().backward();
       return std::vector<torch::Tensor>{y.detach().clone(), x.grad().clone(), conv->weight.grad().clone(),
                                         conv->bias.grad().clone()};
