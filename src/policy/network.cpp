@@ -18,10 +18,10 @@ torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim) {
 }
 
 bool conv1d_takes_gemm(const torch::Tensor& x) {
-  static const bool gemm_pays = !data::cpu_has("avx512f");  // see kGemmConv1dMaxLength
+  static const bool short_sequences_pay = !data::cpu_has("avx512f");  // see kGemmConv1dMaxLength
   const int64_t length = x.size(2);
   const bool training_batch = length <= kGemmConv1dMaxLength && x.size(0) * length >= kGemmConv1dMinRows;
-  return gemm_pays && x.device().is_cpu() && (training_batch || x.size(0) == 1);
+  return x.device().is_cpu() && (x.size(0) == 1 || (training_batch && short_sequences_pay));
 }
 
 torch::Tensor same_conv1d(nn::Conv1dImpl& conv, const torch::Tensor& x) {

@@ -16,20 +16,18 @@ namespace lookat::policy {
 torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim);
 
 /// The U-Net's stride-1 convolutions ('same' padding, kernel / 2 a side) run
-/// as one GEMM over the unfolded windows on a CPU without AVX-512 in two cases:
-/// - sequences of at most kGemmConv1dMaxLength steps in batches of at least
-///   kGemmConv1dMinRows windows: at 4 steps (the deepest level of a 16-step
-///   horizon) and batch 64, oneDNN's convolution forward and backward took
-///   1.4-2x the GEMM's time (AMD EPYC, AVX2, 128-512 channels); at 8 and 16
-///   steps oneDNN was as fast or faster;
+/// as one GEMM over the unfolded windows on the CPU in two cases:
 /// - a batch of one (a chunk's inference), where libtorch does not call
 ///   oneDNN but its own im2col convolution (`slow_conv2d`), slower than one
-///   GEMM over the same windows.
-/// Where the CPU has AVX-512, oneDNN's convolutions are the faster at every
-/// shape: on an AMD EPYC with AVX-512 (2026-12-21, python3-torch, 2 threads,
-/// batch 64, forward and backward) a 256 -> 256 convolution at 4 steps took
-/// 2.6 ms in oneDNN against 7.7 ms as the GEMM (OpenBLAS runs its Haswell
-/// kernels there), and at batch 1 oneDNN was ahead at every shape too.
+///   GEMM over the same windows (on AVX2 and on AVX-512 CPUs alike);
+/// - on a CPU without AVX-512, sequences of at most kGemmConv1dMaxLength
+///   steps in batches of at least kGemmConv1dMinRows windows: at 4 steps (the
+///   deepest level of a 16-step horizon) and batch 64, oneDNN's convolution
+///   forward and backward took 1.4-2x the GEMM's time (AMD EPYC, AVX2,
+///   128-512 channels); at 8 and 16 steps oneDNN was as fast or faster. With
+///   AVX-512 oneDNN is the faster at every training shape: 256 -> 256 at 4
+///   steps took 2.6 ms against the GEMM's 7.7 ms (AMD EPYC with AVX-512,
+///   2026-12-21, python3-torch, 2 threads; OpenBLAS runs its Haswell kernels).
 /// The weights are the nn::Conv1d's, so checkpoints and exports are
 /// unchanged; results agree to float rounding.
 constexpr int64_t kGemmConv1dMaxLength = 4;

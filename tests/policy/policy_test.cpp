@@ -205,8 +205,9 @@ TEST(Batches, TheStreamIsAPermutationPerPassWhateverTheBatch) {
   EXPECT_TRUE(differs);
 }
 
-// The GEMM over unfolded windows that short sequences and single chunks take
-// on a CPU without AVX-512 (checked on every CPU) computes libtorch's convolution: the same output and the same gradients
+// The GEMM over unfolded windows that single chunks take (and short
+// sequences on a CPU without AVX-512; checked on every CPU) computes
+// libtorch's convolution: the same output and the same gradients
 // (input, weight, bias) to float rounding, for the U-Net's kernels (5, and
 // the residual's 1), at the lengths it takes in a batch of 32 (64 and 128
 // windows), at one it leaves to oneDNN there, and at a batch of one, where it
