@@ -25,16 +25,9 @@ std::map<std::uint64_t, bool> read_outcomes(const std::string& given) {
                                 ": give an evaluation folder (a run's eval/<checkpoint>/, or lookat eval's --out) "
                                 "or its rollouts.csv");
   }
-  std::map<std::uint64_t, bool> outcomes;
-  for (const data::RolloutOutcome& r : data::read_rollout_table(csv)) outcomes[r.seed] = r.success;
+  std::map<std::uint64_t, bool> outcomes = data::read_success_by_seed(csv);
   if (outcomes.empty()) throw std::invalid_argument(csv.string() + " has no finished rollout");
   return outcomes;
-}
-
-int successes(const std::map<std::uint64_t, bool>& outcomes) {
-  int k = 0;
-  for (const auto& [seed, success] : outcomes) k += success;
-  return k;
 }
 
 }  // namespace
@@ -69,20 +62,19 @@ void add_compare_command(CLI::App& app, Action& action) {
                                     " share no seed: evaluate both with the same --seed and --episodes");
       }
       const analysis::Difference d = analysis::paired_difference(shared_a, shared_b);
-      const int n = static_cast<int>(shared_a.size());
-      const auto rate = [n](const std::map<std::uint64_t, bool>& o) {
-        const int k = successes(o);
-        const auto [low, high] = analysis::wilson_interval(k, n);
-        return std::tuple{static_cast<double>(k) / n, low, high};
+      const int n = static_cast<int>(shared_a.size()), neither = n - both - only_a - only_b;
+      const auto rate = [n](int successes) {
+        const auto [low, high] = analysis::wilson_interval(successes, n);
+        return std::tuple{static_cast<double>(successes) / n, low, high};
       };
-      const auto [rate_a, low_a, high_a] = rate(shared_a);
-      const auto [rate_b, low_b, high_b] = rate(shared_b);
+      const auto [rate_a, low_a, high_a] = rate(both + only_a);
+      const auto [rate_b, low_b, high_b] = rate(both + only_b);
       if (*as_json) {
         const nlohmann::json j{
             {"a", {{"path", *a}, {"rollouts", outcomes_a.size()}, {"success", rate_a}, {"ci95", {low_a, high_a}}}},
             {"b", {{"path", *b}, {"rollouts", outcomes_b.size()}, {"success", rate_b}, {"ci95", {low_b, high_b}}}},
             {"shared_seeds", n},
-            {"pairs", {{"both", both}, {"only_a", only_a}, {"only_b", only_b}, {"neither", n - both - only_a - only_b}}},
+            {"pairs", {{"both", both}, {"only_a", only_a}, {"only_b", only_b}, {"neither", neither}}},
             {"a_minus_b", {{"estimate", d.estimate}, {"ci95", {d.low, d.high}}, {"interval", "newcombe_paired"}}}};
         std::cout << j.dump(2) << "\n";
         return 0;
@@ -97,7 +89,7 @@ void add_compare_command(CLI::App& app, Action& action) {
       std::cout << "A - B: " << analysis::signed_interval(d) << " (Newcombe's paired 95 % interval; "
                 << (d.low > 0 ? "A is better" : d.high < 0 ? "B is better" : "not shown either way") << ")\n"
                 << "pairs: both succeeded " << both << ", only A " << only_a << ", only B " << only_b << ", neither "
-                << n - both - only_a - only_b << "\n";
+                << neither << "\n";
       return 0;
     };
   });

@@ -47,4 +47,10 @@ std::vector<RolloutOutcome> read_rollout_table(const std::filesystem::path& csv)
   return rows;
 }
 
+std::map<std::uint64_t, bool> read_success_by_seed(const std::filesystem::path& csv) {
+  std::map<std::uint64_t, bool> success;
+  for (const RolloutOutcome& r : read_rollout_table(csv)) success[r.seed] = r.success;
+  return success;
+}
+
 }  // namespace lookat::data

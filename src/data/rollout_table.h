@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,5 +37,7 @@ std::string rollout_table_row(const RolloutOutcome& r);
 /// killed while writing leaves a torn last row (no newline), which is left
 /// out, as is any row it cannot read. A missing file has no rows.
 std::vector<RolloutOutcome> read_rollout_table(const std::filesystem::path& csv);
+/// \brief Each complete row's success by seed (read_rollout_table's rows), for comparisons on the same seeds.
+std::map<std::uint64_t, bool> read_success_by_seed(const std::filesystem::path& csv);
 
 }  // namespace lookat::data

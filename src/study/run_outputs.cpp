@@ -62,9 +62,7 @@ analysis::EvalPoint eval_point(const fs::path& file) {
   if (s.contains("success_rate_within_paper_limit")) e.success_paper_limit = s.at("success_rate_within_paper_limit");
   if (s.contains("visible_fraction")) e.target_in_view = number(s.at("visible_fraction"));  // newer evaluations
   // Each rollout's outcome, for comparisons on the same seeds.
-  for (const data::RolloutOutcome& r : data::read_rollout_table(file.parent_path() / data::kRolloutTableFile)) {
-    e.outcomes[r.seed] = r.success;
-  }
+  e.outcomes = data::read_success_by_seed(file.parent_path() / data::kRolloutTableFile);
   return e;
 }
 
