@@ -11,7 +11,7 @@ preset: cpu
 # The preset's U-Net (64/128/256): a 32/64/128 one trains 2.3x faster and did
 # well in L_E, but its loss stalls at 0.125 in C (17-dim actions), which would
 # bias the comparison.
-overrides: [obs=privileged, lr=1.0e-3, warmup_steps=500]
+overrides: [obs=privileged, precision=fp32, lr=1.0e-3, warmup_steps=500]
 epochs: {pick_place: 40, microwave: 20}
 eval_every: 10
 rollouts: 50

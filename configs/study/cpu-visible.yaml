@@ -9,7 +9,7 @@ demos: 100
 collect_seed: 0
 image_size: 96
 preset: cpu
-overrides: [obs=visible, lr=1.0e-3, warmup_steps=500]
+overrides: [obs=visible, precision=fp32, lr=1.0e-3, warmup_steps=500]
 epochs: {pick_place: 40, microwave: 20}
 eval_every: 10
 rollouts: 50

@@ -10,7 +10,9 @@ demos: 100
 collect_seed: 0
 image_size: 96
 preset: cpu
-overrides: [obs=image, lr=1.0e-3, warmup_steps=500, steps_per_epoch=1000]
+# precision is pinned so that a study resumed on a CPU with other features
+# trains every cell alike (bf16 passed one cell's check: docs/policy.md).
+overrides: [obs=image, precision=fp32, lr=1.0e-3, warmup_steps=500, steps_per_epoch=1000]
 epochs: {pick_place: 12, microwave: 6}
 eval_every: 4
 rollouts: 50

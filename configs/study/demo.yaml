@@ -9,7 +9,7 @@ demos: 30
 collect_seed: 0
 image_size: 96
 preset: cpu
-overrides: [obs=visible, lr=1.0e-3, warmup_steps=100]
+overrides: [obs=visible, precision=fp32, lr=1.0e-3, warmup_steps=100]
 # Timed at 18 min 18 s with 12 epochs each and an evaluation every 6 (on
 # 2026-12-15): now one evaluation per cell, at its last epoch, with the
 # viewpoint ablation beside it, and 10 epochs for pick_place.

@@ -17,7 +17,7 @@ demos: 100
 collect_seed: 0
 image_size: 96
 preset: cpu
-overrides: [obs=image, lr=1.0e-3, warmup_steps=500, steps_per_epoch=1000]
+overrides: [obs=image, precision=fp32, lr=1.0e-3, warmup_steps=500, steps_per_epoch=1000]
 epochs: 12
 eval_every: 4
 rollouts: 50
