@@ -53,9 +53,13 @@ target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp PRIVATE
 # policy below; with the settings, all a GPU machine needs (LOOKAT_POLICY_ONLY).
 # A CUDA libtorch: -DTorch_DIR=.../share/cmake/Torch (scripts/build.sh: LOOKAT_TORCH_DIR).
 find_package(Torch REQUIRED)
-add_library(lookat_policy_core src/policy/network.cpp src/policy/diffusion.cpp src/policy/bench.cpp src/policy/flop_counter.cpp
-            src/policy/gpu_check.cpp)
-target_link_libraries(lookat_policy_core PUBLIC lookat_policy_config ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
+add_library(lookat_policy_core src/policy/network.cpp src/policy/mish.cpp src/policy/mish_kernels.cpp src/policy/adamw.cpp src/policy/diffusion.cpp
+            src/policy/bench.cpp src/policy/flop_counter.cpp src/policy/gpu_check.cpp)
+# The Mish loops only: fast-math lets GCC call glibc's vector expf (libmvec).
+set_source_files_properties(src/policy/mish_kernels.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
+# The AdamW loop: sqrt without errno, so that it vectorises.
+set_source_files_properties(src/policy/adamw.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fopenmp-simd")
+target_link_libraries(lookat_policy_core PUBLIC lookat_policy_config ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json mvec)
 target_compile_options(lookat_policy_core PRIVATE -Wno-unused-parameter)
 add_executable(lookat-gpu-check src/cli/gpu_check_main.cpp)
 target_link_libraries(lookat-gpu-check PRIVATE lookat_policy_core CLI11::CLI11)

@@ -41,7 +41,7 @@ lookat_test(test_expert SOURCES expert/expert_test.cpp LIBS lookat_expert lookat
 lookat_test(test_data SOURCES data/dataset_test.cpp data/normalizer_test.cpp data/provenance_test.cpp data/rollout_table_test.cpp LIBS lookat_data lookat_expert ${HDF5_C_LIBRARIES})
 target_include_directories(test_data PRIVATE ${HDF5_C_INCLUDE_DIRS})  # to write a format-1 file as old lookat did
 lookat_test(test_observation SOURCES observation/observation_test.cpp LIBS lookat_observation lookat_sim)
-lookat_test(test_policy SOURCES policy/policy_test.cpp policy/data_parallel_test.cpp policy/clock_test.cpp
+lookat_test(test_policy SOURCES policy/policy_test.cpp policy/mish_test.cpp policy/adamw_test.cpp policy/data_parallel_test.cpp policy/clock_test.cpp
             LIBS lookat_policy lookat_data ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(test_policy PRIVATE ${CMAKE_SOURCE_DIR}/src)
 add_dependencies(test_policy lookat)  # the data-parallel tests start ranks of the real binary

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "data/cpu.h"
+#include "policy/adamw.h"
 #include "policy/diffusion.h"
 #include "policy/flop_counter.h"
 #include "policy/policy.h"
@@ -76,7 +77,7 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
     optimizer.zero_grad();
     const torch::Tensor loss = model->loss(images, states, actions, draw_training(c, shapes, next_keys()));
     loss.backward();
-    optimizer.step();
+    adamw_step(optimizer);
     averager.update(++step);
     (void)loss.item<double>();
   };
@@ -111,7 +112,7 @@ BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int bat
     if (cond.requires_grad()) cond.backward(cond_leaf.grad());
     part("encoder_backward", t);
     t = Clock::now();
-    optimizer.step();
+    adamw_step(optimizer);
     part("optimizer", t);
     t = Clock::now();
     averager.update(++step);

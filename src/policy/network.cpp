@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "data/cpu.h"
+#include "policy/mish.h"
 
 namespace lookat::policy {
 namespace nn = torch::nn;
@@ -44,7 +45,7 @@ Conv1dBlockImpl::Conv1dBlockImpl(int in, int out, int kernel, int groups)
     : conv(register_module("conv", nn::Conv1d(nn::Conv1dOptions(in, out, kernel).padding(kernel / 2)))),
       norm(register_module("norm", nn::GroupNorm(groups, out))) {}
 
-torch::Tensor Conv1dBlockImpl::forward(const torch::Tensor& x) { return torch::mish(norm(same_conv1d(*conv, x))); }
+torch::Tensor Conv1dBlockImpl::forward(const torch::Tensor& x) { return policy::mish(norm(same_conv1d(*conv, x))); }
 
 ConditionalResidualBlockImpl::ConditionalResidualBlockImpl(int in, int out, int cond_dim, int kernel, int groups)
     : block0(register_module("block0", Conv1dBlock(in, out, kernel, groups))),
@@ -54,10 +55,10 @@ ConditionalResidualBlockImpl::ConditionalResidualBlockImpl(int in, int out, int 
   if (in != out) residual = register_module("residual", nn::Conv1d(nn::Conv1dOptions(in, out, 1)));
 }
 
-torch::Tensor ConditionalResidualBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& cond) {
+torch::Tensor ConditionalResidualBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& mish_cond) {
   torch::Tensor h = block0(x);
   // FiLM: scale and bias per channel from Mish(cond).
-  const torch::Tensor film_out = film(torch::mish(cond)).view({-1, 2, out_channels, 1});
+  const torch::Tensor film_out = film(mish_cond).view({-1, 2, out_channels, 1});
   h = film_out.select(1, 0) * h + film_out.select(1, 1);
   h = block1(h);
   return h + (residual ? same_conv1d(*residual, x) : x);
@@ -67,7 +68,7 @@ ConditionalUnet1dImpl::ConditionalUnet1dImpl(int action_dim, int global_cond_dim
     : step_embed_dim(c.diffusion_step_embed_dim) {
   const int dsed = c.diffusion_step_embed_dim;
   step_encoder = register_module(
-      "step_encoder", nn::Sequential(nn::Linear(dsed, 4 * dsed), nn::Mish(), nn::Linear(4 * dsed, dsed)));
+      "step_encoder", nn::Sequential(nn::Linear(dsed, 4 * dsed), nn::Functional(policy::mish), nn::Linear(4 * dsed, dsed)));
   const int cond_dim = dsed + global_cond_dim;
   std::vector<int> dims = {action_dim};
   dims.insert(dims.end(), c.down_dims.begin(), c.down_dims.end());
@@ -104,16 +105,18 @@ torch::Tensor ConditionalUnet1dImpl::forward(const torch::Tensor& sample, const 
                                              const torch::Tensor& global_cond) {
   torch::Tensor x = sample.transpose(1, 2);  // (B, action_dim, horizon)
   const torch::Tensor cond = torch::cat({step_encoder->forward(sinusoidal_embedding(steps, step_embed_dim)), global_cond}, 1);
+  // Every block's FiLM reads Mish(cond): computed once, not once a block.
+  const torch::Tensor mish_cond = policy::mish(cond);
   std::vector<torch::Tensor> skips;
   for (size_t i = 0; i < down_blocks.size(); ++i) {
-    x = down_blocks[i].second(down_blocks[i].first(x, cond), cond);
+    x = down_blocks[i].second(down_blocks[i].first(x, mish_cond), mish_cond);
     skips.push_back(x);
     if (i < downsample.size()) x = downsample[i](x);
   }
-  x = mid1(mid0(x, cond), cond);
+  x = mid1(mid0(x, mish_cond), mish_cond);
   for (size_t i = 0; i < up_blocks.size(); ++i) {
     x = torch::cat({x, skips[skips.size() - 1 - i]}, 1);
-    x = up_blocks[i].second(up_blocks[i].first(x, cond), cond);
+    x = up_blocks[i].second(up_blocks[i].first(x, mish_cond), mish_cond);
     x = upsample[i](x);
   }
   x = final_conv(final_block(x));

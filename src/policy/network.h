@@ -53,7 +53,8 @@ TORCH_MODULE(Conv1dBlock);
 /// between them, and a residual connection.
 struct ConditionalResidualBlockImpl : torch::nn::Module {
   ConditionalResidualBlockImpl(int in, int out, int cond_dim, int kernel, int groups);
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& cond);
+  /// mish_cond: Mish of the condition, which every block of a U-Net shares.
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mish_cond);
   Conv1dBlock block0{nullptr}, block1{nullptr};
   torch::nn::Linear film{nullptr};
   torch::nn::Conv1d residual{nullptr};  // 1x1 when the widths differ

@@ -15,6 +15,7 @@
 #include "data/kill_point.h"
 #include "data/normalizer.h"
 #include "data/provenance.h"
+#include "policy/adamw.h"
 #include "policy/batches.h"
 #include "policy/corpus.h"
 #include "policy/data_parallel.h"
@@ -234,7 +235,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
       const torch::Tensor loss = model->loss(b.images, b.states, b.actions, draw_training(config, shapes, b.keys));
       loss.backward();
       ranks.reduce_gradients(model->parameters(), share_weight);
-      optimizer.step();
+      adamw_step(optimizer);
       ++at.step;
       averager.update(static_cast<int>(at.step));
       loss_sum += ranks.sum(loss.item<double>() * share_weight);
