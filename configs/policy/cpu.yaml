@@ -27,3 +27,4 @@ ema_max_decay: 0.9999
 seed: 0
 device: cpu
 threads: 2
+precision: auto             # bf16 image convolutions on a CPU with AVX512_BF16 or AMX-BF16, else fp32 | fp32 | bf16

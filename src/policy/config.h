@@ -80,7 +80,7 @@ struct PolicyConfig {
   int seed = 0;
   Device device;
   int threads = 2;
-  Precision precision = Precision::fp32;
+  Precision precision = Precision::automatic;
 };
 
 /// \brief What a configuration's precision comes to on this machine: fp32 or

@@ -304,7 +304,11 @@ TEST(Cli, BenchPolicyBreaksTheTrainingStepDown) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["threads"], 1);
-  EXPECT_EQ(j["precision"], "fp32");
+  // The default, auto: bf16 where the CPU has it.
+  const auto features = j["cpu"]["features"].get<std::vector<std::string>>();
+  const bool bf16_cpu = std::count(features.begin(), features.end(), "avx512_bf16") +
+                            std::count(features.begin(), features.end(), "amx_bf16") > 0;
+  EXPECT_EQ(j["precision"], bf16_cpu ? "bf16" : "fp32");
   EXPECT_FALSE(j["cpu"]["model"].get<std::string>().empty());
   EXPECT_TRUE(j["cpu"]["features"].is_array());
   EXPECT_GT(j["machine_gflops"]["gemm_fp32_1024"].get<double>(), 0.0);
