@@ -109,7 +109,7 @@ if(TARGET lookat_python)
   set_tests_properties(Python.ModuleTests PROPERTIES FAIL_REGULAR_EXPRESSION "failed|error")
   lookat_command_test(Python.ExampleEvaluatesAShippedPolicyAsLookatEvalDoes
     COMMAND ${LOOKAT_PYTHON_ENV} /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/python/evaluate_shipped.py
-            ${CMAKE_SOURCE_DIR}/results/cpu/policies/pick_place_L_E --seed 3000000 --episodes 2
+            ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/format1_policies/pick_place_L_E --seed 3000000 --episodes 2
             --lookat $<TARGET_FILE:lookat>
     PASS "lookat eval agrees on 2 of 2 rollouts" TIMEOUT 300)
   lookat_command_test(Python.ExampleTrainsInPyTorchAndEvaluatesInAVectorEnv

@@ -580,11 +580,11 @@ TEST(Export, AnExportedPolicyActsAsItsRunAndRefusesDamage) {
   expect_refused("policy.json is damaged");
 }
 
-// The policies this repository ships were exported in format 1 (the weights'
-// hash with the legacy FNV-1a basis): they still load, and a damaged copy is
-// still refused, so the old hash is checked, not skipped.
-TEST(Export, TheShippedFormatOnePoliciesStillLoadAndAreChecked) {
-  const fs::path shipped = fs::path(LOOKAT_SOURCE_DIR) / "results/cpu/policies/pick_place_L_E";
+// Policies exported in format 1 (the weights' hash with the legacy FNV-1a
+// basis; the first cpu study shipped them, kept in tests/fixtures) still load,
+// and a damaged copy is still refused, so the old hash is checked, not skipped.
+TEST(Export, FormatOnePoliciesStillLoadAndAreChecked) {
+  const fs::path shipped = fs::path(LOOKAT_SOURCE_DIR) / "tests/fixtures/format1_policies/pick_place_L_E";
   ASSERT_TRUE(fs::exists(shipped / "policy.json")) << shipped;
   const nlohmann::json about = data::read_json_file(shipped / "policy.json", "");
   ASSERT_EQ(about.at("format_version"), 1);

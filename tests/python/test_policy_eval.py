@@ -10,7 +10,9 @@ import pytest
 import lookat
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-SHIPPED = ROOT / "results" / "cpu" / "policies"
+# Two policies the first cpu study shipped (format 1), kept as fixtures so that a rerun of
+# the study may ship others.
+SHIPPED = ROOT / "tests" / "fixtures" / "format1_policies"
 
 
 def lookat_eval(policy, first_seed, episodes, out):
