@@ -91,6 +91,11 @@ lookat_command_test(Pages.BrowseOpensInChromium
           ${CMAKE_SOURCE_DIR}
   PASS "lookat browse opens in Chromium" TIMEOUT 600)
 
+# The README's Results section quotes the committed results/*/summary.json, number for number.
+lookat_command_test(Docs.TheReadmeQuotesTheCommittedResults
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_quotes_results.py ${CMAKE_SOURCE_DIR}
+  PASS "the README quotes [0-9]+ intervals" TIMEOUT 60)
+
 # No test without a time limit: reads ctest's own list of this build's tests.
 lookat_command_test(Tests.EveryTestHasATimeLimit
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/every_test_has_a_time_limit.py ${CMAKE_CTEST_COMMAND}
