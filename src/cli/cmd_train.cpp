@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -126,24 +127,30 @@ void add_train_command(CLI::App& app, Action& action) {
       o->ranks = policy::ranks_from_environment();
       const bool leader = o->ranks.rank == 0;  // only rank 0 speaks of progress
       install_interrupt_handler();
-      // Epochs a resumed run already has: one line each in its metrics.
-      long done_before = 0;
-      if (o->resume) {
-        std::ifstream metrics(o->out / "metrics.jsonl");
-        for (std::string line; std::getline(metrics, line);) done_before += !line.empty();
-      }
+      // Progress in gradient steps, so that it moves within an epoch. The bar
+      // starts at the first step, when the run's total is known; a resumed
+      // run's earlier steps are not counted in the rate.
       std::unique_ptr<Progress> bar;
-      if (leader) bar = std::make_unique<Progress>("train " + *space + " (epochs)", o->config.epochs, done_before);
+      long steps_total = 0;
+      int epoch_now = 1;  // the epoch in progress
+      std::string last_epoch;  // loss and rate of the last finished epoch
+      const auto note = [&] { return "epoch " + std::to_string(epoch_now) + "/" + std::to_string(o->config.epochs) + last_epoch; };
       const policy::TrainResult r = policy::train(
           *o,
           [&](const policy::EpochReport& e) {
-            if (!bar) return;
-            std::ostringstream note;
-            note << "loss " << std::setprecision(4) << e.loss << "  " << std::lround(e.samples_per_s) << " samples/s";
-            bar->update(e.epoch, note.str());
-            if (e.epoch == e.epochs) bar->finish(e.epoch, note.str());
+            std::ostringstream text;
+            text << "  loss " << std::setprecision(4) << e.loss << "  " << std::lround(e.samples_per_s) << " samples/s";
+            last_epoch = text.str();
+            if (bar && e.epoch == e.epochs) bar->finish(steps_total, note());
           },
-          interrupt_requested);
+          interrupt_requested,
+          [&](long steps_done, long total_steps) {
+            if (!leader) return;
+            if (!bar) bar = std::make_unique<Progress>("train " + *space + " steps", total_steps, steps_done - 1);
+            steps_total = total_steps;
+            epoch_now = static_cast<int>(std::min<long>(o->config.epochs, (steps_done - 1) * o->config.epochs / total_steps + 1));
+            bar->update(steps_done, note());
+          });
       if (r.interrupted) {
         if (leader) {
           std::cerr << "\nstopped " << (r.mid_epoch ? "in epoch " + std::to_string(r.epochs_done + 1) + ", its steps so far kept in "

@@ -40,7 +40,9 @@ void Progress::finish(long done, const std::string& note) { draw(done, note, tru
 
 void Progress::draw(long done, const std::string& note, bool final) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const double rate = elapsed > 0 ? (done - already_) / elapsed : 0.0;
+  // A rate from less than a second of work says nothing yet (the first draw
+  // comes at the first update): "?" until then.
+  const double rate = elapsed >= 1.0 || (final && elapsed > 0) ? (done - already_) / elapsed : NAN;
   const double eta = rate > 0 ? (total_ - done) / rate : NAN;
   constexpr int kWidth = 24;
   const int filled = total_ > 0 ? static_cast<int>(kWidth * std::min(1.0, static_cast<double>(done) / total_)) : 0;
@@ -50,7 +52,11 @@ void Progress::draw(long done, const std::string& note, bool final) {
   if (percent_) {
     std::snprintf(count, sizeof count, "%5.1f %%", total_ > 0 ? 100.0 * done / total_ : 0.0);
   } else {
-    std::snprintf(count, sizeof count, "%ld/%ld  %.2f/s", done, total_, rate);
+    if (std::isfinite(rate)) {
+      std::snprintf(count, sizeof count, "%ld/%ld  %.2f/s", done, total_, rate);
+    } else {
+      std::snprintf(count, sizeof count, "%ld/%ld  ?/s", done, total_);
+    }
   }
   std::fprintf(stderr, "%s%s [%s] %s  %s %s  %s%s", terminal_ ? "\r\033[K" : "", what_.c_str(), bar.c_str(), count,
                final ? "took" : "ETA", format_duration(final ? elapsed : eta).c_str(), note.c_str(),

@@ -110,9 +110,12 @@ struct TrainResult {
 };
 
 /// \brief Trains a policy (see docs/policy.md "Training"). on_epoch is called after every
-/// epoch; stop is polled between batches: a stop keeps the last checkpoint.
+/// epoch; stop is polled between batches: a stop keeps the last checkpoint. on_step, if
+/// given, is called after every gradient step with the steps done (a resumed run's
+/// included) and the run's total, for progress within an epoch.
 TrainResult train(const TrainOptions& options, const std::function<void(const EpochReport&)>& on_epoch,
-                  const std::function<bool()>& stop);
+                  const std::function<bool()>& stop,
+                  const std::function<void(long steps_done, long total_steps)>& on_step = {});
 
 using observation::Observation;
 

@@ -88,7 +88,7 @@ void keep_metrics_up_to(const fs::path& metrics, int epoch) {
 }  // namespace
 
 TrainResult train(const TrainOptions& o, const std::function<void(const EpochReport&)>& on_epoch,
-                  const std::function<bool()>& stop) {
+                  const std::function<bool()>& stop, const std::function<void(long, long)>& on_step) {
   const PolicyConfig& config = o.config;
   const robot::RobotModel& robot_model = robot::required(o.model, "lookat train");
   validate(config);
@@ -239,6 +239,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
       ++at.step;
       averager.update(static_cast<int>(at.step));
       loss_sum += ranks.sum(loss.item<double>() * share_weight);
+      if (on_step) on_step(at.step, total_steps);
       data::kill_point("train-step");
     }
     at.epoch = epoch;

@@ -1060,6 +1060,12 @@ TEST(CliKill, CollectTrainAndEvalKilledAndResumedEqualUninterruptedRuns) {
   ASSERT_EQ(losses(run + "/metrics.jsonl").substr(0, 2), "1:");
   r = lookat(train + run + " steps_per_epoch=40 --resume");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Its progress counts gradient steps: it starts after epoch 3's checkpoint,
+  // with no rate yet, and ends at the run's last step.
+  EXPECT_NE(r.err.find("] 121/480  ?/s  ETA ?  epoch 4/12"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("480/480"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("took"), std::string::npos) << r.err;
   ASSERT_EQ(lookat(train + (dir / "run_straight") + " steps_per_epoch=40").exit_code, 0);
   // (The weights themselves are compared in test_policy: libtorch's archives
   // name modules by a per-process counter, so equal weights are not equal bytes.)
