@@ -48,7 +48,7 @@ with tempfile.TemporaryDirectory() as tmp:
     run("browse", tmp / "demos.h5", "--out", tmp / "page")
     if video.stat().st_mtime_ns != written:
         failures.append("a second run wrote a finished episode again")
-    run("eval", source / "results" / "cpu" / "policies" / "pick_place_L_E", "--episodes", 1, "--seed", 3000000,
+    run("eval", source / "tests" / "fixtures" / "format1_policies" / "pick_place_L_E", "--episodes", 1, "--seed", 3000000,
         "--save-rollouts", "--out", tmp / "eval")
     run("browse", tmp / "eval", "--out", tmp / "rollouts")
     browser = Browser()
