@@ -6,7 +6,6 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -131,7 +130,6 @@ void add_train_command(CLI::App& app, Action& action) {
       // starts at the first step, when the run's total is known; a resumed
       // run's earlier steps are not counted in the rate.
       std::unique_ptr<Progress> bar;
-      long steps_total = 0;
       int epoch_now = 1;  // the epoch in progress
       std::string last_epoch;  // loss and rate of the last finished epoch
       const auto note = [&] { return "epoch " + std::to_string(epoch_now) + "/" + std::to_string(o->config.epochs) + last_epoch; };
@@ -141,14 +139,13 @@ void add_train_command(CLI::App& app, Action& action) {
             std::ostringstream text;
             text << "  loss " << std::setprecision(4) << e.loss << "  " << std::lround(e.samples_per_s) << " samples/s";
             last_epoch = text.str();
-            if (bar && e.epoch == e.epochs) bar->finish(steps_total, note());
+            if (bar && e.epoch == e.epochs) bar->finish(bar->total(), note());
           },
           interrupt_requested,
           [&](long steps_done, long total_steps) {
             if (!leader) return;
             if (!bar) bar = std::make_unique<Progress>("train " + *space + " steps", total_steps, steps_done - 1);
-            steps_total = total_steps;
-            epoch_now = static_cast<int>(std::min<long>(o->config.epochs, (steps_done - 1) * o->config.epochs / total_steps + 1));
+            epoch_now = static_cast<int>((steps_done - 1) * o->config.epochs / total_steps + 1);
             bar->update(steps_done, note());
           });
       if (r.interrupted) {

@@ -17,6 +17,7 @@ class Progress {
   /// Items found done during the run (a resumed part): not counted in the rate either.
   void set_already(long already) { already_ = already; }
   void finish(long done, const std::string& note = "");
+  long total() const { return total_; }
 
  private:
   void draw(long done, const std::string& note, bool final);

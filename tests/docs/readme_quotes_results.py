@@ -23,6 +23,7 @@ NOT_IN_RESULTS = {
 }
 
 QUOTE = re.compile(r"([+−-]?\d+\.\d\d)\**\s*\[([+−-]?\d+\.\d\d), ([+−-]?\d+\.\d\d)\]")
+REPORT_LINK = re.compile(r"results/([\w-]+)/REPORT\.md")
 
 
 def number(text):
@@ -62,7 +63,7 @@ def check_tables(section, studies, problems):
     study = None
     header = None
     for line in section.splitlines():
-        link = re.findall(r"results/([\w-]+)/REPORT\.md", line)
+        link = REPORT_LINK.findall(line)
         if link:
             study = link[-1]
         if not line.startswith("|"):
@@ -72,7 +73,7 @@ def check_tables(section, studies, problems):
         if header is None:
             header = cells
             continue
-        if study not in studies or set(cells) <= {"---", ""} or set("".join(cells)) <= set("-: "):
+        if study not in studies or set("".join(cells)) <= set("-: "):  # another study's table, or the rule
             continue
         space = cells[0].strip("*` ")
         for column, text in zip(header, cells):
@@ -101,9 +102,11 @@ def main():
     section = results_section((ROOT / "README.md").read_text())
     problems = [f"it links results/{study}/REPORT.md, but results/{study}/summary.json is not there (commit the "
                 f"study's light outputs, or drop the link)"
-                for study in sorted(set(re.findall(r"results/([\w-]+)/REPORT\.md", section)) - set(studies))]
+                for study in sorted(set(REPORT_LINK.findall(section)) - set(studies))]
     used = set()
+    count = 0
     for quote in QUOTE.finditer(section):
+        count += 1
         got = tuple(number(g) for g in quote.groups())
         exception = [k for k in NOT_IN_RESULTS if same(k, got)]
         used.update(exception)
@@ -116,7 +119,6 @@ def main():
     check_tables(section, studies, problems)
     if problems:
         sys.exit("README.md's Results section and the committed results disagree:\n- " + "\n- ".join(problems))
-    count = len(QUOTE.findall(section))
     print(f"the README quotes {count} intervals, each found in the summaries of the {len(studies)} committed studies")
 
 
