@@ -1,5 +1,5 @@
-# lookat demo: both tasks in three spaces, sized to aim at 15 minutes on 2 cores (it takes longer:
-# docs/benchmarks.md times it).
+# lookat demo: both tasks in three spaces, sized to aim at 15 minutes on 2 cores (11 on an AVX-512
+# CPU, 37 on an AVX2-only one: docs/benchmarks.md times it).
 # Few demonstrations and a short training: the numbers show the pipeline, not
 # the paper's result (run the cpu study for that). The policy sees the task
 # through the moving camera as keypoints (obs=visible): image training does
