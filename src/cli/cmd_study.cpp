@@ -260,8 +260,8 @@ void add_study_commands(CLI::App& app, Action& action) {
       "The main job on an embedded default: a small study of both tasks in the L_E, E_E and C spaces, the\n"
       "policy seeing the task keypoints its moving camera shows (obs=visible): a few dozen demonstrations,\n"
       "short training, 20 rollouts each, with the viewpoint held and not, and the frequency analysis. It aims\n"
-      "at 15 minutes on 2 cores: 11 on an AVX-512 CPU, 37 on an AVX2-only one (docs/benchmarks.md times\n"
-      "it). Prints Table I and writes REPORT.md, plots and videos.");
+      "at 15 minutes on 2 cores (docs/benchmarks.md logs its time on each CPU it ran on). Prints Table I and\n"
+      "writes REPORT.md, plots and videos.");
   auto d = std::make_shared<StudyArgs>();
   d->config = "demo";
   d->out = "lookat-demo";
