@@ -45,6 +45,8 @@ fs::path StudyRunner::retrain(const Cell& cell, int epoch) {
   const std::string stage = StudyLayout::cell_stage(cell) + " retrain";
   const fs::path out = layout_.retrain_dir(cell);
   if (!fs::exists(final_checkpoint(out, cell.task))) {
+    // A clone holds no datasets, and --report collects none of its own accord.
+    for (const DatasetRef& d : layout_.datasets_of(cell)) collect(d);
     progress_.add_planned_work(train_cost(cell.task));
     train_into(cell, out, stage, cell_threads());  // as many threads as the cell had: the same arithmetic
   }

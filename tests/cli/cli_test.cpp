@@ -703,9 +703,10 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   EXPECT_TRUE(fs::exists(by_hand + "/runs/pick_place_L_E/eval/epoch_2/summary.json"));
 
   // A clone of the study holds what .gitignore lets into results/: no data,
-  // checkpoints or exported policy. Rerun there, it trains no cell again (their
-  // evaluations are done) and derives the best policy anew, which the same
-  // seed makes the very weights the study exported.
+  // checkpoints or exported policy. Asked for its report there, it trains no
+  // cell again (their evaluations are done) and derives the best policy anew,
+  // collecting the data its retraining needs, and the same seed makes the very
+  // weights the study exported.
   std::string best;
   for (const json& cell : study.at("cells")) {
     if (!cell.at("policy").is_null()) best = cell.at("policy").get<std::string>();
@@ -719,7 +720,7 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   }
   const fs::path eval_summary = clone + "/runs/pick_place_C/eval/epoch_2/summary.json";
   const auto evaluated_at = fs::last_write_time(eval_summary);
-  r = lookat("study --config smoke --out " + clone);
+  r = lookat("study --config smoke --out " + clone + " --report");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(clone + "/runs/pick_place_C/checkpoints"));
   EXPECT_FALSE(fs::exists(clone + "/runs/pick_place_L_E/checkpoints"));
