@@ -3,7 +3,7 @@
 checks rollout by rollout that lookat eval gets the same outcome and steps.
 
     PYTHONPATH=build/python python3 examples/python/evaluate_shipped.py \
-        results/cpu/policies/pick_place_L_E --episodes 50 --lookat build/lookat
+        results/cpu/policies/pick_place_E_E --episodes 50 --lookat build/lookat
 """
 import argparse
 import csv

@@ -15,12 +15,7 @@ ROOT = pathlib.Path(sys.argv[1])
 
 # Quoted on purpose though no committed summary holds them, each with where it comes from. A quote
 # listed here that the README no longer has fails the test, so the list cannot go stale.
-NOT_IN_RESULTS = {
-    # docs/study.md, "Selection on the test seeds": the old shipped policies re-evaluated on 80
-    # seeds nobody had chosen; those rollouts were not committed. The rerun's test seeds replace them.
-    (0.54, 0.43, 0.64): "the old shipped pick_place policy on 80 other seeds",
-    (0.83, 0.73, 0.89): "the old shipped microwave policy on 80 other seeds",
-}
+NOT_IN_RESULTS = {}
 
 QUOTE = re.compile(r"([+−-]?\d+\.\d\d)\**\s*\[([+−-]?\d+\.\d\d), ([+−-]?\d+\.\d\d)\]")
 REPORT_LINK = re.compile(r"results/([\w-]+)/REPORT\.md")

@@ -15,8 +15,10 @@ image_feature_dim: 64
 crop_ratio: 1
 num_train_timesteps: 100
 clip_sample: true
+head: diffusion
 inference: ddim
 ddim_steps: 10
+flow_steps: 4
 batch_size: 64
 lr: 0.001
 weight_decay: 9.9999999999999995e-07
@@ -29,3 +31,4 @@ ema_max_decay: 0.99990000000000001
 seed: 0
 device: cpu
 threads: 1
+precision: fp32
