@@ -36,9 +36,17 @@ StudyRunner::StudyRunner(const StudyOptions& o, const std::function<void(const S
 
 StudyProgress::Totals StudyRunner::totals() const {
   StudyProgress::Totals t;
-  t.stages = static_cast<int>(layout_.datasets().size() + 2 * c_.tasks.size());  // collects; freq and export per task
-  for (const DatasetRef& d : layout_.datasets()) t.work += collect_cost(d.task);
-  for (const Cell& c : layout_.cells()) {
+  // One cell by hand (--cell) does its datasets, its task's spectra and the
+  // cell, and its progress and ETA are of that work, not of the whole study.
+  const bool one_cell =
+      o_.part == StudyPart::cell && o_.cell >= 0 && static_cast<size_t>(o_.cell) < layout_.cells().size();
+  const std::vector<Cell> cells =
+      one_cell ? std::vector<Cell>{layout_.cells()[static_cast<size_t>(o_.cell)]} : layout_.cells();
+  const std::vector<DatasetRef> datasets = one_cell ? layout_.datasets_of(cells.front()) : layout_.datasets();
+  // collects; the spectra per task, and the whole study's export per task
+  t.stages = static_cast<int>(datasets.size() + (one_cell ? 1 : 2 * c_.tasks.size()));
+  for (const DatasetRef& d : datasets) t.work += collect_cost(d.task);
+  for (const Cell& c : cells) {
     const size_t curve = c_.eval_epochs(c.task).size();
     const int after = evaluations_after_curve(c);
     t.stages += static_cast<int>(1 + curve) + after;

@@ -701,6 +701,10 @@ TEST(CliStudy, SmokeStudyRunsThenRecomputesNothing) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(slurp(by_hand + "/runs/pick_place_L_E/config.yaml").find("\nthreads: 1\n"), std::string::npos);
   EXPECT_TRUE(fs::exists(by_hand + "/runs/pick_place_L_E/eval/epoch_2/summary.json"));
+  // Its progress and ETA are of the cell's work, not of the whole study's: it ends at 100 %.
+  const size_t last_percent = r.err.rfind(" %");
+  ASSERT_TRUE(last_percent != std::string::npos && last_percent >= 5) << r.err;
+  EXPECT_EQ(r.err.substr(last_percent - 5, 7), "100.0 %") << r.err;
 
   // A clone of the study holds what .gitignore lets into results/: no data,
   // checkpoints or exported policy. Asked for its report there, it trains no
