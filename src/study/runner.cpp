@@ -34,15 +34,20 @@ StudyRunner::StudyRunner(const StudyOptions& o, const std::function<void(const S
       cost_(c_, policy_),
       progress_(o.out / "timings.json", layout_.lock("timings"), on_event, [this] { return totals(); }) {}
 
+StudyRunner::PartWork StudyRunner::part_work() const {
+  // An out-of-range --cell is refused by prepare(); until then it counts as the whole study.
+  if (o_.part == StudyPart::cell && o_.cell >= 0 && static_cast<size_t>(o_.cell) < layout_.cells().size()) {
+    const Cell& c = layout_.cells()[static_cast<size_t>(o_.cell)];
+    return {{c}, layout_.datasets_of(c), true};
+  }
+  return {layout_.cells(), layout_.datasets(), false};
+}
+
 StudyProgress::Totals StudyRunner::totals() const {
   StudyProgress::Totals t;
   // One cell by hand (--cell) does its datasets, its task's spectra and the
   // cell, and its progress and ETA are of that work, not of the whole study.
-  const bool one_cell =
-      o_.part == StudyPart::cell && o_.cell >= 0 && static_cast<size_t>(o_.cell) < layout_.cells().size();
-  const std::vector<Cell> cells =
-      one_cell ? std::vector<Cell>{layout_.cells()[static_cast<size_t>(o_.cell)]} : layout_.cells();
-  const std::vector<DatasetRef> datasets = one_cell ? layout_.datasets_of(cells.front()) : layout_.datasets();
+  const auto [cells, datasets, one_cell] = part_work();
   // collects; the spectra per task, and the whole study's export per task
   t.stages = static_cast<int>(datasets.size() + (one_cell ? 1 : 2 * c_.tasks.size()));
   for (const DatasetRef& d : datasets) t.work += collect_cost(d.task);
@@ -327,11 +332,10 @@ StudyResult StudyRunner::run() {
         run_all();
         break;
       case StudyPart::cell: {
-        const Cell& c = layout_.cells().at(static_cast<size_t>(o_.cell));
-        for (const DatasetRef& d : layout_.datasets_of(c)) collect(d);
-        frequency(c.task);
-        const int threads = part_threads();
-        cell(c, threads);
+        const PartWork work = part_work();
+        for (const DatasetRef& d : work.datasets) collect(d);
+        frequency(work.cells.front().task);
+        cell(work.cells.front(), part_threads());
         break;
       }
       case StudyPart::report:

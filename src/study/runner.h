@@ -37,6 +37,14 @@ class StudyRunner {
   // runner.cpp
   void prepare();
   void run_all();
+  /// The work of one part run: the cell of --cell with its datasets, or every
+  /// cell and dataset of the study. Progress counts it and run() does it.
+  struct PartWork {
+    std::vector<Cell> cells;
+    std::vector<DatasetRef> datasets;
+    bool one_cell = false;
+  };
+  PartWork part_work() const;
   StudyProgress::Totals totals() const;
   /// Holds the stage's lock (study/stage_lock.h) while the returned object
   /// lives: what another runner finished meanwhile is then found on disk and
