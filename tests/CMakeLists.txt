@@ -55,7 +55,7 @@ lookat_test(test_teleop SOURCES teleop/teleop_test.cpp LIBS lookat_teleop lookat
 lookat_test(test_study SOURCES study/config_test.cpp study/stage_lock_test.cpp study/runner_parts_test.cpp
             LIBS lookat_study lookat_policy_config)
 # The CLI tests drive whole collections, trainings and studies of the real binary.
-lookat_test(test_cli SOURCES cli/cli_test.cpp LIBS lookat_cli_lib stb TIMEOUT 900)
+lookat_test(test_cli SOURCES cli/cli_test.cpp cli/progress_test.cpp LIBS lookat_cli_lib stb TIMEOUT 900)
 add_dependencies(test_cli lookat)
 # The CLI tests drive the real binary.
 target_compile_definitions(test_cli PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>")

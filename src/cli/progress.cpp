@@ -2,10 +2,36 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 namespace lookat::cli {
+
+RecentRate::RecentRate(double min_window_s) : min_window_s_(min_window_s), samples_{{0.0, 0.0}} {}
+
+double RecentRate::window(double t_s) const { return std::max(min_window_s_, t_s / 4); }
+
+void RecentRate::add(double t_s, double net) {
+  const auto& [t_last, net_last] = samples_.back();
+  if (net == net_last || t_s - t_last < 1.0) return;
+  samples_.emplace_back(t_s, net);
+  // The window's start only moves forward (t - max(w, t/4) never falls), so
+  // samples before the latest one at or before it are never needed again.
+  const double start = t_s - window(t_s);
+  while (samples_.size() > 1 && samples_[1].first <= start) samples_.pop_front();
+}
+
+double RecentRate::rate(double t_s, double net) const {
+  const double start = t_s - window(t_s);
+  auto reference = samples_.front();
+  for (const auto& sample : samples_) {
+    if (sample.first > start) break;
+    reference = sample;
+  }
+  const double span = t_s - reference.first;
+  return span >= 1.0 ? (net - reference.second) / span : NAN;
+}
 
 std::string format_duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
@@ -30,19 +56,24 @@ Progress::Progress(std::string what, long total, long already, bool percent)
 
 void Progress::update(long done, const std::string& note) {
   const auto now = std::chrono::steady_clock::now();
+  recent_.add(std::chrono::duration<double>(now - start_).count(), done - already_);
   const auto interval = terminal_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000);
   if (now - last_draw_ < interval) return;
   last_draw_ = now;
   draw(done, note, false);
 }
 
-void Progress::finish(long done, const std::string& note) { draw(done, note, true); }
+void Progress::finish(long done, const std::string& note) {
+  recent_.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(), done - already_);
+  draw(done, note, true);
+}
 
 void Progress::draw(long done, const std::string& note, bool final) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   // A rate from less than a second of work says nothing yet (the first draw
-  // comes at the first update): "?" until then.
-  const double rate = elapsed >= 1.0 || (final && elapsed > 0) ? (done - already_) / elapsed : NAN;
+  // comes at the first update): "?" until then. A finished job reports its
+  // mean rate, a running one its recent rate (RecentRate).
+  const double rate = final ? (elapsed > 0 ? (done - already_) / elapsed : NAN) : recent_.rate(elapsed, done - already_);
   const double eta = rate > 0 ? (total_ - done) / rate : NAN;
   constexpr int kWidth = 24;
   const int filled = total_ > 0 ? static_cast<int>(kWidth * std::min(1.0, static_cast<double>(done) / total_)) : 0;

@@ -4,9 +4,31 @@
 #pragma once
 
 #include <chrono>
+#include <deque>
 #include <string>
+#include <utility>
 
 namespace lookat::cli {
+
+/// The rate of a job's recent work: what it did over the last quarter of its
+/// running time (at least min_window_s), so that its ETA forgets a slow start
+/// (a stage run beside a build, a cold cache) within a fraction of the run
+/// instead of carrying it to the end, as the rate since the start does.
+class RecentRate {
+ public:
+  explicit RecentRate(double min_window_s = 600);
+  /// \param t_s seconds since the job started; \param net work done in this run by then
+  void add(double t_s, double net);
+  /// Work per second over the window that ends at t_s; NaN over less than a second.
+  double rate(double t_s, double net) const;
+
+ private:
+  double window(double t_s) const;
+  double min_window_s_;
+  // (t, net) where the work changed, at most one a second, oldest first; the
+  // front is the latest sample at or before the window's start (the job's start at first).
+  std::deque<std::pair<double, double>> samples_;
+};
 
 class Progress {
  public:
@@ -26,6 +48,7 @@ class Progress {
   bool percent_;
   bool terminal_;
   std::chrono::steady_clock::time_point start_, last_draw_;
+  RecentRate recent_;
 };
 
 /// "1:05", "12:00:03"
