@@ -142,6 +142,14 @@ nlohmann::json value_or_null(bool present, const T& value) {
   return present ? nlohmann::json(value) : nlohmann::json();
 }
 
+// Wilson's interval of the successes within the paper's episode limit, for
+// comparing with the paper's figures; null where the evaluation has no such count.
+nlohmann::json within_paper_limit_ci95(const EvalPoint& e) {
+  if (!std::isfinite(e.success_paper_limit) || e.episodes <= 0) return nlohmann::json();
+  const auto [low, high] = wilson_interval(static_cast<int>(std::lround(e.success_paper_limit * e.episodes)), e.episodes);
+  return {low, high};
+}
+
 // What each range of seeds did, for the report's Seeds section.
 std::string seeds_text(const StudySeeds& s) {
   const auto range = [](std::int64_t first, int n) {
@@ -387,6 +395,7 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                        {"success_ci95", {e.ci_low, e.ci_high}},
                        {"success_rate_within_paper_limit",
                         value_or_null(std::isfinite(e.success_paper_limit), e.success_paper_limit)},
+                       {"success_within_paper_limit_ci95", within_paper_limit_ci95(e)},
                        {"duration_mean_steps", value_or_null(has_duration(e), e.duration_mean)},
                        {"visible_fraction", value_or_null(std::isfinite(e.target_in_view), e.target_in_view)},
                        {"viewpoint_ablation", held},

@@ -157,6 +157,7 @@ const CellResult* best_cell(const TaskResult& task);
 /// "cells": [{"task", "space", "obs", "epochs", "chosen_epoch", "validation":
 /// null or {"episodes", "success_rate", "success_ci95"}, and on the test seeds
 /// "episodes", "success_rate", "success_ci95", "success_rate_within_paper_limit",
+/// "success_within_paper_limit_ci95" (Wilson; null without the count),
 /// "duration_mean_steps", "viewpoint_ablation": [{"hold_after_s",
 /// "success_rate"}], "policy", "policy_evaluation": null or {"episodes",
 /// "success_rate", "success_ci95"}, "ablations": {name: {"episodes",

@@ -319,6 +319,9 @@ TEST(Report, ViewpointAblationAndTheStudySummary) {
   EXPECT_EQ(le.at("obs"), "image");
   EXPECT_EQ(le.at("episodes"), 50);
   EXPECT_DOUBLE_EQ(le.at("success_ci95")[0].get<double>(), 0.6);
+  // 35 of 50 within the paper's limit: Wilson's 95 % interval, worked by hand.
+  EXPECT_NEAR(le.at("success_within_paper_limit_ci95")[0].get<double>(), 0.5625, 1e-3);
+  EXPECT_NEAR(le.at("success_within_paper_limit_ci95")[1].get<double>(), 0.8090, 1e-3);
   EXPECT_EQ(le.at("viewpoint_ablation").size(), 2u);
   EXPECT_DOUBLE_EQ(le.at("viewpoint_ablation")[1].at("hold_after_s").get<double>(), 1.1);
   EXPECT_DOUBLE_EQ(le.at("viewpoint_ablation")[1].at("success_rate").get<double>(), 0.5);
