@@ -709,8 +709,15 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
         dim.push_back(c.dim);
       }
     }
-    md << "\nSpearman's ρ of success with HFC: " << fixed(spearman(success, hfc), 2)
-       << "; with dimension: " << fixed(spearman(success, dim), 2) << " (n = " << success.size() << ").\n\n";
+    // With its interval: over a handful of spaces a bare ρ reads as a trend.
+    const auto rho_text = [&](const std::vector<double>& x) {
+      const double rho = spearman(success, x);
+      if (!std::isfinite(rho)) return std::string("n/a");
+      const auto [low, high] = spearman_interval(rho, static_cast<int>(success.size()));
+      return signed_interval(rho, low, high);
+    };
+    md << "\nSpearman's ρ of success with HFC: " << rho_text(hfc) << "; with dimension: " << rho_text(dim)
+       << " (n = " << success.size() << ", Fisher z).\n\n";
   }
   bool any_video = false;
   for (const TaskResult& t : report.tasks) {

@@ -329,6 +329,26 @@ TEST(Report, ViewpointAblationAndTheStudySummary) {
   EXPECT_TRUE(summary.at("cells")[1].at("policy").is_null());
 }
 
+// The frequency section's correlations come with their interval, as the claims table's do.
+TEST(Report, FrequencySectionGivesEachCorrelationWithItsInterval) {
+  const TempDir dir;
+  StudyReport r;
+  r.title = "study";
+  TaskResult pp{"pick_place", 40, 100, "", {}};
+  // Success ranks 4 3 2 1 against HFC (and dimension) ranks 1 3 2 4: ρ = 1 − 6 · 18 / (4 · 15) = −0.80;
+  // Fisher's z with Bonett and Wright's error over n = 4 gives [−0.998, 0.819].
+  pp.cells = {cell_of("L_E", 10, 1.0, {at_epoch(40, 0.9)}), cell_of("E_E", 12, 1.2, {at_epoch(40, 0.7)}),
+              cell_of("E_Q", 11, 1.1, {at_epoch(40, 0.5)}), cell_of("C", 13, 1.3, {at_epoch(40, 0.2)})};
+  r.tasks = {pp};
+  write_report(dir.path(), r);
+  std::ifstream in(dir / "REPORT.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("Spearman's ρ of success with HFC: -0.80 [-1.00, 0.82]; with dimension: -0.80 [-1.00, 0.82] "
+                    "(n = 4, Fisher z)."),
+            std::string::npos)
+      << md;
+}
+
 // With validation seeds each cell reports its chosen checkpoint's test
 // rollouts, and the best space is the best on validation, whatever the test
 // says; the report and summary.json say which seeds did what.
