@@ -4,10 +4,10 @@
 # 340 000), with the validation curve every 4 000 steps. Does the gap to the
 # paper's 0.92 / 0.84 / 0.00 close with data and steps? The same policy
 # settings as the cpu study, so its pick_place cells are the 100-demonstration,
-# 12 000-step point of the same curve. Not run yet. Estimated: about 16
-# hours on 2 AVX2 cores (bench policy: 0.62 s a one-thread step); about 5 on
-# the AVX-512 EPYC of the cpu rerun, whose pick_place cells took 0.19 s a
-# step, two at once on one thread each.
+# 12 000-step point of the same curve. Run: results/pick_place-282 (about
+# 4.5 hours on a 2-core AVX-512 AMD EPYC, two cells at once on one thread
+# each; expect about 16 on 2 AVX2 cores, where bench policy gives 0.62 s a
+# one-thread step).
 tasks: [pick_place]
 spaces: [L_E, E_E, C]
 demos: 282

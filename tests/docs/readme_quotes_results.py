@@ -15,7 +15,18 @@ ROOT = pathlib.Path(sys.argv[1])
 
 # Quoted on purpose though no committed summary holds them, each with where it comes from. A quote
 # listed here that the README no longer has fails the test, so the list cannot go stale.
-NOT_IN_RESULTS = {}
+_WITHIN_500 = ("Wilson's interval of the successes within 500 steps, results/pick_place-282/summary.json's "
+               "success_rate_within_paper_limit of 50 rollouts (the frozen binary predates the summary's own interval)")
+_COMPARE = ("lookat compare results/pick_place-282/runs/pick_place_{0}/eval/epoch_{1} "
+            "results/cpu/runs/pick_place_{0}/eval/epoch_12")
+NOT_IN_RESULTS = {
+    (0.52, 0.39, 0.65): _WITHIN_500 + ", L_E (26 of 50)",
+    (0.68, 0.54, 0.79): _WITHIN_500 + ", E_E (34 of 50)",
+    (0.36, 0.24, 0.50): _WITHIN_500 + ", C (18 of 50)",
+    (0.14, -0.01, 0.29): _COMPARE.format("L_E", 28),
+    (0.24, 0.12, 0.37): _COMPARE.format("E_E", 32),
+    (0.46, 0.28, 0.59): _COMPARE.format("C", 36),
+}
 
 QUOTE = re.compile(r"([+−-]?\d+\.\d\d)\**\s*\[([+−-]?\d+\.\d\d), ([+−-]?\d+\.\d\d)\]")
 REPORT_LINK = re.compile(r"results/([\w-]+)/REPORT\.md")
