@@ -146,14 +146,13 @@ std::vector<Claim> test_claims(const TaskResult& t) {
     dim.push_back(c->dim);
   }
   const auto correlation = [&](const std::vector<double>& x, const std::string& what, const std::string& of) {
-    const double rho = spearman(success, x);
-    if (!std::isfinite(rho)) return;
-    const auto [low, high] = spearman_interval(rho, static_cast<int>(success.size()));
-    Claim c{t.task, what, "ρ(success, " + of + ")",
-            "Spearman over " + std::to_string(success.size()) + " spaces (Fisher z)", {-rho, -high, -low, static_cast<int>(success.size())}};
-    c.shown = rho;
-    c.shown_low = low;
-    c.shown_high = high;
+    const RankCorrelation r = spearman_with_interval(success, x);
+    if (!std::isfinite(r.rho)) return;
+    Claim c{t.task, what, "ρ(success, " + of + ")", "Spearman over " + std::to_string(r.n) + " spaces (Fisher z)",
+            {-r.rho, -r.high, -r.low, r.n}};
+    c.shown = r.rho;
+    c.shown_low = r.low;
+    c.shown_high = r.high;
     c.verdict = verdict_of(c.difference);
     out.push_back(c);
   };

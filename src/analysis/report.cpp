@@ -498,6 +498,14 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
   return sab / std::sqrt(saa * sbb);
 }
 
+RankCorrelation spearman_with_interval(const std::vector<double>& a, const std::vector<double>& b) {
+  RankCorrelation r;
+  r.n = static_cast<int>(a.size());
+  r.rho = spearman(a, b);
+  if (std::isfinite(r.rho)) std::tie(r.low, r.high) = spearman_interval(r.rho, r.n);
+  return r;
+}
+
 std::string table_one_text(const StudyReport& report) {
   std::ostringstream s;
   const bool held = any_held(report), in_view = any_in_view(report), cameras = any_fixed_camera(report);
@@ -711,10 +719,8 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     }
     // With its interval: over a handful of spaces a bare ρ reads as a trend.
     const auto rho_text = [&](const std::vector<double>& x) {
-      const double rho = spearman(success, x);
-      if (!std::isfinite(rho)) return std::string("n/a");
-      const auto [low, high] = spearman_interval(rho, static_cast<int>(success.size()));
-      return signed_interval(rho, low, high);
+      const RankCorrelation r = spearman_with_interval(success, x);
+      return std::isfinite(r.rho) ? signed_interval(r.rho, r.low, r.high) : std::string("n/a");
     };
     md << "\nSpearman's ρ of success with HFC: " << rho_text(hfc) << "; with dimension: " << rho_text(dim)
        << " (n = " << success.size() << ", Fisher z).\n\n";
