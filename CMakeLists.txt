@@ -173,14 +173,14 @@ add_library(lookat_study src/study/config.cpp src/study/child_process.cpp src/st
   src/study/stages.cpp src/study/export.cpp src/study/gather.cpp src/study/slurm.cpp src/study/binary.cpp
   ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_study PUBLIC lookat_policy_config PRIVATE lookat_analysis lookat_ablation lookat_expert lookat_data
+target_link_libraries(lookat_study PUBLIC lookat_policy_config lookat_spaces PRIVATE lookat_analysis lookat_ablation lookat_expert lookat_data
   lookat_sim lookat_spaces lookat_observation yaml-cpp nlohmann_json::nlohmann_json)
 
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
   src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_env.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_compare.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_view.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
-  src/cli/interrupt.cpp)
+  src/cli/interrupt.cpp src/cli/app.cpp)
 target_include_directories(lookat_cli_lib PUBLIC src)
 target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study lookat_teleop lookat_view
   nlohmann_json::nlohmann_json

@@ -5,13 +5,30 @@
 # AddressSanitizer and UndefinedBehaviorSanitizer (LOOKAT_SANITIZE_TESTS=0 skips
 # that), then fuzz the IK JSON-lines reader and the config loaders for
 # LOOKAT_FUZZ_SECONDS each (default 60; 0 skips).
+#
+# --fast: only the fast tier (ctest -L fast: every module's unit tests, no
+# study, no browser), within a couple of minutes; for between edits.
+# Either way it ends with the ten slowest tests of the run.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+tier=()
+case "${1:-}" in
+  --fast) tier=(-L fast) ;;
+  "") ;;
+  *) echo "usage: scripts/test.sh [--fast]" >&2; exit 2 ;;
+esac
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh"
 cd "${LOOKAT_BUILD_DIR:-$root/build}"
 # Tests run one per core at a time, and each uses one thread.
-ctest --output-on-failure --timeout 900 -j "${LOOKAT_JOBS:-$(nproc)}"
+log="$(mktemp)"
+trap 'rm -f "$log"' EXIT
+status=0
+ctest "${tier[@]}" --output-on-failure --timeout 900 -j "${LOOKAT_JOBS:-$(nproc)}" | tee "$log" || status=$?
+echo "The ten slowest tests of this run (seconds):"
+sed -nE 's/^ *[0-9]+\/[0-9]+ Test +#[0-9]+: ([^ ]+) .* ([0-9]+\.[0-9]+) sec$/\2 \1/p' "$log" | sort -rn | head -10
+[ "$status" = 0 ] || exit "$status"
+[ ${#tier[@]} = 0 ] || exit 0
 
 # The study through a real (private, one-node) Slurm: in CI, or when asked.
 if [ -n "${CI:-}" ] || [ "${LOOKAT_SLURM_TESTS:-0}" = 1 ]; then

@@ -31,6 +31,8 @@ void add_teleop_command(CLI::App& app, Action& action);
 void add_view_command(CLI::App& app, Action& action);
 void add_browse_command(CLI::App& app, Action& action);
 void add_study_commands(CLI::App& app, Action& action);  ///< study, demo
+/// \brief Every subcommand above, and `bench` with its own, on the program's app.
+void add_all_commands(CLI::App& app, Action& action);
 
 /// \brief Names for a help text: "a|b|c".
 std::string choices(const std::vector<std::string>& names);

@@ -17,27 +17,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", LOOKAT_VERSION);
   app.require_subcommand(1, 1);
   Action action;
-  add_spaces_command(app, action);
-  add_fk_command(app, action);
-  add_ik_command(app, action);
-  add_data_commands(app, action);
-  add_train_command(app, action);
-  add_eval_command(app, action);
-  add_compare_command(app, action);
-  add_export_command(app, action);
-  add_freq_command(app, action);
-  add_visibility_command(app, action);
-  add_teleop_command(app, action);
-  add_view_command(app, action);
-  add_browse_command(app, action);
-  add_study_commands(app, action);
-  add_mjcf_command(app, action);
-  auto* bench = app.add_subcommand("bench", "Benchmarks (JSON with --json); run them on a quiet machine");
-  bench->require_subcommand(1, 1);
-  add_bench_ik_command(*bench, action);
-  add_bench_sim_command(*bench, action);
-  add_bench_env_command(*bench, action);
-  add_bench_policy_command(*bench, action);
+  add_all_commands(app, action);
   // Name an unknown command instead of CLI11's "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-' && app.get_subcommands([&](CLI::App* sub) { return sub->get_name() == argv[1]; }).empty()) {
     std::string names;
