@@ -8,10 +8,11 @@
 namespace lookat::analysis {
 namespace {
 
-// A task's cell of a space through the moving camera (the paper's cells).
+// A task's cell of a space through the moving camera, its rotations in each
+// arm's mount frame (the paper's cells).
 const CellResult* cell_in(const TaskResult& t, const std::string& space) {
   for (const CellResult& c : t.cells) {
-    if (c.space == space && c.camera == robot::mjcf::kEgoCamera) return &c;
+    if (c.space == space && c.camera == robot::mjcf::kEgoCamera && c.rotation_frame == spaces::kDefaultRotationFrameName) return &c;
   }
   return nullptr;
 }

@@ -55,7 +55,7 @@ double high_frequency_content(const Eigen::VectorXd& spectrum) {
 }
 
 FrequencyAnalysis analyse_dataset(const fs::path& dataset, const std::vector<std::string>& space_names,
-                                  const robot::RobotModel& model) {
+                                  const robot::RobotModel& model, spaces::RotationFrame frame) {
   const data::DatasetReader reader(dataset);
   reader.check_finite();
   FrequencyAnalysis analysis;
@@ -73,8 +73,8 @@ FrequencyAnalysis analyse_dataset(const fs::path& dataset, const std::vector<std
     long row = 0;
     for (const data::Episode& e : episodes) {
       for (int t = 0; t < e.length(); ++t, ++row) {
-        states.row(row) = spaces::encode(space, model, e.qpos[t]).transpose();
-        actions.row(row) = spaces::encode(space, model, e.actions[t]).transpose();
+        states.row(row) = spaces::encode(space, model, e.qpos[t], frame).transpose();
+        actions.row(row) = spaces::encode(space, model, e.actions[t], frame).transpose();
       }
     }
     // The policy normalises states and actions separately (policy::train).

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "robot/robot_model.h"
+#include "spaces/spaces.h"
 
 namespace lookat::analysis {
 
@@ -36,9 +37,10 @@ struct FrequencyAnalysis {
 /// \brief Encodes every demonstration's robot state and action into each named
 /// space, normalises each column to [-1, 1] as the policy sees it, concatenates
 /// the demonstrations in time and takes log_spectrum of the state and action
-/// columns together.
+/// columns together. The rotations are in `frame`.
 FrequencyAnalysis analyse_dataset(const std::filesystem::path& dataset, const std::vector<std::string>& spaces,
-                                  const robot::RobotModel& model);
+                                  const robot::RobotModel& model,
+                                  spaces::RotationFrame frame = spaces::kDefaultRotationFrame);
 
 /// The files write_frequency_outputs writes into its folder.
 struct FrequencyFiles {

@@ -26,14 +26,16 @@ constexpr const char* kColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", 
 std::string number(double v) { return std::isfinite(v) ? fixed(v, 2) : "-"; }
 
 std::string cell_id(const std::string& task, const CellResult& c) {
-  std::string id = task + "_" + c.space + (c.camera == robot::mjcf::kEgoCamera ? "" : "_" + c.camera);
+  std::string id = task + "_" + c.space + (c.rotation_frame == spaces::kDefaultRotationFrameName ? "" : "_" + c.rotation_frame) +
+                   (c.camera == robot::mjcf::kEgoCamera ? "" : "_" + c.camera);
   std::replace(id.begin(), id.end(), ':', '_');
   return id;
 }
 
 // "L_E", "M_E @wrist": a cell within its task.
 std::string space_label(const CellResult& c) {
-  return c.space + (c.camera == robot::mjcf::kEgoCamera ? "" : " @" + c.camera);
+  return c.space + (c.rotation_frame == spaces::kDefaultRotationFrameName ? "" : " " + c.rotation_frame) +
+         (c.camera == robot::mjcf::kEgoCamera ? "" : " @" + c.camera);
 }
 
 // "pick_place L_E": as the study's progress names its stages.

@@ -109,11 +109,17 @@ bool any_fixed_camera(const StudyReport& report) {
   return false;
 }
 
-// A cell's name in the report's lists and plots: its space, and where a study
-// compares cameras, the camera too ("M_E (wrist)"), as one space may then
-// have several cells.
+// Its space, and its rotation frame where it is not the default ("E_E world"):
+// one space may have a cell in each frame.
+std::string space_in_frame(const CellResult& c) {
+  return c.rotation_frame == spaces::kDefaultRotationFrameName ? c.space : c.space + " " + c.rotation_frame;
+}
+
+// A cell's name in the report's lists and plots: its space (in its frame), and
+// where a study compares cameras, the camera too ("M_E (wrist)"), as one space
+// may then have several cells.
 std::string cell_label(const CellResult& c, bool cameras) {
-  return cameras ? c.space + " (" + c.camera + ")" : c.space;
+  return cameras ? space_in_frame(c) + " (" + c.camera + ")" : space_in_frame(c);
 }
 
 // Whether any Table I row has the "target in view" measure (older evaluations do not).
@@ -404,6 +410,8 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
                        {"policy_evaluation", c.policy_eval ? success_json(*c.policy_eval) : nlohmann::ordered_json()},
                        {"training_runs", training_runs_json(c)},
                        {"over_training_seeds", spread_json(c)}});
+      // Only where it is not the default, so that studies before the setting keep their summaries.
+      if (c.rotation_frame != spaces::kDefaultRotationFrameName) cells.back()["rotation_frame"] = c.rotation_frame;
     }
   }
   const StudySeeds& seeds = report.seeds;
@@ -516,7 +524,7 @@ std::string table_one_text(const StudyReport& report) {
     << std::setw(8) << "<=500" << (held ? "Held 0/T    " : "") << (in_view ? "In view " : "") << "Paper\n";
   for (const TaskResult& t : report.tasks) {
     for (const auto& [c, e] : table_one_rows(t)) {
-      s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << c.space;
+      s << std::left << std::setw(22) << (t.task + " (" + std::to_string(t.epochs) + ")") << std::setw(7) << space_in_frame(c);
       if (cameras) s << std::setw(17) << c.camera;
       if (validated) s << std::setw(14) << chosen_text(c);
       s << std::right << std::setw(10) << (has_duration(e) ? fixed(e.duration_mean, 1) : "-") << std::setw(8)
@@ -581,7 +589,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   for (const TaskResult& t : report.tasks) {
     const Best b = best_of(t);
     for (const auto& [c, e] : table_one_rows(t)) {
-      md << "| " << t.task << " (" << t.epochs << ") | " << c.space << " | " << (cameras ? c.camera + " | " : "")
+      md << "| " << t.task << " (" << t.epochs << ") | " << space_in_frame(c) << " | " << (cameras ? c.camera + " | " : "")
          << (validated ? chosen_text(c) + " | " : "")
          << (has_duration(e) ? bold_if(e.duration_mean == b.mean, fixed(e.duration_mean, 1)) : "-") << " | "
          << (has_duration(e) ? bold_if(e.duration_std == b.std, fixed(e.duration_std, 1)) : "-") << " | "
@@ -704,12 +712,12 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     const std::string spectra_camera = t.cells.empty() ? std::string(robot::mjcf::kEgoCamera) : t.cells.front().camera;
     std::set<std::string> listed;
     for (const CellResult& c : t.cells) {
-      if (!listed.insert(c.space).second) continue;
+      if (!listed.insert(space_in_frame(c)).second) continue;
       const auto same_camera = std::find_if(t.cells.begin(), t.cells.end(), [&](const CellResult& o) {
-        return o.space == c.space && o.camera == spectra_camera;
+        return o.space == c.space && o.rotation_frame == c.rotation_frame && o.camera == spectra_camera;
       });
       const EvalPoint* last = same_camera == t.cells.end() ? nullptr : final_eval(t, *same_camera);
-      md << "| " << c.space << " | " << c.dim << " | " << fixed(c.hfc, 4) << " | "
+      md << "| " << space_in_frame(c) << " | " << c.dim << " | " << fixed(c.hfc, 4) << " | "
          << (last ? fixed(last->success, 2) : "-") << " |\n";
       if (last) {
         success.push_back(last->success);

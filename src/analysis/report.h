@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "robot/mjcf.h"
+#include "spaces/spaces.h"
 
 namespace lookat::analysis {
 
@@ -90,6 +91,7 @@ struct CellResult {
   /// (retrained without reproducing it); empty: it is the cell's run.
   std::optional<EvalPoint> policy_eval;
   std::string camera{robot::mjcf::kEgoCamera};  ///< where its images come from (a sim::view_name())
+  std::string rotation_frame{spaces::kDefaultRotationFrameName};  ///< the frame of its space's rotations
 };
 
 struct TaskResult {

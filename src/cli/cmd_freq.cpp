@@ -60,17 +60,21 @@ void add_freq_command(CLI::App& app, Action& action) {
   auto space_list = std::make_shared<std::string>("all");
   auto out = std::make_shared<std::string>();
   auto force = std::make_shared<bool>(false);
+  auto frame = std::make_shared<std::string>(spaces::rotation_frame_name(spaces::kDefaultRotationFrame));
   cmd->add_option("dataset", *data, "dataset from lookat collect")->required();
+  cmd->add_option("--rotation-frame", *frame, "the frame of the spaces' rotations: arm_mount or world")
+      ->capture_default_str();
   cmd->add_option("--spaces", *space_list, "'all' or a comma-separated list, e.g. L_E,E_E,C")->capture_default_str();
   cmd->add_option("--out", *out, "output folder (default: <dataset>_freq next to the dataset)");
   cmd->add_flag("--force", *force, "replace existing outputs");
-  cmd->callback([&action, data, space_list, out, force] {
+  cmd->callback([&action, data, space_list, out, force, frame] {
     action = [=] {
       const std::vector<std::string> names = parse_space_list(*space_list);
+      const spaces::RotationFrame rotation_frame = spaces::parse_rotation_frame(*frame);
       const std::filesystem::path dataset(*data);
       const std::filesystem::path dir =
           out->empty() ? dataset.parent_path() / (dataset.stem().string() + "_freq") : std::filesystem::path(*out);
-      const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset, names, robot::default_model());
+      const analysis::FrequencyAnalysis a = analysis::analyse_dataset(dataset, names, robot::default_model(), rotation_frame);
       const analysis::FrequencyFiles files = analysis::write_frequency_outputs(a, dir, *force);
       std::cout << a.task << ": " << a.num_demos << " demos, " << a.samples << " samples, "
                 << a.spaces.front().spectrum.size() << " bins\n"

@@ -101,8 +101,13 @@ void add_train_command(CLI::App& app, Action& action) {
   auto out = std::make_shared<std::string>();
   auto space = std::make_shared<std::string>("L_E");
   auto overrides = std::make_shared<std::vector<std::string>>();
+  auto frame = std::make_shared<std::string>(spaces::rotation_frame_name(spaces::kDefaultRotationFrame));
   cmd->add_option("--data", o->data, "dataset from lookat collect")->required();
   cmd->add_option("--space", *space, "state-action space: " + spaces::names_joined())->capture_default_str();
+  cmd->add_option("--rotation-frame", *frame,
+                  "the frame of the space's rotations: arm_mount (each arm's mount frame) or world (the first cpu "
+                  "study's, in which the camera's rotation wraps)")
+      ->capture_default_str();
   cmd->add_option("--preset", *preset, "cpu, paper, tiny or a .yaml file")->capture_default_str();
   cmd->add_option("--epochs", *epochs, "epochs (default: the preset's)");
   cmd->add_option("--out", *out, "run directory (default: runs/<dataset>_<space>_<preset>)");
@@ -112,9 +117,10 @@ void add_train_command(CLI::App& app, Action& action) {
   cmd->add_flag("--resume", o->resume, "continue the run in --out from its latest checkpoint");
   cmd->add_flag("--force", o->force, "replace an existing run directory");
   cmd->add_option("overrides", *overrides, "settings as key=value, e.g. batch_size=32 obs=state");
-  cmd->callback([&action, o, preset, epochs, nproc, out, space, overrides] {
+  cmd->callback([&action, o, preset, epochs, nproc, out, space, overrides, frame] {
     action = [=] {
       o->space = &spaces::by_name(*space);  // a clear error before any work
+      o->rotation_frame = spaces::parse_rotation_frame(*frame);
       o->config = policy::load_config(*preset);
       for (const auto& assignment : *overrides) policy::apply_override(o->config, assignment);
       if (*epochs < 0) throw std::invalid_argument("--epochs must be positive");

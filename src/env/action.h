@@ -23,9 +23,11 @@ struct Move {
 
 /// \brief The move of `action` from c_now over `stride` control steps (at
 /// least 1). With hold_viewpoint, the viewpoint arm keeps c_now's joints and
-/// the action's camera part is ignored (spaces::decode_gripper_arm).
+/// the action's camera part is ignored (spaces::decode_gripper_arm). The
+/// action's rotations are in `frame`.
 Move plan_move(const spaces::Space& space, ik::Solver& solver, const Eigen::VectorXd& action,
-               const robot::Config& c_now, int stride, bool hold_viewpoint = false);
+               const robot::Config& c_now, int stride, bool hold_viewpoint = false,
+               spaces::RotationFrame frame = spaces::kDefaultRotationFrame);
 
 /// \brief Plans the move from the world's command and steps the world through
 /// it. Returns whether the decode converged.

@@ -28,7 +28,7 @@ struct Env::Impl {
     sim::Image image;
     if (observation::uses_image(mode)) image = world.render(o.camera);
     const std::vector<double> visible = observation::uses_visible(mode) ? world.visible_state(o.camera) : std::vector<double>();
-    s.observation = observation::observe(mode, *o.space, world.model(), {q, objects, image.rgb, visible});
+    s.observation = observation::observe(mode, *o.space, world.model(), {q, objects, image.rgb, visible}, o.rotation_frame);
     s.qpos = q;
     s.success = world.success();
     s.steps = world.step_count();
@@ -79,7 +79,8 @@ EnvStep Env::step(const Eigen::VectorXd& action) {
     throw std::invalid_argument("an action of space " + std::string(s.o.space->name) + " has " +
                                 std::to_string(s.o.space->dim) + " numbers, got " + std::to_string(action.size()));
   }
-  const Move m = plan_move(*s.o.space, s.solver, action, s.world.command(), s.o.frame_stride);
+  const Move m = plan_move(*s.o.space, s.solver, action, s.world.command(), s.o.frame_stride, false,
+                           s.o.rotation_frame);
   for (const robot::Config& q : m.commands) {
     s.world.step(q);
     if (s.world.success() || s.world.step_count() >= max_steps()) break;

@@ -24,6 +24,8 @@ struct EnvOptions {
   std::string task = "pick_place";
   const robot::RobotModel* model = nullptr;  ///< required: the robot
   const spaces::Space* space = nullptr;      ///< required: the actions' (and the state's) space
+  /// The frame of the space's rotations (a policy's rotation_frame()).
+  spaces::RotationFrame rotation_frame = spaces::kDefaultRotationFrame;
   observation::ObsMode obs = observation::ObsMode::image;
   sim::View camera = sim::View::ego;  ///< the camera the policy sees through (image and visible modes)
   int image_size = 96;                ///< square images of that camera

@@ -28,12 +28,6 @@ Actor actor_of(policy::Policy& net, const robot::RobotModel& model, const std::v
                const std::string& name) {
   data::require_same_robot(net.robot_model_hash(), model, name + " was trained for",
                            "evaluate it with the robot it was trained for, or train it again on this one");
-  if (net.rotation_frame() != spaces::kRotationFrame && spaces::rotation_frame_matters(net.space(), model)) {
-    throw std::invalid_argument(name + " was trained when the " + std::string(net.space().name) + " space gave its "
-                                "rotations in the " + net.rotation_frame() + " frame; lookat now gives them in each "
-                                "arm's mount frame (" + spaces::kRotationFrame + "), so its actions would turn the arms "
-                                "wrongly: train it again");
-  }
   const std::set<std::uint64_t> evaluated(seeds.begin(), seeds.end());
   for (std::uint64_t seed : net.train_seeds()) {
     if (evaluated.count(seed)) {
@@ -44,6 +38,7 @@ Actor actor_of(policy::Policy& net, const robot::RobotModel& model, const std::v
   Actor a;
   a.task = net.task();
   a.space = &net.space();
+  a.rotation_frame = net.rotation_frame();  // world for runs from before the setting, as they were trained
   a.obs = net.config().obs;
   a.camera = sim::parse_view(net.camera());  // the policy's: ego, or a fixed-camera baseline's
   if (observation::uses_image(a.obs)) {
@@ -165,7 +160,8 @@ std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& 
     const sim::Image image_shown = image_mode ? shown(seen) : sim::Image{};
     const std::span<const std::uint8_t> image =
         image_mode ? std::span<const std::uint8_t>(image_shown.rgb) : std::span<const std::uint8_t>();
-    history.push(observation::observe(mode, space, model, {world.configuration(), objects, image, visible}));
+    history.push(observation::observe(mode, space, model, {world.configuration(), objects, image, visible},
+                                      actor.rotation_frame));
   };
   observe();
   for (int chunk = 0;;) {
@@ -185,7 +181,7 @@ std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& 
     }
     if (commands.empty()) {
       env::Move m = env::plan_move(space, solver, queued.front(), world.command(), clock.stride(),
-                                   expert_viewpoint || rollout.steps >= hold_from);
+                                   expert_viewpoint || rollout.steps >= hold_from, actor.rotation_frame);
       if (expert_viewpoint) drive_viewpoint_arm(m.commands, *state.expert_viewpoint, world, solver);
       queued.pop_front();
       rollout.ik_failures += !m.converged;

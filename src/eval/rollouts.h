@@ -44,6 +44,7 @@ constexpr int kPaperEpisodeLimit = 500;
 struct Actor {
   std::string task;
   const spaces::Space* space = nullptr;  ///< required: its actions' and its state's space
+  spaces::RotationFrame rotation_frame = spaces::kDefaultRotationFrame;  ///< the frame of the space's rotations
   observation::ObsMode obs = observation::ObsMode::image;
   sim::View camera = sim::View::ego;  ///< the camera it sees through (image and visible modes)
   int image_width = 96, image_height = 96;

@@ -22,8 +22,8 @@ void check_camera(ObsMode mode, const spaces::Space& space, const std::string& c
 }
 
 Eigen::VectorXd state_vector(ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
-                             const Frame& frame) {
-  const Eigen::VectorXd robot_state = spaces::encode(space, model, frame.qpos);
+                             const Frame& frame, spaces::RotationFrame rotation_frame) {
+  const Eigen::VectorXd robot_state = spaces::encode(space, model, frame.qpos, rotation_frame);
   std::span<const double> extra;
   if (mode == ObsMode::privileged) extra = frame.object;
   if (uses_visible(mode)) {
@@ -36,9 +36,9 @@ Eigen::VectorXd state_vector(ObsMode mode, const spaces::Space& space, const rob
 }
 
 Observation observe(ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
-                    const Frame& frame) {
+                    const Frame& frame, spaces::RotationFrame rotation_frame) {
   Observation o;
-  o.state = state_vector(mode, space, model, frame);
+  o.state = state_vector(mode, space, model, frame, rotation_frame);
   if (uses_image(mode)) {
     if (frame.rgb.empty()) throw std::invalid_argument("an image observation needs the camera's image");
     o.rgb.assign(frame.rgb.begin(), frame.rgb.end());

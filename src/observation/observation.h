@@ -41,10 +41,10 @@ void check_camera(ObsMode mode, const spaces::Space& space, const std::string& c
 /// the object state in privileged mode, the visible keypoints in visible mode;
 /// throws when visible mode gets none.
 Eigen::VectorXd state_vector(ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
-                             const Frame& frame);
+                             const Frame& frame, spaces::RotationFrame rotation_frame = spaces::kDefaultRotationFrame);
 
 /// \brief The whole observation; throws when image mode gets no image.
 Observation observe(ObsMode mode, const spaces::Space& space, const robot::RobotModel& model,
-                    const Frame& frame);
+                    const Frame& frame, spaces::RotationFrame rotation_frame = spaces::kDefaultRotationFrame);
 
 }  // namespace lookat::observation

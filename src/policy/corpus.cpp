@@ -32,7 +32,7 @@ std::string recorded_robot(const data::DatasetInfo& info) {
 }  // namespace
 
 Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space, ObsMode mode,
-                   const robot::RobotModel& model) {
+                   const robot::RobotModel& model, spaces::RotationFrame frame) {
   const data::DatasetReader reader(path);
   reader.check_finite();
   const data::DatasetInfo& info = reader.info();
@@ -73,10 +73,10 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
       const std::span<const std::uint8_t> rgb =
           with_images ? std::span<const std::uint8_t>(e.rgb).subspan(t * frame_bytes, frame_bytes)
                       : std::span<const std::uint8_t>();
-      const observation::Observation seen = observation::observe(mode, space, model, {e.qpos[t], e.object[t], rgb, visible});
+      const observation::Observation seen = observation::observe(mode, space, model, {e.qpos[t], e.object[t], rgb, visible}, frame);
       states.push_back(seen.state);
       if (with_images) std::memcpy(images[t].data_ptr<std::uint8_t>(), seen.rgb.data(), frame_bytes);
-      actions.push_back(spaces::encode(space, model, e.actions[t]));
+      actions.push_back(spaces::encode(space, model, e.actions[t], frame));
     }
     if (with_images) frames.push_back(std::move(images));
     c.episodes.emplace_back(begin, static_cast<long>(states.size()));

@@ -37,7 +37,7 @@ struct Corpus {
 
 /// \brief Reads and encodes a dataset; throws naming the file when it cannot serve the mode.
 Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space, ObsMode mode,
-                   const robot::RobotModel& model);
+                   const robot::RobotModel& model, spaces::RotationFrame frame = spaces::kDefaultRotationFrame);
 
 /// What run.json's "fingerprint_version" says of its dataset_fingerprint:
 /// 2 is Corpus::fingerprint; runs without the key carry the first one (qpos

@@ -33,7 +33,7 @@ struct Policy::Impl {
   int epoch = 0;
   std::vector<std::uint64_t> train_seeds;
   std::string robot_model_hash;
-  std::string rotation_frame;
+  spaces::RotationFrame rotation_frame = spaces::kUnrecordedRotationFrame;
   nlohmann::json about;  ///< run.json or policy.json: what the policy is and where it came from
 };
 
@@ -106,7 +106,7 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
     s.shapes = {s.about.at("state_dim"), s.about.at("action_dim"), s.about.at("image_height"), s.about.at("image_width")};
     if (s.about.contains("train_seeds")) s.train_seeds = s.about.at("train_seeds").get<std::vector<std::uint64_t>>();
     s.robot_model_hash = s.about.value("robot_model_hash", "");
-    s.rotation_frame = s.about.value("rotation_frame", "world");
+    if (s.about.contains("rotation_frame")) s.rotation_frame = spaces::parse_rotation_frame(s.about.at("rotation_frame").get<std::string>());
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error((dir / (exported ? "policy.json" : "run.json")).string() + " lacks a field (" + e.what() +
                              "); " + (exported ? "export it again" : "train the run again"));
@@ -186,7 +186,7 @@ const std::string& Policy::task() const { return impl_->task; }
 const std::string& Policy::camera() const { return impl_->camera; }
 const std::vector<std::uint64_t>& Policy::train_seeds() const { return impl_->train_seeds; }
 const std::string& Policy::robot_model_hash() const { return impl_->robot_model_hash; }
-const std::string& Policy::rotation_frame() const { return impl_->rotation_frame; }
+spaces::RotationFrame Policy::rotation_frame() const { return impl_->rotation_frame; }
 int Policy::state_dim() const { return impl_->shapes.state_dim; }
 int Policy::image_width() const { return impl_->shapes.image_width; }
 int Policy::image_height() const { return impl_->shapes.image_height; }

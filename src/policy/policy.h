@@ -88,6 +88,8 @@ struct TrainOptions {
   bool resume = false;            ///< continue the run in `out` from its latest checkpoint
   bool force = false;             ///< replace an existing run directory
   const robot::RobotModel* model = nullptr;  ///< required: the robot the dataset was recorded on
+  /// The frame the space's rotations are given in (run.json's rotation_frame).
+  spaces::RotationFrame rotation_frame = spaces::kDefaultRotationFrame;
   Ranks ranks;                    ///< this process's rank of a data-parallel training (one rank: alone)
 };
 
@@ -169,8 +171,8 @@ class Policy {
   /// and exports made before it was recorded.
   const std::string& robot_model_hash() const;
   /// The frame its space's rotations were given in when it was trained
-  /// (spaces::kRotationFrame; "world" for runs from before the key).
-  const std::string& rotation_frame() const;
+  /// (spaces::kUnrecordedRotationFrame for runs from before the key).
+  spaces::RotationFrame rotation_frame() const;
   int state_dim() const;
   int image_width() const;   ///< 0 without images
   int image_height() const;

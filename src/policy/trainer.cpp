@@ -57,10 +57,13 @@ void check_resumable(const TrainOptions& o) {
     throw std::runtime_error(o.out.string() + " was trained in space " + run.value("space", "?") + ", not " +
                              std::string(o.space->name));
   }
-  if (run.value("rotation_frame", "world") != spaces::kRotationFrame && spaces::rotation_frame_matters(*o.space, robot::required(o.model, "lookat train"))) {
-    throw std::runtime_error(o.out.string() + " was begun when " + std::string(o.space->name) + " gave its rotations in "
-                             "the world frame, not in each arm's mount frame as now; train it again from its start "
-                             "(--force)");
+  const std::string frame = run.value("rotation_frame", std::string(spaces::rotation_frame_name(spaces::kUnrecordedRotationFrame)));
+  if (frame != spaces::rotation_frame_name(o.rotation_frame) &&
+      spaces::rotation_frame_matters(*o.space, robot::required(o.model, "lookat train"))) {
+    throw std::runtime_error(o.out.string() + " was begun with " + std::string(o.space->name) + "'s rotations in the " +
+                             frame + " frame, not in the " + std::string(spaces::rotation_frame_name(o.rotation_frame)) +
+                             " frame asked for; resume it with --rotation-frame " + frame +
+                             ", or train it again from its start (--force)");
   }
   // The thread count does not define a run: a run may resume on more or fewer cores.
   PolicyConfig stored = parse_config(data::read_text_file(o.out / "config.yaml"), (o.out / "config.yaml").string());
@@ -126,7 +129,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
 
   configure_runtime(config.threads);
   torch::manual_seed(config.seed);  // the initial weights
-  const Corpus corpus = load_corpus(o.data, space, config.obs, robot_model);
+  const Corpus corpus = load_corpus(o.data, space, config.obs, robot_model, o.rotation_frame);
   const std::string robot_hash = data::robot_model_hash(robot_model);
   data::require_same_robot(corpus.robot_model_hash, robot_model, o.data.string() + " was recorded with",
                            "train on data of this robot, or with the robot it was recorded with");
@@ -174,7 +177,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                                 {"dataset_fingerprint", data::Fnv1a::hex(corpus.fingerprint)},
                                 {"fingerprint_version", kFingerprintVersion},
                                 {"robot_model_hash", robot_hash},
-                                {"rotation_frame", spaces::kRotationFrame},
+                                {"rotation_frame", std::string(spaces::rotation_frame_name(o.rotation_frame))},
                                 {"obs", to_string(config.obs)},
                                 {"precision", to_string(resolved_precision(config))},
                                 {"cpu", {{"model", data::this_cpu().model}, {"features", data::this_cpu().features}}},

@@ -68,13 +68,18 @@ void bind_spaces(py::module_ m) {
         for (const spaces::Space& s : spaces::manipulation_only()) names.emplace_back(s.name);
         return names;
       }, "Every space's name: the seven, then M_C and M_E.");
-  m.def("encode", [](const py::object& space, const Array& q, const std::shared_ptr<Robot>& robot) {
+  m.def("encode", [](const py::object& space, const Array& q, const std::shared_ptr<Robot>& robot,
+                     const std::string& rotation_frame) {
         const spaces::Space& s = space_of(space);
-        return spaces::encode(s, model_of(robot), config_from(q, "q"));
+        return spaces::encode(s, model_of(robot), config_from(q, "q"), spaces::parse_rotation_frame(rotation_frame));
       }, py::arg("space"), py::arg("q"), py::arg("robot") = nullptr,
+      py::arg("rotation_frame") = std::string(spaces::rotation_frame_name(spaces::kDefaultRotationFrame)),
       "The space's vector (dim,) for configuration q (17,): positions in the world frame, rotations in each arm's "
-      "mount frame; space: a Space or its name; robot: the default's when None.");
-  m.def("decode", [](const py::object& space, const Array& x, const Array& q_now, const std::shared_ptr<Robot>& robot) {
+      "mount frame (rotation_frame='arm_mount') or in the world frame ('world'); space: a Space or its name; "
+      "robot: the default's when None.");
+  m.def("decode", [](const py::object& space, const Array& x, const Array& q_now, const std::shared_ptr<Robot>& robot,
+                     const std::string& rotation_frame) {
+        const spaces::RotationFrame frame = spaces::parse_rotation_frame(rotation_frame);
         const spaces::Space& s = space_of(space);
         const Eigen::VectorXd v = vector_from(x, s.dim, "x");
         const robot::Config q0 = config_from(q_now, "q_now");
@@ -83,10 +88,11 @@ void bind_spaces(py::module_ m) {
         {
           py::gil_scoped_release release;
           ik::Solver solver(model);
-          d = spaces::decode(s, solver, v, q0);
+          d = spaces::decode(s, solver, v, q0, frame);
         }
         return py::make_tuple(Eigen::VectorXd(d.q), std::string(ik::status_name(d.ik.status)));
       }, py::arg("space"), py::arg("x"), py::arg("q_now"), py::arg("robot") = nullptr,
+      py::arg("rotation_frame") = std::string(spaces::rotation_frame_name(spaces::kDefaultRotationFrame)),
       R"(The configuration for the space's vector x, warm-started from q_now (17,), through the space's inverse
 (identity, EE IK or Look-At IK; quaternions and axes are normalised first). Returns (q (17,), status).)");
 }

@@ -166,13 +166,25 @@ Mat3 R_world_mount(const robot::RobotModel& model, robot::Arm arm) {
   return Eigen::AngleAxisd(model.mounts[static_cast<int>(arm)].yaw, Vec3::UnitZ()).toRotationMatrix();
 }
 
+Mat3 R_world_frame(const robot::RobotModel& model, robot::Arm arm, RotationFrame frame) {
+  return frame == RotationFrame::arm_mount ? R_world_mount(model, arm) : Mat3::Identity();
+}
+
+RotationFrame parse_rotation_frame(std::string_view name) {
+  for (RotationFrame f : {RotationFrame::world, RotationFrame::arm_mount}) {
+    if (name == rotation_frame_name(f)) return f;
+  }
+  throw std::invalid_argument("unknown rotation frame '" + std::string(name) +
+                              "'; frames are arm_mount (each arm's mount frame, the default) and world");
+}
+
 bool rotation_frame_matters(const Space& space, const robot::RobotModel& model) {
   const auto turned = [&](robot::Arm arm) { return model.mounts[static_cast<int>(arm)].yaw != 0.0; };
   if (space.rotation == Rotation::none) return false;
   return turned(robot::Arm::manipulation) || (space.camera_rotation && turned(robot::Arm::viewpoint));
 }
 
-Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const Config& c) {
+Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const Config& c, RotationFrame frame) {
   if (space.rotation == Rotation::none && space.viewpoint_arm) return c;
   if (space.rotation == Rotation::none) {
     Eigen::VectorXd x(space.dim);
@@ -185,7 +197,7 @@ Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const
   int at = 0;
   x.segment<3>(at) = k.tcp.p_world;
   at += 3;
-  put_rotation(space.rotation, R_world_mount(model, robot::Arm::manipulation).transpose() * k.tcp.R_world, x, at);
+  put_rotation(space.rotation, R_world_frame(model, robot::Arm::manipulation, frame).transpose() * k.tcp.R_world, x, at);
   at += rk;
   if (space.viewpoint_arm) {
     x.segment<3>(at) = k.camera.p_world;
@@ -193,7 +205,7 @@ Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const
   }
   if (space.camera_rotation) {
     const Mat3 R_world_view = k.camera.R_world * model.R_cam_view;
-    put_rotation(space.rotation, R_world_mount(model, robot::Arm::viewpoint).transpose() * R_world_view, x, at);
+    put_rotation(space.rotation, R_world_frame(model, robot::Arm::viewpoint, frame).transpose() * R_world_view, x, at);
     at += rk;
   }
   x[at] = c[robot::kGripper];
@@ -211,8 +223,9 @@ void require_dimension(const Space& space, const Eigen::VectorXd& x) {
 
 }  // namespace
 
-Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now) {
-  if (!space.viewpoint_arm) return decode_gripper_arm(space, solver, x, c_now);
+Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now,
+               RotationFrame frame) {
+  if (!space.viewpoint_arm) return decode_gripper_arm(space, solver, x, c_now, frame);
   const robot::RobotModel& model = solver.model();
   require_dimension(space, x);
   Decoded out;
@@ -232,13 +245,13 @@ Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x,
 
   const int rk = rotation_size(space.rotation);
   const Vec3 p_m = x.segment<3>(0);
-  const Mat3 R_m = R_world_mount(model, robot::Arm::manipulation) * get_rotation(space.rotation, x, 3);
+  const Mat3 R_m = R_world_frame(model, robot::Arm::manipulation, frame) * get_rotation(space.rotation, x, 3);
   const Vec3 p_v = x.segment<3>(3 + rk);
   const double g = x[space.dim - 1];
   Config start = c_now;
   if (std::isfinite(g)) start[robot::kGripper] = std::clamp(g, 0.0, model.gripper_max_width);
   if (space.inverse == Inverse::ee_ik) {
-    const Mat3 R_world_view = R_world_mount(model, robot::Arm::viewpoint) * get_rotation(space.rotation, x, 6 + rk);
+    const Mat3 R_world_view = R_world_frame(model, robot::Arm::viewpoint, frame) * get_rotation(space.rotation, x, 6 + rk);
     out.ik = solver.solve(ik::EeTarget{p_m, R_m, p_v, R_world_view * model.R_cam_view.transpose()}, start);
   } else {
     out.ik = solver.solve(ik::LookAtTarget{p_m, R_m, p_v}, start);
@@ -248,7 +261,8 @@ Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x,
   return out;
 }
 
-Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now) {
+Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now,
+                           RotationFrame frame) {
   const robot::RobotModel& model = solver.model();
   const int view = robot::arm_offset(robot::Arm::viewpoint);
   if (space.inverse == Inverse::identity) {
@@ -269,7 +283,7 @@ Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::
   Config start = c_now;
   if (std::isfinite(g)) start[robot::kGripper] = std::clamp(g, 0.0, model.gripper_max_width);
   Decoded out;
-  const Mat3 R_world_tcp = R_world_mount(model, robot::Arm::manipulation) * get_rotation(space.rotation, x, 3);
+  const Mat3 R_world_tcp = R_world_frame(model, robot::Arm::manipulation, frame) * get_rotation(space.rotation, x, 3);
   out.ik = solver.solve_gripper_arm(x.segment<3>(0), R_world_tcp, start);
   if (!std::isfinite(g) && out.ik.status == ik::Status::converged) out.ik.status = ik::Status::invalid_input;
   out.q = out.ik.q;

@@ -42,11 +42,23 @@ using robot::Config;
 enum class Rotation { none, euler, quaternion, axis_angle };
 
 /// \brief What frame the spaces' rotations are given in, as recorded in
-/// run.json and policy.json ("rotation_frame"): "arm_mount" (each arm's mount
-/// frame). Runs without the key gave them in the world frame, which for the
-/// default robot changes the camera's rotation only (the gripper arm's mount
-/// is not turned): see rotation_frame_matters.
-inline constexpr const char* kRotationFrame = "arm_mount";
+/// run.json and policy.json ("rotation_frame"): arm_mount (each arm's mount
+/// frame, the default) or world (the first cpu study's frame, in which the
+/// camera's rotation wraps; a setting of training and of the study, so that
+/// the wrap can be studied). Runs without the key gave them in the world
+/// frame, which for the default robot changes the camera's rotation only (the
+/// gripper arm's mount is not turned): see rotation_frame_matters.
+enum class RotationFrame { world, arm_mount };
+inline constexpr RotationFrame kDefaultRotationFrame = RotationFrame::arm_mount;
+/// The frame runs recorded before the key existed gave their rotations in.
+inline constexpr RotationFrame kUnrecordedRotationFrame = RotationFrame::world;
+/// \brief "world" or "arm_mount".
+constexpr std::string_view rotation_frame_name(RotationFrame frame) {
+  return frame == RotationFrame::world ? "world" : "arm_mount";
+}
+inline constexpr std::string_view kDefaultRotationFrameName = rotation_frame_name(kDefaultRotationFrame);
+/// \brief The frame of a name; std::invalid_argument naming both otherwise.
+RotationFrame parse_rotation_frame(std::string_view name);
 enum class Inverse { identity, ee_ik, lookat_ik };
 
 struct Space {
@@ -82,9 +94,13 @@ bool rotation_frame_matters(const Space& space, const robot::RobotModel& model);
 /// \brief The rotation an arm's entries of a space describe: its mount frame
 /// in the world (the mount's yaw about world z).
 robot::Mat3 R_world_mount(const robot::RobotModel& model, robot::Arm arm);
+/// \brief The frame an arm's rotations are given in: R_world_mount for
+/// arm_mount, the identity for world.
+robot::Mat3 R_world_frame(const robot::RobotModel& model, robot::Arm arm, RotationFrame frame);
 
-/// \brief The space's vector for configuration c.
-Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const Config& c);
+/// \brief The space's vector for configuration c, its rotations in frame.
+Eigen::VectorXd encode(const Space& space, const robot::RobotModel& model, const Config& c,
+                       RotationFrame frame = kDefaultRotationFrame);
 
 struct Decoded {
   Config q;           ///< finite, within the joint limits
@@ -93,12 +109,14 @@ struct Decoded {
 
 /// \brief The configuration for vector x, warm-started from c_now. Quaternions
 /// and axes are normalised first (a network's output is not unit length).
-Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now);
+Decoded decode(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now,
+               RotationFrame frame = kDefaultRotationFrame);
 
 /// \brief As decode, but the viewpoint arm keeps c_now's joints: x's camera
 /// part is ignored, its gripper part reached by the gripper arm alone (C: its
 /// joints as given; the others: ik::Solver::solve_gripper_arm).
-Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now);
+Decoded decode_gripper_arm(const Space& space, ik::Solver& solver, const Eigen::VectorXd& x, const Config& c_now,
+                           RotationFrame frame = kDefaultRotationFrame);
 
 /// \brief Bounds every reachable value lies within, per dimension: joint limits
 /// for C; the arms' reach for positions; the ranges of the representations.

@@ -69,6 +69,7 @@ void for_each_key(Config& c, Visit&& visit) {
   visit("seeded_spaces", c.seeded_spaces);
   visit("viewpoint_ablation", c.viewpoint_ablation);
   visit("ablations", c.ablations);
+  visit("run_order", c.run_order);
 }
 
 void read_value(const StudyConfig& c, std::map<std::string, int>& field, const YAML::Node& v, const std::string& at) {
@@ -82,7 +83,8 @@ void read_value(const StudyConfig&, std::vector<std::string>& field, const YAML:
   field = as<std::vector<std::string>>(v, at, "a list of names");
 }
 void read_value(const StudyConfig&, std::vector<Cell>& field, const YAML::Node& v, const std::string& at) {
-  const std::string expected = "a list of {task, space, camera} maps (camera defaults to ego)";
+  const std::string expected =
+      "a list of {task, space, camera, rotation_frame} maps (camera defaults to ego, rotation_frame to arm_mount)";
   if (!v.IsSequence()) throw std::invalid_argument(at + " must be " + expected);
   field.clear();
   for (const YAML::Node& item : v) {
@@ -90,8 +92,15 @@ void read_value(const StudyConfig&, std::vector<Cell>& field, const YAML::Node& 
     Cell cell;
     for (const auto& kv : item) {
       const std::string key = as<std::string>(kv.first, at, expected);
-      std::string* target = key == "task" ? &cell.task : key == "space" ? &cell.space : key == "camera" ? &cell.camera : nullptr;
-      if (!target) throw std::invalid_argument(at + ": a cell has an unknown key '" + key + "'; keys are task, space, camera");
+      std::string* target = key == "task"             ? &cell.task
+                            : key == "space"          ? &cell.space
+                            : key == "camera"         ? &cell.camera
+                            : key == "rotation_frame" ? &cell.rotation_frame
+                                                      : nullptr;
+      if (!target) {
+        throw std::invalid_argument(at + ": a cell has an unknown key '" + key +
+                                    "'; keys are task, space, camera, rotation_frame");
+      }
       *target = as<std::string>(kv.second, at + "." + key, "a name");
     }
     if (cell.task.empty() || cell.space.empty()) throw std::invalid_argument(at + ": every cell needs a task and a space");
@@ -154,11 +163,14 @@ void validate(const StudyConfig& c, const std::string& where) {
     try {
       spaces::by_name(cell.space);
       sim::parse_view(cell.camera);
+      spaces::parse_rotation_frame(cell.rotation_frame);
     } catch (const std::exception& e) {
       throw std::invalid_argument(at + name + ": " + e.what());
     }
     require(std::count(c.cells.begin(), c.cells.end(), cell) == 1, at + name + " is listed twice");
   }
+  require(c.run_order == kFirstRunsOrder || c.run_order == kCellByCellOrder,
+          at + "run_order must be " + kFirstRunsOrder + " or " + kCellByCellOrder + ", got '" + c.run_order + "'");
   require(c.image_size >= 16 && c.image_size <= 1024, at + "image_size must be in [16, 1024]");
   require(c.eval_every >= 1, at + "eval_every must be at least 1");
   require(c.rollouts >= 1, at + "rollouts must be at least 1");
@@ -247,9 +259,21 @@ std::vector<Cell> StudyConfig::cell_list() const {
       for (const auto& s : spaces) out.push_back({t, s, std::string(robot::mjcf::kEgoCamera)});
     }
   }
+  const auto seeded = [&](const Cell& c) {
+    return std::find(seeded_spaces.begin(), seeded_spaces.end(), c.space) != seeded_spaces.end();
+  };
+  if (run_order == kCellByCellOrder) {
+    std::vector<Cell> ordered;
+    for (const Cell& first : out) {
+      ordered.push_back(first);
+      if (!seeded(first)) continue;
+      for (const Cell& further : further_runs(first)) ordered.push_back(further);
+    }
+    return ordered;
+  }
   const size_t first_runs = out.size();
   for (size_t i = 0; i < first_runs; ++i) {
-    if (std::find(seeded_spaces.begin(), seeded_spaces.end(), out[i].space) == seeded_spaces.end()) continue;
+    if (!seeded(out[i])) continue;
     for (const Cell& further : further_runs(out[i])) out.push_back(further);
   }
   return out;
@@ -328,7 +352,12 @@ std::string to_yaml(const StudyConfig& c) {
       out << YAML::Key << name << YAML::Value << YAML::BeginSeq;
       for (const Cell& cell : field) {
         out << YAML::Flow << YAML::BeginMap << YAML::Key << "task" << YAML::Value << cell.task << YAML::Key << "space"
-            << YAML::Value << cell.space << YAML::Key << "camera" << YAML::Value << cell.camera << YAML::EndMap;
+            << YAML::Value << cell.space << YAML::Key << "camera" << YAML::Value << cell.camera;
+        // Only where it is not the default: studies from before the key keep their files.
+        if (cell.rotation_frame != spaces::kDefaultRotationFrameName) {
+          out << YAML::Key << "rotation_frame" << YAML::Value << cell.rotation_frame;
+        }
+        out << YAML::EndMap;
       }
       out << YAML::EndSeq;
     } else if constexpr (std::is_same_v<Field, std::map<std::string, int>>) {
@@ -346,6 +375,9 @@ std::string to_yaml(const StudyConfig& c) {
       out << YAML::Key << name << YAML::Value << YAML::Flow << field;
     } else if constexpr (std::is_same_v<Field, std::vector<std::string>>) {
       out << YAML::Key << name << YAML::Value << YAML::Flow << field;
+    } else if constexpr (std::is_same_v<Field, std::string>) {
+      if (std::string_view(name) == "run_order" && field == kFirstRunsOrder) return;  // as studies before the key
+      out << YAML::Key << name << YAML::Value << field;
     } else {
       out << YAML::Key << name << YAML::Value << field;
     }
@@ -360,8 +392,14 @@ std::string to_json(const StudyConfig& c) {
     using Field = std::decay_t<decltype(field)>;
     if constexpr (std::is_same_v<Field, std::vector<Cell>>) {
       nlohmann::ordered_json cells = nlohmann::ordered_json::array();
-      for (const Cell& cell : field) cells.push_back({{"task", cell.task}, {"space", cell.space}, {"camera", cell.camera}});
+      for (const Cell& cell : field) {
+        nlohmann::ordered_json entry = {{"task", cell.task}, {"space", cell.space}, {"camera", cell.camera}};
+        if (cell.rotation_frame != spaces::kDefaultRotationFrameName) entry["rotation_frame"] = cell.rotation_frame;
+        cells.push_back(entry);
+      }
       j[name] = cells;
+    } else if constexpr (std::is_same_v<Field, std::string>) {
+      if (std::string_view(name) != "run_order" || field != kFirstRunsOrder) j[name] = field;
     } else {
       j[name] = field;
     }

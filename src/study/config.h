@@ -11,6 +11,7 @@
 #include "eval/ablation.h"
 #include "policy/config.h"
 #include "robot/mjcf.h"
+#include "spaces/spaces.h"
 
 namespace lookat::study {
 
@@ -21,6 +22,9 @@ struct Cell {
   /// Which training run of the cell: 0 for the first; k trains with the
   /// policy's seed + k (StudyConfig::training_seeds).
   int training_seed = 0;
+  /// The frame of the space's rotations (spaces::rotation_frame_name):
+  /// arm_mount, the default, or world (the first cpu study's).
+  std::string rotation_frame{spaces::kDefaultRotationFrameName};
   bool operator==(const Cell&) const = default;
 };
 
@@ -43,6 +47,9 @@ eval::Ablation study_ablation(const std::string& name);
 /// \brief The name of a study's ablation: its kStudyAblations name, else its
 /// folder suffix ("hold-after-2s").
 std::string study_ablation_name(const eval::Ablation& ablation);
+
+inline constexpr const char* kFirstRunsOrder = "first_runs";
+inline constexpr const char* kCellByCellOrder = "cell_by_cell";
 
 struct StudyConfig {
   std::vector<std::string> tasks{"pick_place", "microwave"};
@@ -87,6 +94,10 @@ struct StudyConfig {
   /// the test seeds (its first training run); other_image shows the cell's own
   /// test rollouts of the next seed, which the test evaluation then saves.
   std::vector<std::string> ablations;
+  /// The order the cells run in: first_runs (every cell's first training
+  /// run, then the further runs) or cell_by_cell (each cell's runs together,
+  /// in the listed order, so that a study stopped early has whole cells).
+  std::string run_order{kFirstRunsOrder};
 
   /// \brief The cells the study runs: `cells`, or tasks x spaces (ego camera),
   /// in order, each with its first training run; then the further runs of the

@@ -19,7 +19,7 @@ void StudyRunner::export_best(const analysis::TaskResult& t) {
     const std::lock_guard guard(export_mutex_);
     if (!exported_.insert(t.task).second) return;  // by a worker before
   }
-  const Cell cell{t.task, best->space, best->camera};
+  const Cell cell{t.task, best->space, best->camera, 0, best->rotation_frame};
   const fs::path dir = layout_.policy_dir(cell);
   if (fs::exists(dir / "policy.json")) return progress_.finished(stage, 0, true, 0);
   fs::path run = layout_.run_dir(cell);

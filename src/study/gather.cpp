@@ -57,12 +57,15 @@ analysis::StudyReport StudyRunner::gather() const {
     t.task = task;
     t.epochs = c_.epochs_for(task);
     t.demos = c_.demos_for(task);
-    std::map<std::string, double> hfc;
-    const fs::path hfc_file = analysis::frequency_files(layout_.freq_dir(task)).json;
-    if (fs::exists(hfc_file)) {
+    std::map<std::pair<std::string, std::string>, double> hfc;  // (frame, space) -> HFC
+    for (const std::string& frame : layout_.frames_of(task)) {
+      const fs::path hfc_file = analysis::frequency_files(layout_.freq_dir(task, frame)).json;
+      if (!fs::exists(hfc_file)) continue;
       const nlohmann::json parsed = data::read_json_file(hfc_file, "delete its folder and rerun the study");  // outlives the loop
-      for (const auto& s : parsed.at("spaces")) hfc[s.at("space").get<std::string>()] = s.at("hfc").get<double>();
-      t.heatmap = fs::relative(analysis::frequency_files(layout_.freq_dir(task)).heatmap, o_.out).string();
+      for (const auto& s : parsed.at("spaces")) hfc[{frame, s.at("space").get<std::string>()}] = s.at("hfc").get<double>();
+      if (frame == layout_.frames_of(task).front()) {
+        t.heatmap = fs::relative(analysis::frequency_files(layout_.freq_dir(task, frame)).heatmap, o_.out).string();
+      }
     }
     // One training run's curve, chosen point and test point, as far as they are done.
     const auto read_run = [&](const Cell& c, std::vector<analysis::EvalPoint>& curve,
@@ -90,9 +93,10 @@ analysis::StudyReport StudyRunner::gather() const {
       analysis::CellResult cell;
       cell.space = c.space;
       cell.camera = c.camera;
+      cell.rotation_frame = c.rotation_frame;
       cell.dim = spaces::by_name(c.space).dim;
       cell.run = fs::relative(layout_.run_dir(c), o_.out).string();
-      cell.hfc = hfc.count(c.space) ? hfc[c.space] : NAN;
+      cell.hfc = hfc.count({c.rotation_frame, c.space}) ? hfc[{c.rotation_frame, c.space}] : NAN;
       const int chosen = read_run(c, cell.evals, cell.chosen, cell.test);
       if (cell.test) {
         cell.videos = rollout_videos(layout_.summary(c, chosen), o_.out);

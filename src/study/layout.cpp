@@ -53,7 +53,18 @@ std::vector<DatasetRef> StudyLayout::datasets_of(const Cell& c) const {
 
 std::string StudyLayout::spectra_camera(const std::string& task) const { return cells_of(task).front().camera; }
 
-fs::path StudyLayout::freq_dir(const std::string& task) const { return out_ / "freq" / task; }
+fs::path StudyLayout::freq_dir(const std::string& task, const std::string& rotation_frame) const {
+  return out_ / "freq" / (task + frame_suffix(rotation_frame));
+}
+
+std::vector<std::string> StudyLayout::frames_of(const std::string& task) const {
+  std::vector<std::string> frames;
+  for (const Cell& c : cells_of(task)) {
+    if (std::find(frames.begin(), frames.end(), c.rotation_frame) == frames.end()) frames.push_back(c.rotation_frame);
+  }
+  std::stable_partition(frames.begin(), frames.end(), [](const std::string& f) { return f == spaces::kDefaultRotationFrameName; });
+  return frames;
+}
 fs::path StudyLayout::run_dir(const Cell& c) const { return out_ / "runs" / cell_name(c); }
 fs::path StudyLayout::retrain_dir(const Cell& c) const { return out_ / "retrain" / cell_name(c); }
 fs::path StudyLayout::policy_dir(const Cell& c) const { return out_ / "policies" / cell_name(c); }
@@ -70,10 +81,18 @@ fs::path StudyLayout::summary(const Cell& c, int epoch, const eval::Ablation& ab
 }
 
 std::string StudyLayout::cell_name(const Cell& c) {
-  return c.task + "_" + c.space + camera_suffix(c.camera) + (c.training_seed ? "_seed" + std::to_string(c.training_seed) : "");
+  return c.task + "_" + c.space + camera_suffix(c.camera) + frame_suffix(c.rotation_frame) +
+         (c.training_seed ? "_seed" + std::to_string(c.training_seed) : "");
 }
 std::string StudyLayout::cell_stage(const Cell& c) {
-  return c.task + " " + c.space + camera_stage(c.camera) + (c.training_seed ? " seed " + std::to_string(c.training_seed) : "");
+  return c.task + " " + c.space + camera_stage(c.camera) + frame_stage(c.rotation_frame) +
+         (c.training_seed ? " seed " + std::to_string(c.training_seed) : "");
+}
+std::string StudyLayout::frame_suffix(const std::string& rotation_frame) {
+  return rotation_frame == spaces::kDefaultRotationFrameName ? "" : "_" + rotation_frame;
+}
+std::string StudyLayout::frame_stage(const std::string& rotation_frame) {
+  return rotation_frame == spaces::kDefaultRotationFrameName ? "" : " (" + rotation_frame + " frame)";
 }
 std::string StudyLayout::dataset_name(const DatasetRef& d) { return d.task + camera_suffix(d.camera); }
 

@@ -48,7 +48,11 @@ class StudyLayout {
   /// \brief The camera whose dataset the task's spectra are taken from: its first cell's.
   std::string spectra_camera(const std::string& task) const;
 
-  std::filesystem::path freq_dir(const std::string& task) const;
+  /// \brief freq/<task> (the default rotation frame), freq/<task>_world.
+  std::filesystem::path freq_dir(const std::string& task,
+                                 const std::string& rotation_frame = std::string(spaces::kDefaultRotationFrameName)) const;
+  /// \brief The rotation frames of the task's cells, the default first where a cell has it.
+  std::vector<std::string> frames_of(const std::string& task) const;
   std::filesystem::path run_dir(const Cell& cell) const;
   std::filesystem::path retrain_dir(const Cell& cell) const;
   std::filesystem::path policy_dir(const Cell& cell) const;
@@ -62,7 +66,7 @@ class StudyLayout {
   std::filesystem::path summary(const Cell& cell, int epoch, const eval::Ablation& ablation = {},
                                 EvalSeeds seeds = EvalSeeds::test) const;
 
-  /// \brief "pick_place_L_E", "occluded_pick_M_E_overview", "pick_place_L_E_seed1":
+  /// \brief "pick_place_L_E", "occluded_pick_M_E_overview", "pick_place_E_E_world_seed1":
   /// folder and file names.
   static std::string cell_name(const Cell& cell);
   /// \brief "pick_place L_E", "occluded_pick M_E @static:overview": what progress shows.
@@ -73,6 +77,10 @@ class StudyLayout {
   static std::string camera_suffix(const std::string& camera);
   /// \brief "" for the ego camera, else " @<camera>".
   static std::string camera_stage(const std::string& camera);
+  /// \brief "" for the default rotation frame, else "_world".
+  static std::string frame_suffix(const std::string& rotation_frame);
+  /// \brief "" for the default rotation frame, else " (world frame)".
+  static std::string frame_stage(const std::string& rotation_frame);
 
  private:
   std::filesystem::path out_;

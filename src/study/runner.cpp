@@ -314,7 +314,7 @@ std::vector<Cell> StudyRunner::best_further_runs() const {
   for (const analysis::TaskResult& t : gather().tasks) {
     const analysis::CellResult* best = analysis::best_cell(t);
     if (!task_finished(t) || !best) continue;
-    const Cell first{t.task, best->space, best->camera};
+    const Cell first{t.task, best->space, best->camera, 0, best->rotation_frame};
     if (layout_.runs_of(first).size() > 1 || c_.training_seeds < 2) continue;  // seeded already
     for (const Cell& c : c_.further_runs(first)) out.push_back(c);
   }

@@ -12,6 +12,7 @@
 #include "expert/collect.h"
 #include "robot/mjcf.h"
 #include "sim/world.h"
+#include "spaces/spaces.h"
 #include "study/run_outputs.h"
 #include "study/runner.h"
 #include "study/worker_pool.h"
@@ -89,18 +90,25 @@ void StudyRunner::collect(const DatasetRef& d) {
 void StudyRunner::frequency(const std::string& task) {
   const auto lock = lock_stage("freq_" + task);
   const std::string stage = task + " freq";
-  if (fs::exists(analysis::frequency_files(layout_.freq_dir(task)).json)) return progress_.finished(stage, 0, true, 0);
+  const std::vector<std::string> frames = layout_.frames_of(task);
+  const auto done = [&](const std::string& frame) {
+    return fs::exists(analysis::frequency_files(layout_.freq_dir(task, frame)).json);
+  };
+  if (std::all_of(frames.begin(), frames.end(), done)) return progress_.finished(stage, 0, true, 0);
   progress_.event(stage);
   const auto t0 = std::chrono::steady_clock::now();
-  // On the task's first dataset, in the spaces of its cells.
+  // On the task's first dataset, in the spaces of its cells, in each frame its cells give rotations in.
   std::vector<std::string> task_spaces;
   for (const Cell& c : layout_.cells_of(task)) {
     if (std::find(task_spaces.begin(), task_spaces.end(), c.space) == task_spaces.end()) task_spaces.push_back(c.space);
   }
-  const analysis::FrequencyAnalysis a =
-      analysis::analyse_dataset(layout_.dataset(task, layout_.spectra_camera(task)), task_spaces, model_);
-  // hfc.json is written last (after spectrum.csv): its presence marks the stage finished.
-  analysis::write_frequency_outputs(a, layout_.freq_dir(task), /*force=*/true);
+  for (const std::string& frame : frames) {
+    if (done(frame)) continue;
+    const analysis::FrequencyAnalysis a = analysis::analyse_dataset(
+        layout_.dataset(task, layout_.spectra_camera(task)), task_spaces, model_, spaces::parse_rotation_frame(frame));
+    // hfc.json is written last (after spectrum.csv): its presence marks the frame finished.
+    analysis::write_frequency_outputs(a, layout_.freq_dir(task, frame), /*force=*/true);
+  }
   progress_.finished(stage, seconds_since(t0), false, 0);
 }
 
@@ -147,6 +155,9 @@ void StudyRunner::train_into(const Cell& cell, const fs::path& run, const std::s
   }
   args.insert(args.end(), c_.overrides.begin(), c_.overrides.end());
   args.push_back("checkpoint_every=" + std::to_string(c_.eval_every));
+  if (cell.rotation_frame != spaces::kDefaultRotationFrameName) {
+    args.insert(args.begin() + 1, {"--rotation-frame", cell.rotation_frame});
+  }
   if (cell.training_seed > 0) args.push_back("seed=" + std::to_string(policy_.seed + cell.training_seed));
   args.push_back("threads=" + std::to_string(threads));
   child(stage, train_cost(task), args, layout_.log(StudyLayout::cell_name(cell) + "_train"), [&] {

@@ -345,29 +345,43 @@ TEST(Evaluate, WritesResultsReproduciblyAndRefusesTrainingSeeds) {
     EXPECT_FALSE(fs::exists(elsewhere.out));
   }
   {
-    // A run from before the spaces gave rotations in each arm's mount frame
-    // (no "rotation_frame" in run.json): refused in an end-effector space,
-    // whose actions would turn the camera wrongly; evaluated in L_E, whose
-    // vectors the change left as they were.
+    // The rotation frame is a setting: a run in the world frame records it and
+    // is evaluated in it, and a run from before the setting (no
+    // "rotation_frame" in run.json) gave its rotations in the world frame, so
+    // it is evaluated as one: the same rollouts as the run that records it.
     EXPECT_EQ(run.at("rotation_frame"), "arm_mount");
     policy::TrainOptions ee = t;
     ee.space = &spaces::by_name("E_E");
+    ee.rotation_frame = spaces::RotationFrame::world;
     ee.out = dir / "run_ee";
     policy::train(ee, [](const policy::EpochReport&) {}, [] { return false; });
+    EXPECT_EQ(nlohmann::json::parse(slurp(ee.out / "run.json")).at("rotation_frame"), "world");
+    EXPECT_EQ(policy::Policy(ee.out).rotation_frame(), spaces::RotationFrame::world);
+    EvalOptions world_ee = o;
+    world_ee.run_dir = ee.out;
+    world_ee.episodes = 2;
+    world_ee.out = dir / "world_ee";
+    evaluate(world_ee, quiet, never);
     const std::string kept = slurp(t.out / "run.json");
     for (const fs::path& run_dir : {t.out, ee.out}) {
       nlohmann::json old = nlohmann::json::parse(slurp(run_dir / "run.json"));
       old.erase("rotation_frame");
       std::ofstream(run_dir / "run.json") << old.dump();
     }
-    EvalOptions old_ee = o;
-    old_ee.run_dir = ee.out;
+    EXPECT_EQ(policy::Policy(ee.out).rotation_frame(), spaces::RotationFrame::world);
+    EvalOptions old_ee = world_ee;
     old_ee.out = dir / "old_ee";
+    evaluate(old_ee, quiet, never);
+    EXPECT_EQ(slurp(old_ee.out / "rollouts.csv"), slurp(world_ee.out / "rollouts.csv"));
+    // Resumed in another frame than it began in, a run is refused by name.
+    policy::TrainOptions resumed = ee;
+    resumed.rotation_frame = spaces::RotationFrame::arm_mount;
+    resumed.resume = true;
     try {
-      evaluate(old_ee, quiet, never);
-      ADD_FAILURE() << "an end-effector run of the world-frame spaces was evaluated";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("each arm's mount frame"), std::string::npos) << e.what();
+      policy::train(resumed, [](const policy::EpochReport&) {}, [] { return false; });
+      ADD_FAILURE() << "a world-frame run was resumed in the arm-mount frame";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("--rotation-frame world"), std::string::npos) << e.what();
     }
     EvalOptions old_le = o;
     old_le.episodes = 1;

@@ -96,6 +96,47 @@ TEST(Spaces, RotationFrameMattersWhereAnArmsMountIsTurned) {
   EXPECT_LT((encode(by_name("E_E"), turned, d.q) - x).norm(), 1e-3);
 }
 
+
+// The world frame, kept as a setting: on the default robot it changes the
+// camera's rotation only (the viewpoint arm's mount is turned by pi, the
+// gripper arm's not), puts the camera's yaw at the wrap, and decodes back to
+// the same pose.
+TEST(Spaces, TheWorldFrameTurnsOnlyTheCamerasRotationAndRoundTrips) {
+  EXPECT_EQ(parse_rotation_frame("world"), RotationFrame::world);
+  EXPECT_EQ(parse_rotation_frame("arm_mount"), RotationFrame::arm_mount);
+  EXPECT_EQ(rotation_frame_name(kDefaultRotationFrame), "arm_mount");
+  try {
+    parse_rotation_frame("mount");
+    ADD_FAILURE() << "an unknown frame was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("arm_mount"), std::string::npos) << e.what();
+  }
+  const robot::RobotModel& model = default_model();
+  const Space& ee = by_name("E_E");
+  const Eigen::VectorXd mount = encode(ee, model, model.home, RotationFrame::arm_mount);
+  const Eigen::VectorXd world = encode(ee, model, model.home, RotationFrame::world);
+  // p_m, eul_m, p_v the same; eul_v differs; g the same.
+  EXPECT_LT((mount.head<9>() - world.head<9>()).norm(), 1e-12);
+  EXPECT_EQ(mount[12], world[12]);
+  EXPECT_GT((mount.segment<3>(9) - world.segment<3>(9)).norm(), 1.0);
+  EXPECT_GT(std::abs(world[11]), 2.5);  // the camera's yaw near +-pi in the world frame
+  for (const char* name : {"C", "L_E", "L_Q", "L_AA"}) {
+    EXPECT_EQ(encode(by_name(name), model, model.home, RotationFrame::world),
+              encode(by_name(name), model, model.home, RotationFrame::arm_mount)) << name;
+  }
+  ik::Solver solver(model);
+  for (const char* name : {"E_E", "E_Q", "E_AA"}) {
+    const Space& s = by_name(name);
+    const Decoded d = decode(s, solver, encode(s, model, model.home, RotationFrame::world), model.home, RotationFrame::world);
+    EXPECT_EQ(d.ik.status, ik::Status::converged) << name;
+    const Eigen::VectorXd back = encode(s, model, d.q, RotationFrame::world);
+    EXPECT_LT((back - encode(s, model, model.home, RotationFrame::world)).norm(), 1e-3) << name;
+    // Read in the other frame, the same vector asks for another camera pose.
+    const Decoded other = decode(s, solver, encode(s, model, model.home, RotationFrame::world), model.home,
+                                 RotationFrame::arm_mount);
+    EXPECT_GT((encode(s, model, other.q, RotationFrame::world) - back).norm(), 0.1) << name;
+  }
+}
 TEST(Spaces, TableMatchesThePaper) {
   const std::vector<std::pair<std::string, int>> expected = {{"C", 17},   {"E_E", 13}, {"E_Q", 15}, {"E_AA", 15},
                                                              {"L_E", 10}, {"L_Q", 11}, {"L_AA", 11}};

@@ -171,7 +171,7 @@ TEST(StudyConfig, ExplicitCellsNameTheirCameraAndAreChecked) {
   EXPECT_NE(error_of("cells: [{task: pick_place, space: C}, {task: pick_place, space: C, camera: ego}]\n")
                 .find("listed twice"),
             std::string::npos);
-  EXPECT_NE(error_of("cells: L_E\n").find("a list of {task, space, camera} maps"), std::string::npos);
+  EXPECT_NE(error_of("cells: L_E\n").find("a list of {task, space, camera, rotation_frame} maps"), std::string::npos);
 }
 
 TEST(StudyConfig, OverridesApplyOrLeaveTheConfigAsItWas) {
@@ -182,6 +182,52 @@ TEST(StudyConfig, OverridesApplyOrLeaveTheConfigAsItWas) {
   EXPECT_THROW(apply_study_override(c, "spaces=[L_E,Q]"), std::invalid_argument);
   EXPECT_THROW(apply_study_override(c, "rollouts"), std::invalid_argument);
   EXPECT_EQ(to_yaml(c), before);
+}
+
+}  // namespace
+}  // namespace lookat::study
+
+namespace lookat::study {
+namespace {
+
+// The rotation-frame study: E_E in both frames beside L_E on each task, the
+// cpu study's recipe and validation seeds, fresh test seeds, each cell's three
+// runs together in the listed order (pick_place first), the frame in the
+// cells' names and in the files only where it is not the default.
+TEST(StudyConfig, TheRotationFrameStudyRunsEachCellsRunsTogether) {
+  const StudyConfig c = load_study_config("rotation-frame");
+  const StudyConfig cpu = load_study_config("cpu");
+  EXPECT_EQ(policy::to_yaml(c.policy_config()), policy::to_yaml(cpu.policy_config()));
+  EXPECT_EQ(c.epochs, cpu.epochs);
+  EXPECT_EQ(c.validation_seed, cpu.validation_seed);
+  EXPECT_EQ(c.rollouts, 100);
+  for (const char* other : {"cpu", "pick_place-282", "occlusion", "cpu-privileged", "cpu-visible"}) {
+    const StudyConfig o = load_study_config(other);
+    EXPECT_TRUE(c.eval_seed >= o.eval_seed + o.rollouts || o.eval_seed >= c.eval_seed + c.rollouts) << other;
+  }
+  const std::vector<Cell> cells = c.cell_list();
+  ASSERT_EQ(cells.size(), 6u * 3u + 4u);
+  const Cell world{"pick_place", "E_E", "ego", 0, "world"};
+  EXPECT_EQ(cells[0], world);
+  EXPECT_EQ(cells[1].training_seed, 1);
+  EXPECT_EQ(cells[1].rotation_frame, "world");
+  EXPECT_EQ(cells[2].training_seed, 2);
+  EXPECT_EQ(cells[3].rotation_frame, "arm_mount");
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(cells[i].task, "pick_place") << i;
+  EXPECT_EQ(cells[9].task, "microwave");
+  // The default order is unchanged: every first run, then the further runs.
+  StudyConfig first_runs = c;
+  first_runs.run_order = kFirstRunsOrder;
+  EXPECT_EQ(first_runs.cell_list()[1].training_seed, 0);
+  // Studies before the keys write what they wrote; this one writes its frames.
+  EXPECT_EQ(to_yaml(cpu).find("run_order"), std::string::npos);
+  EXPECT_EQ(to_json(cpu).find("rotation_frame"), std::string::npos);
+  EXPECT_NE(to_yaml(c).find("rotation_frame: world"), std::string::npos);
+  EXPECT_NE(to_json(c).find("\"rotation_frame\":\"world\""), std::string::npos);
+  EXPECT_EQ(to_yaml(parse_study_config(to_yaml(c), "round trip")), to_yaml(c));
+  EXPECT_NE(error_of("cells:\n  - {task: pick_place, space: E_E, rotation_frame: mount}\n").find("unknown rotation frame 'mount'"),
+            std::string::npos);
+  EXPECT_NE(error_of("run_order: random\n").find("run_order must be first_runs or cell_by_cell"), std::string::npos);
 }
 
 }  // namespace

@@ -66,6 +66,16 @@ TEST(StudyLayout, NamesFilesByTaskSpaceAndCamera) {
   EXPECT_EQ(StudyLayout::cell_stage(with_seeds.cells()[4]), "occluded_pick L_E seed 1");
   EXPECT_EQ(with_seeds.cells_of("occluded_pick").size(), 3u);
   EXPECT_EQ(with_seeds.runs_of(c.cells[0]).size(), 2u);
+  // A cell in the world frame is a cell of its own, in name and spectra; the
+  // default frame's names are those of studies before the setting.
+  const StudyConfig frames = load_study_config("rotation-frame");
+  const StudyLayout by_frame("/s", frames);
+  EXPECT_EQ(by_frame.run_dir(frames.cell_list()[1]), fs::path("/s/runs/pick_place_E_E_world_seed1"));
+  EXPECT_EQ(StudyLayout::cell_stage(frames.cell_list()[1]), "pick_place E_E (world frame) seed 1");
+  EXPECT_EQ(by_frame.run_dir(frames.cell_list()[3]), fs::path("/s/runs/pick_place_E_E"));
+  EXPECT_EQ(by_frame.frames_of("pick_place"), (std::vector<std::string>{"arm_mount", "world"}));
+  EXPECT_EQ(by_frame.freq_dir("pick_place", "world"), fs::path("/s/freq/pick_place_world"));
+  EXPECT_EQ(by_frame.freq_dir("pick_place"), fs::path("/s/freq/pick_place"));
   // A dataset of one's own is used where it is.
   StudyConfig own = c;
   own.datasets = {{"pick_place", "mine.h5"}};
