@@ -31,6 +31,18 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# base: what every module uses (atomic files, JSON files, number text, FNV-1a,
+# CPU features, joins, the test seam and the statistics); no other module.
+add_library(lookat_base src/base/atomic_file.cpp src/base/test_seam.cpp src/base/statistics.cpp
+  src/base/cpu.h src/base/fnv1a.h src/base/json_file.h src/base/number_text.h src/base/text.h)
+target_include_directories(lookat_base PUBLIC src)
+target_link_libraries(lookat_base PUBLIC nlohmann_json::nlohmann_json)
+
+# observation/mode.h: the observation modes, which the policy's settings name
+# (header only, so that the policy alone builds without the simulator).
+add_library(lookat_observation_mode INTERFACE src/observation/mode.h)
+target_include_directories(lookat_observation_mode INTERFACE src)
+
 # policy: the settings (no libtorch) ...
 find_package(yaml-cpp REQUIRED)
 # Embeds configs/<folder>/*.yaml in a generated header, so the binary needs no files at run time.
@@ -44,10 +56,11 @@ function(lookat_embed_yaml folder header namespace array)
 endfunction()
 set(LOOKAT_PRESETS_HEADER ${CMAKE_BINARY_DIR}/generated/policy/presets.h)
 lookat_embed_yaml(policy ${LOOKAT_PRESETS_HEADER} lookat::policy kPresets)
-add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp src/policy/yaml_settings.cpp
+add_library(lookat_policy_config src/policy/config.cpp src/policy/schedule.cpp src/policy/yaml_settings.cpp src/policy/clock.h
   ${LOOKAT_PRESETS_HEADER})
 target_include_directories(lookat_policy_config PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp lookat_base lookat_observation_mode
+                      PRIVATE nlohmann_json::nlohmann_json)
 
 # The networks, the only sources that include libtorch besides the rest of
 # policy below; with the settings, all a GPU machine needs (LOOKAT_POLICY_ONLY).
@@ -90,7 +103,8 @@ find_package(mujoco REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 add_library(lookat_sim src/sim/world.cpp src/sim/gl_context.cpp src/sim/media.cpp src/sim/visibility.cpp
-  src/sim/tasks/common.cpp src/sim/tasks/pick_place.cpp src/sim/tasks/microwave.cpp)
+  src/sim/tasks/common.cpp src/sim/tasks/pick_place.cpp src/sim/tasks/microwave.cpp
+  src/sim/image.h src/sim/task.h src/sim/world_internals.h)
 target_link_libraries(lookat_sim PUBLIC lookat_robot PRIVATE mujoco::mujoco OpenGL::EGL ${OSMESA_LIBRARY} stb)
 
 # The viewer window onto a world (GLFW on EGL), part of sim; only the window's users link it.
@@ -108,21 +122,21 @@ add_custom_target(lookat_commit_header
 # c-blosc: the compressor of zarr stores (lookat convert --to zarr).
 find_path(BLOSC_INCLUDE_DIR blosc.h REQUIRED)
 find_library(BLOSC_LIBRARY blosc REQUIRED)
-add_library(lookat_data src/data/dataset.cpp src/data/atomic_file.cpp src/data/normalizer.cpp src/data/provenance.cpp
-  src/data/kill_point.cpp src/data/zarr.cpp src/data/rollout_table.cpp)
+add_library(lookat_data src/data/dataset.cpp src/data/normalizer.cpp src/data/provenance.cpp
+  src/data/zarr.cpp src/data/rollout_table.cpp src/data/episode.h)
 add_dependencies(lookat_data lookat_commit_header)
 target_include_directories(lookat_data PRIVATE ${CMAKE_BINARY_DIR}/generated ${BLOSC_INCLUDE_DIR})
-target_link_libraries(lookat_data PUBLIC lookat_robot PRIVATE ${HDF5_C_LIBRARIES} ${BLOSC_LIBRARY} nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_data PUBLIC lookat_robot lookat_base PRIVATE ${HDF5_C_LIBRARIES} ${BLOSC_LIBRARY} nlohmann_json::nlohmann_json)
 target_include_directories(lookat_data PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(lookat_data PRIVATE ${HDF5_C_DEFINITIONS})
 
 add_library(lookat_expert src/expert/expert.cpp src/expert/collect.cpp)
-target_link_libraries(lookat_expert PUBLIC lookat_sim lookat_ik lookat_data PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_expert PUBLIC lookat_sim lookat_ik lookat_data PRIVATE lookat_base nlohmann_json::nlohmann_json)
 target_compile_definitions(lookat_expert PRIVATE LOOKAT_VERSION="${PROJECT_VERSION}")
 
 # observation: what the policy sees in each mode, from a dataset frame or a live world.
 add_library(lookat_observation src/observation/observation.cpp)
-target_link_libraries(lookat_observation PUBLIC lookat_spaces)
+target_link_libraries(lookat_observation PUBLIC lookat_spaces lookat_observation_mode)
 
 # ... training on datasets, data-parallel ranks and the inference policy.
 add_library(lookat_policy src/policy/corpus.cpp src/policy/batches.cpp src/policy/run_files.cpp
@@ -141,15 +155,22 @@ target_link_libraries(lookat_env PUBLIC lookat_sim lookat_spaces lookat_observat
 # The viewpoint ablation's names: no libtorch, so the study can use them.
 add_library(lookat_ablation src/eval/ablation.cpp)
 target_include_directories(lookat_ablation PUBLIC src)
-add_library(lookat_eval src/eval/rollouts.cpp src/eval/evaluate.cpp)
-target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_env lookat_ablation PRIVATE lookat_observation lookat_policy lookat_data lookat_analysis nlohmann_json::nlohmann_json)
+# The rollout loop for any actor: no libtorch, no analysis.
+add_library(lookat_eval src/eval/rollouts.cpp)
+target_link_libraries(lookat_eval PUBLIC lookat_sim lookat_spaces lookat_env lookat_ablation lookat_observation lookat_data
+                      PRIVATE lookat_policy_config lookat_expert lookat_base nlohmann_json::nlohmann_json)
+# A trained policy as its actor, and lookat eval's evaluation of one: the part of eval that links libtorch.
+add_library(lookat_eval_policy src/eval/policy_actor.cpp src/eval/evaluate.cpp)
+target_link_libraries(lookat_eval_policy PUBLIC lookat_eval lookat_policy PRIVATE lookat_data lookat_base
+                      nlohmann_json::nlohmann_json)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 add_library(lookat_analysis src/analysis/frequency.cpp src/analysis/plot.cpp src/analysis/report.cpp
-  src/analysis/statistics.cpp src/analysis/claims.cpp src/analysis/pages.cpp src/analysis/viewpoint.cpp src/analysis/target_view.cpp)
-target_link_libraries(lookat_analysis PUBLIC lookat_spaces lookat_sim PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
+  src/analysis/claims.cpp src/analysis/pages.cpp src/analysis/viewpoint.cpp src/analysis/target_view.cpp
+  src/analysis/interval_text.h)
+target_link_libraries(lookat_analysis PUBLIC lookat_spaces lookat_sim lookat_base PRIVATE lookat_data PkgConfig::PLPLOT PkgConfig::FFTW
   nlohmann_json::nlohmann_json)
 
 # teleop: demonstrations by a person (the command layer, the session, the devices, the window).
@@ -157,32 +178,32 @@ pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
 find_library(SPNAV_LIBRARY spnav REQUIRED)
 add_library(lookat_teleop src/teleop/command.cpp src/teleop/session.cpp src/teleop/devices.cpp src/teleop/live.cpp)
 target_include_directories(lookat_teleop PUBLIC src)
-target_link_libraries(lookat_teleop PUBLIC lookat_sim lookat_viewer lookat_ik PRIVATE lookat_expert lookat_data lookat_geometry
+target_link_libraries(lookat_teleop PUBLIC lookat_sim lookat_viewer lookat_ik PRIVATE lookat_base lookat_expert lookat_data lookat_geometry
   nlohmann_json::nlohmann_json PkgConfig::SDL2 ${SPNAV_LIBRARY})
 
 # view: playing back datasets and rollouts in the viewer.
 add_library(lookat_view src/view/playback.cpp src/view/browse.cpp src/view/episode_frames.cpp)
 target_include_directories(lookat_view PUBLIC src)
-target_link_libraries(lookat_view PUBLIC lookat_viewer PRIVATE lookat_data lookat_spaces lookat_ik nlohmann_json::nlohmann_json)
+target_link_libraries(lookat_view PUBLIC lookat_viewer PRIVATE lookat_base lookat_data lookat_spaces lookat_ik nlohmann_json::nlohmann_json)
 
 # study: the comparative study as one resumable job; its configs are embedded too.
 set(LOOKAT_STUDY_HEADER ${CMAKE_BINARY_DIR}/generated/study/configs.h)
 lookat_embed_yaml(study ${LOOKAT_STUDY_HEADER} lookat::study kStudyConfigs)
 add_library(lookat_study src/study/config.cpp src/study/child_process.cpp src/study/stage_lock.cpp src/study/layout.cpp
   src/study/cost_model.cpp src/study/progress.cpp src/study/run_outputs.cpp src/study/worker_pool.cpp src/study/runner.cpp
-  src/study/stages.cpp src/study/export.cpp src/study/gather.cpp src/study/slurm.cpp src/study/binary.cpp
+  src/study/stages.cpp src/study/export.cpp src/study/gather.cpp src/study/slurm.cpp src/study/binary.cpp src/study/study.h
   ${LOOKAT_STUDY_HEADER})
 target_include_directories(lookat_study PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(lookat_study PUBLIC lookat_policy_config lookat_spaces PRIVATE lookat_analysis lookat_ablation lookat_expert lookat_data
+target_link_libraries(lookat_study PUBLIC lookat_policy_config lookat_spaces PRIVATE lookat_base lookat_analysis lookat_ablation lookat_expert lookat_data
   lookat_sim lookat_spaces lookat_observation yaml-cpp nlohmann_json::nlohmann_json)
 
 add_library(lookat_cli_lib
   src/cli/cmd_spaces.cpp src/cli/cmd_kinematics.cpp src/cli/cmd_bench_ik.cpp
   src/cli/cmd_mjcf.cpp src/cli/json_lines.cpp
   src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_env.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_compare.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_view.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
-  src/cli/interrupt.cpp src/cli/app.cpp)
+  src/cli/interrupt.cpp src/cli/app.cpp src/cli/commands.h)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_spaces lookat_expert lookat_policy lookat_eval lookat_analysis lookat_study lookat_teleop lookat_view
+target_link_libraries(lookat_cli_lib PUBLIC lookat_base lookat_spaces lookat_expert lookat_policy lookat_eval_policy lookat_analysis lookat_study lookat_teleop lookat_view
   nlohmann_json::nlohmann_json
   CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")
@@ -200,15 +221,15 @@ endif()
 if(LOOKAT_PYTHON AND pybind11_FOUND)
   pybind11_add_module(lookat_python src/python/module.cpp src/python/robot.cpp src/python/ik.cpp src/python/spaces.cpp
     src/python/observation.cpp src/python/env.cpp src/python/expert.cpp src/python/data.cpp src/python/policy.cpp
-    src/python/eval.cpp)
+    src/python/eval.cpp src/python/bindings.h)
   set_target_properties(lookat_python PROPERTIES OUTPUT_NAME _lookat
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/lookat)
   target_include_directories(lookat_python PRIVATE src)
-  target_link_libraries(lookat_python PRIVATE lookat_spaces lookat_env lookat_expert lookat_data lookat_policy lookat_eval)
+  target_link_libraries(lookat_python PRIVATE lookat_spaces lookat_env lookat_expert lookat_data lookat_policy lookat_eval_policy)
   # The libraries a shared module links are built position-independent.
   set_target_properties(lookat_geometry lookat_robot lookat_ik lookat_spaces lookat_sim lookat_observation lookat_env
                         lookat_expert lookat_data lookat_policy_config lookat_policy_core lookat_policy lookat_ablation
-                        lookat_eval
+                        lookat_eval lookat_eval_policy lookat_base
                         PROPERTIES POSITION_INDEPENDENT_CODE ON)
   file(GLOB LOOKAT_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/lookat/*.py)
   foreach(file ${LOOKAT_PYTHON_SOURCES})
@@ -226,6 +247,20 @@ set_target_properties(lookat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 if(LOOKAT_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# The module graph as CMake holds it (each target's sources and the targets it
+# links), for the test that every #include between modules is a declared edge.
+get_property(lookat_targets DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTY BUILDSYSTEM_TARGETS)
+set(lookat_graph "")
+foreach(target ${lookat_targets})
+  get_target_property(type ${target} TYPE)
+  if(target MATCHES "^lookat" AND type MATCHES "LIBRARY|EXECUTABLE")
+    string(APPEND lookat_graph "${target}\t$<JOIN:$<TARGET_PROPERTY:${target},SOURCES>,;>"
+           "\t$<JOIN:$<TARGET_PROPERTY:${target},LINK_LIBRARIES>,;>"
+           "\t$<JOIN:$<TARGET_PROPERTY:${target},INTERFACE_LINK_LIBRARIES>,;>\n")
+  endif()
+endforeach()
+file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/module_graph.tsv CONTENT "${lookat_graph}")
 
 option(LOOKAT_BUILD_TESTS "Build the unit tests" ON)
 if(LOOKAT_BUILD_TESTS)

@@ -37,7 +37,7 @@ fi
 
 if [ "${LOOKAT_SANITIZE_TESTS:-1}" = 1 ]; then
   asan="${LOOKAT_ASAN_BUILD_DIR:-$root/build-asan}"
-  targets=(test_geometry test_robot test_ik test_spaces test_sim test_observation test_env test_expert test_data test_analysis test_teleop test_view test_study)
+  targets=(test_base test_geometry test_robot test_ik test_spaces test_sim test_observation test_env test_expert test_data test_analysis test_teleop test_view test_study)
   cmake -S "$root" -B "$asan" -DCMAKE_BUILD_TYPE=Debug -DLOOKAT_SANITIZE=ON >/dev/null
   cmake --build "$asan" -j "${LOOKAT_JOBS:-$(nproc)}" --target "${targets[@]}"
   # Mesa's driver keeps allocations until exit; leaks are not what this checks.

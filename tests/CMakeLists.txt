@@ -45,6 +45,7 @@ function(lookat_command_test name)
   endif()
 endfunction()
 
+lookat_test(test_base TIER fast SOURCES base/statistics_test.cpp base/fnv1a_test.cpp LIBS lookat_base)
 lookat_test(test_geometry TIER fast SOURCES geometry/rotation_test.cpp LIBS lookat_geometry)
 lookat_test(test_robot TIER fast SOURCES robot/kinematics_test.cpp robot/mjcf_test.cpp
             LIBS lookat_robot mujoco::mujoco)
@@ -61,7 +62,7 @@ target_include_directories(test_policy PRIVATE ${CMAKE_SOURCE_DIR}/src)
 add_dependencies(test_policy lookat)  # the data-parallel tests start ranks of the real binary
 target_compile_definitions(test_policy PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>" LOOKAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 lookat_test(test_env TIER fast SOURCES env/env_test.cpp LIBS lookat_env lookat_expert)
-lookat_test(test_eval TIER slow SOURCES eval/evaluate_test.cpp LIBS lookat_eval lookat_expert lookat_policy)
+lookat_test(test_eval TIER slow SOURCES eval/evaluate_test.cpp LIBS lookat_eval_policy lookat_expert lookat_policy)
 lookat_test(test_analysis TIER fast SOURCES analysis/analysis_test.cpp analysis/target_view_test.cpp
             LIBS lookat_analysis lookat_data lookat_expert stb)
 lookat_test(test_view TIER fast SOURCES view/episode_frames_test.cpp LIBS lookat_view lookat_expert)
@@ -159,3 +160,9 @@ if(TARGET lookat_python)
     PASS "BC: success [0-2]/2 in a lookat VectorEnv" TIMEOUT 300)
 endif()
 
+
+# Every #include across modules is a link CMake declares (build/module_graph.tsv).
+lookat_command_test(Modules.IncludesAreDeclaredEdges TIER fast
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/modules/includes_are_declared_edges.py ${CMAKE_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/module_graph.tsv
+  PASS "each a declared edge" TIMEOUT 60)

@@ -31,7 +31,7 @@ std::vector<const EvalPoint*> run_tests(const CellResult& c) {
 }
 
 struct Compared {
-  Difference difference;
+  base::Difference difference;
   std::string interval;
 };
 
@@ -42,10 +42,10 @@ std::optional<Compared> compare(const CellResult& a, const CellResult& b) {
   if (runs == 0) return std::nullopt;
   if (runs >= 2) {
     std::vector<double> per_run;
-    for (size_t k = 0; k < runs; ++k) per_run.push_back(paired_difference(ra[k]->outcomes, rb[k]->outcomes).estimate);
-    return Compared{mean_over_runs(per_run), "t over " + std::to_string(runs) + " training runs"};
+    for (size_t k = 0; k < runs; ++k) per_run.push_back(base::paired_difference(ra[k]->outcomes, rb[k]->outcomes).estimate);
+    return Compared{base::mean_over_runs(per_run), "t over " + std::to_string(runs) + " training runs"};
   }
-  const Difference d = paired_difference(ra[0]->outcomes, rb[0]->outcomes);
+  const base::Difference d = base::paired_difference(ra[0]->outcomes, rb[0]->outcomes);
   if (d.n == 0) return std::nullopt;
   return Compared{d, "paired seeds, " + std::to_string(d.n) + " (Newcombe)"};
 }
@@ -53,7 +53,7 @@ std::optional<Compared> compare(const CellResult& a, const CellResult& b) {
 // At the first evaluation of the curve, first runs only.
 std::optional<Compared> compare_first(const CellResult& a, const CellResult& b) {
   if (a.evals.empty() || b.evals.empty() || a.evals.front().epoch != b.evals.front().epoch) return std::nullopt;
-  const Difference d = paired_difference(a.evals.front().outcomes, b.evals.front().outcomes);
+  const base::Difference d = base::paired_difference(a.evals.front().outcomes, b.evals.front().outcomes);
   if (d.n == 0) return std::nullopt;
   return Compared{d, "paired seeds, " + std::to_string(d.n) + " (Newcombe), epoch " + std::to_string(a.evals.front().epoch)};
 }
@@ -84,7 +84,7 @@ std::string to_string(Verdict v) {
   return "not shown";
 }
 
-Verdict verdict_of(const Difference& d) {
+Verdict verdict_of(const base::Difference& d) {
   if (d.low > 0) return Verdict::holds;
   if (d.high < 0) return Verdict::contradicted;
   return Verdict::not_shown;
@@ -147,7 +147,7 @@ std::vector<Claim> test_claims(const TaskResult& t) {
     dim.push_back(c->dim);
   }
   const auto correlation = [&](const std::vector<double>& x, const std::string& what, const std::string& of) {
-    const RankCorrelation r = spearman_with_interval(success, x);
+    const base::RankCorrelation r = base::spearman_with_interval(success, x);
     if (!std::isfinite(r.rho)) return;
     Claim c{t.task, what, "ρ(success, " + of + ")", "Spearman over " + std::to_string(r.n) + " spaces (Fisher z)",
             {-r.rho, -r.high, -r.low, r.n}};

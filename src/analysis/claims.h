@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "analysis/report.h"
-#include "analysis/statistics.h"
+#include "base/statistics.h"
 
 namespace lookat::analysis {
 
@@ -17,7 +17,7 @@ namespace lookat::analysis {
 /// excludes 0 the other way; not_shown: it contains 0.
 enum class Verdict { holds, contradicted, not_shown };
 std::string to_string(Verdict verdict);
-Verdict verdict_of(const Difference& difference);
+Verdict verdict_of(const base::Difference& difference);
 
 struct Claim {
   std::string task;
@@ -26,7 +26,7 @@ struct Claim {
   /// How the interval was made: "paired seeds (Newcombe)", "t over 3 runs",
   /// "Spearman, n = 7 (Fisher z)".
   std::string interval;
-  Difference difference;   ///< in the paper's direction a positive one holds (negated for correlations)
+  base::Difference difference;   ///< in the paper's direction a positive one holds (negated for correlations)
   double shown = 0, shown_low = 0, shown_high = 0;  ///< as the table shows it: the difference, or rho itself
   Verdict verdict = Verdict::not_shown;
 };

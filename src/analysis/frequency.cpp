@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "analysis/plot.h"
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "data/dataset.h"
 #include "data/normalizer.h"
 #include "spaces/spaces.h"
@@ -98,7 +98,7 @@ FrequencyFiles frequency_files(const fs::path& out_dir) {
 FrequencyFiles write_frequency_outputs(const FrequencyAnalysis& analysis, const fs::path& out_dir, bool force) {
   const FrequencyFiles files = frequency_files(out_dir);
   for (const fs::path& p : {files.csv, files.json, files.heatmap}) {
-    data::refuse_to_overwrite(p, force);
+    base::refuse_to_overwrite(p, force);
   }
   fs::create_directories(out_dir);
   std::ostringstream csv;
@@ -120,7 +120,7 @@ FrequencyFiles write_frequency_outputs(const FrequencyAnalysis& analysis, const 
     heat.row(i) = s.spectrum.transpose();
     labels.push_back(s.space);
   }
-  data::write_file_atomically(files.csv, csv.str(), force);
+  base::write_file_atomically(files.csv, csv.str(), force);
   Heatmap h;
   h.title = "Frequency spectra, " + analysis.task + " (" + std::to_string(analysis.num_demos) + " demos)";
   h.row_labels = labels;
@@ -128,7 +128,7 @@ FrequencyFiles write_frequency_outputs(const FrequencyAnalysis& analysis, const 
   h.x_label = "frequency (Min to Max)";
   h.colorbar_label = "mean log(1 + |X|)";
   write_heatmap_png(files.heatmap, h, force);
-  data::write_file_atomically(files.json, json.dump(2) + "\n", force);  // last: marks the analysis complete
+  base::write_file_atomically(files.json, json.dump(2) + "\n", force);  // last: marks the analysis complete
   return files;
 }
 

@@ -8,15 +8,15 @@
 
 #include "analysis/claims.h"
 #include "analysis/interval_text.h"
-#include "analysis/statistics.h"
-#include "data/atomic_file.h"
-#include "data/number_text.h"
+#include "base/statistics.h"
+#include "base/atomic_file.h"
+#include "base/number_text.h"
 #include "sim/media.h"
 #include "sim/world.h"
 
 namespace lookat::analysis {
 namespace fs = std::filesystem;
-using data::fixed;
+using base::fixed;
 
 namespace {
 
@@ -351,7 +351,7 @@ fs::path write_report_page(const fs::path& study, const StudyReport& report) {
        << html_escape(report.config_yaml) << "</pre>\n";
   if (!report.provenance.empty()) html << "<h3>Binary</h3><pre>" << html_escape(report.provenance) << "</pre>\n";
   html << "</body></html>\n";
-  data::write_file_atomically(dir / "index.html", html.str(), /*force=*/true);
+  base::write_file_atomically(dir / "index.html", html.str(), /*force=*/true);
   return dir / "index.html";
 }
 

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 
 namespace lookat::analysis {
 namespace fs = std::filesystem;
@@ -37,7 +37,7 @@ void require_cairo_driver() {
 // by write_file_atomically so a half-drawn plot never lands under the real name.
 template <typename Draw>
 void plot_to_png(const fs::path& path, bool force, Draw draw) {
-  data::refuse_to_overwrite(path, force);
+  base::refuse_to_overwrite(path, force);
   const std::lock_guard lock(plplot_state);
   require_cairo_driver();
   const fs::path scratch = fs::temp_directory_path() / ("lookat-plot-" + std::to_string(::getpid()) + ".png");
@@ -56,7 +56,7 @@ void plot_to_png(const fs::path& path, bool force, Draw draw) {
   const std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   fs::remove(scratch);
   if (png.empty()) throw std::runtime_error("PLplot wrote no image for " + path.string());
-  data::write_file_atomically(path, png, force);
+  base::write_file_atomically(path, png, force);
 }
 
 // Viridis, sampled at five points (perceptually uniform, readable in grey).

@@ -13,30 +13,16 @@
 #include "analysis/interval_text.h"
 #include "analysis/pages.h"
 #include "analysis/plot.h"
-#include "analysis/statistics.h"
-#include "data/atomic_file.h"
-#include "data/number_text.h"
+#include "base/statistics.h"
+#include "base/atomic_file.h"
+#include "base/number_text.h"
 #include "robot/mjcf.h"
 
 namespace lookat::analysis {
 namespace fs = std::filesystem;
 namespace {
 
-using data::fixed;
-
-std::vector<double> ranks(const std::vector<double>& v) {
-  std::vector<size_t> order(v.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
-  std::vector<double> r(v.size());
-  for (size_t i = 0; i < order.size();) {
-    size_t j = i;
-    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
-    for (size_t k = i; k <= j; ++k) r[order[k]] = 0.5 * (i + j) + 1;  // ties share their mean rank
-    i = j + 1;
-  }
-  return r;
-}
+using base::fixed;
 
 bool has_duration(const EvalPoint& e) { return e.success > 0; }
 
@@ -152,7 +138,7 @@ nlohmann::json value_or_null(bool present, const T& value) {
 // comparing with the paper's figures; null where the evaluation has no such count.
 nlohmann::json within_paper_limit_ci95(const EvalPoint& e) {
   if (!std::isfinite(e.success_paper_limit) || e.episodes <= 0) return nlohmann::json();
-  const auto [low, high] = wilson_interval(static_cast<int>(std::lround(e.success_paper_limit * e.episodes)), e.episodes);
+  const auto [low, high] = base::wilson_interval(static_cast<int>(std::lround(e.success_paper_limit * e.episodes)), e.episodes);
   return {low, high};
 }
 
@@ -360,7 +346,7 @@ nlohmann::ordered_json ablations_json(const CellResult& c) {
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   if (!c.test) return out;
   for (const AblatedEval& a : c.ablated) {
-    const Difference d = ablation_difference(*c.test, a.eval);
+    const base::Difference d = ablation_difference(*c.test, a.eval);
     nlohmann::ordered_json entry = success_json(a.eval);
     entry["difference"] = d.estimate;
     entry["difference_ci95"] = {d.low, d.high};
@@ -425,7 +411,7 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
       {"cells", cells},
       {"claims", claims_json(report)},
       {"provenance", report.provenance}};
-  data::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n", /*force=*/true);
+  base::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n", /*force=*/true);
 }
 
 }  // namespace
@@ -447,7 +433,7 @@ std::optional<SeedSpread> seed_spread(const CellResult& c) {
     s.episodes += e->episodes;
   }
   s.pooled = static_cast<double>(s.successes) / s.episodes;
-  std::tie(s.pooled_low, s.pooled_high) = wilson_interval(s.successes, s.episodes);
+  std::tie(s.pooled_low, s.pooled_high) = base::wilson_interval(s.successes, s.episodes);
   return s;
 }
 
@@ -489,29 +475,6 @@ double paper_success(const std::string& task, const std::string& space) {
     if (task == r.task && space == r.space) return r.success;
   }
   return NAN;
-}
-
-double spearman(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size() || a.size() < 3) return NAN;
-  const std::vector<double> ra = ranks(a), rb = ranks(b);
-  const double n = static_cast<double>(a.size());
-  const double ma = std::accumulate(ra.begin(), ra.end(), 0.0) / n, mb = std::accumulate(rb.begin(), rb.end(), 0.0) / n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (size_t i = 0; i < ra.size(); ++i) {
-    sab += (ra[i] - ma) * (rb[i] - mb);
-    saa += (ra[i] - ma) * (ra[i] - ma);
-    sbb += (rb[i] - mb) * (rb[i] - mb);
-  }
-  if (saa == 0 || sbb == 0) return NAN;
-  return sab / std::sqrt(saa * sbb);
-}
-
-RankCorrelation spearman_with_interval(const std::vector<double>& a, const std::vector<double>& b) {
-  RankCorrelation r;
-  r.n = static_cast<int>(a.size());
-  r.rho = spearman(a, b);
-  if (std::isfinite(r.rho)) std::tie(r.low, r.high) = spearman_interval(r.rho, r.n);
-  return r;
 }
 
 std::string table_one_text(const StudyReport& report) {
@@ -638,7 +601,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     if (ours.empty()) continue;
     md << "- " << t.task << ": best space here " << best_names(spaces, ours) << ", in the paper "
        << best_names(spaces, paper)
-       << "; Spearman's ρ of this study's success with the paper's over the spaces: " << fixed(spearman(ours, paper), 2)
+       << "; Spearman's ρ of this study's success with the paper's over the spaces: " << fixed(base::spearman(ours, paper), 2)
        << " (n = " << ours.size() << ").\n";
   }
   md << "\n";
@@ -727,7 +690,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     }
     // With its interval: over a handful of spaces a bare ρ reads as a trend.
     const auto rho_text = [&](const std::vector<double>& x) {
-      const RankCorrelation r = spearman_with_interval(success, x);
+      const base::RankCorrelation r = base::spearman_with_interval(success, x);
       return std::isfinite(r.rho) ? signed_interval(r.rho, r.low, r.high) : std::string("n/a");
     };
     md << "\nSpearman's ρ of success with HFC: " << rho_text(hfc) << "; with dimension: " << rho_text(dim)
@@ -756,7 +719,7 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   if (!report.provenance.empty()) md << "## Binary\n\n" << report.provenance << "\n\n";
   md << "## Configuration\n\nReproduce with `" << report.rerun << "`.\n\n```yaml\n" << report.config_yaml << "```\n";
   const fs::path path = dir / "REPORT.md";
-  data::write_file_atomically(path, md.str(), /*force=*/true);
+  base::write_file_atomically(path, md.str(), /*force=*/true);
   write_summary_json(dir, report);
   write_report_page(dir, report);
   return path;

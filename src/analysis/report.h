@@ -131,18 +131,6 @@ struct StudyReport {
 /// NaN for a task the paper does not report.
 double paper_success(const std::string& task, const std::string& space);
 
-/// \brief Spearman's rank correlation (ties get their mean rank); NaN when
-/// either side is constant or there are fewer than 3 pairs.
-double spearman(const std::vector<double>& a, const std::vector<double>& b);
-
-/// Spearman's ρ over n pairs with its 95 % interval (spearman_interval:
-/// Fisher's z); rho is NaN where spearman's is, and then [low, high] = [-1, 1].
-struct RankCorrelation {
-  double rho = NAN, low = -1, high = 1;
-  int n = 0;
-};
-RankCorrelation spearman_with_interval(const std::vector<double>& a, const std::vector<double>& b);
-
 /// \brief Table I as aligned plain text (for the terminal).
 std::string table_one_text(const StudyReport& report);
 

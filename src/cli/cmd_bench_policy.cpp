@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
-#include "policy/policy.h"
+#include "policy/bench.h"
 
 namespace lookat::cli {
 

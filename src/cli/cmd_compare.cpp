@@ -7,9 +7,9 @@
 #include <stdexcept>
 
 #include "analysis/interval_text.h"
-#include "analysis/statistics.h"
+#include "base/statistics.h"
 #include "cli/commands.h"
-#include "data/number_text.h"
+#include "base/number_text.h"
 #include "data/rollout_table.h"
 
 namespace lookat::cli {
@@ -61,10 +61,10 @@ void add_compare_command(CLI::App& app, Action& action) {
         throw std::invalid_argument(*a + " and " + *b +
                                     " share no seed: evaluate both with the same --seed and --episodes");
       }
-      const analysis::Difference d = analysis::paired_difference(shared_a, shared_b);
+      const base::Difference d = base::paired_difference(shared_a, shared_b);
       const int n = static_cast<int>(shared_a.size()), neither = n - both - only_a - only_b;
       const auto rate = [n](int successes) {
-        const auto [low, high] = analysis::wilson_interval(successes, n);
+        const auto [low, high] = base::wilson_interval(successes, n);
         return std::tuple{static_cast<double>(successes) / n, low, high};
       };
       const auto [rate_a, low_a, high_a] = rate(both + only_a);
@@ -81,7 +81,7 @@ void add_compare_command(CLI::App& app, Action& action) {
       }
       const auto line = [n](const char* name, const std::string& path, std::size_t all, double r, double lo,
                             double hi) {
-        std::cout << name << ": " << data::fixed(r, 2) << " [" << data::fixed(lo, 2) << ", " << data::fixed(hi, 2)
+        std::cout << name << ": " << base::fixed(r, 2) << " [" << base::fixed(lo, 2) << ", " << base::fixed(hi, 2)
                   << "] over the " << n << " shared seeds (" << all << " rollouts in " << path << ")\n";
       };
       line("A", *a, outcomes_a.size(), rate_a, low_a, high_a);

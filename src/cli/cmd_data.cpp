@@ -9,7 +9,7 @@
 #include "cli/commands.h"
 #include "cli/interrupt.h"
 #include "cli/progress.h"
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "data/dataset.h"
 #include "data/zarr.h"
 #include "expert/collect.h"
@@ -162,7 +162,7 @@ void add_video(CLI::App& app, Action& action) {
   cmd->add_flag("--force", *force, "overwrite an existing output");
   cmd->callback([&action, file, out, demo, camera, png, frame, force] {
     action = [=] {
-      data::refuse_to_overwrite(*out, *force);
+      base::refuse_to_overwrite(*out, *force);
       const data::DatasetReader reader(*file);
       const data::Episode e = reader.episode(*demo, true);
       if (*png && (*frame < 0 || *frame >= e.length())) {

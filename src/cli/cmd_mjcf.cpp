@@ -1,7 +1,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "robot/mjcf.h"
 
 namespace lookat::cli {
@@ -19,7 +19,7 @@ void add_mjcf_command(CLI::App& app, Action& action) {
       if (*out == "-") {
         std::cout << xml;
       } else {
-        data::write_file_atomically(*out, xml, *force);
+        base::write_file_atomically(*out, xml, *force);
         std::cerr << "wrote " << *out << "\n";
       }
       return 0;

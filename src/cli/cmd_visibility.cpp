@@ -7,7 +7,7 @@
 #include "analysis/target_view.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "robot/mjcf.h"
 
 namespace lookat::cli {
@@ -33,7 +33,7 @@ void add_visibility_command(CLI::App& app, Action& action) {
   cmd->callback([&action, data, camera, json, out, force] {
     action = [=] {
       const analysis::ReplayCamera which = analysis::parse_replay_camera(*camera);
-      if (!out->empty()) data::refuse_to_overwrite(*out, *force, "replace it");
+      if (!out->empty()) base::refuse_to_overwrite(*out, *force, "replace it");
       std::unique_ptr<Progress> progress;
       const analysis::DatasetVisibility v = analysis::measure_visibility(
           *data, which, robot::default_model(), [&progress](long done, long total) {
@@ -42,7 +42,7 @@ void add_visibility_command(CLI::App& app, Action& action) {
           });
       if (progress) progress->finish(v.frames());
       const std::string text = v.to_json();
-      if (!out->empty()) data::write_file_atomically(*out, text + "\n", *force);
+      if (!out->empty()) base::write_file_atomically(*out, text + "\n", *force);
       if (*json) {
         std::cout << text << "\n";
         return 0;

@@ -3,7 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "policy/policy.h"
+#include "policy/gpu_check.h"
 
 int main(int argc, char** argv) {
   CLI::App app("The diffusion policy on CUDA against the CPU: one batch's loss and gradients, a short training, "

@@ -1,6 +1,6 @@
 #include "data/dataset.h"
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 
 #include <hdf5.h>
 #include <unistd.h>
@@ -321,7 +321,7 @@ void finish_file(Handle& file, const fs::path& path) {
     throw std::runtime_error("HDF5: cannot get the image of " + path.string());
   }
   file.reset();
-  write_file_atomically(path, image, /*force=*/true);
+  base::write_file_atomically(path, image, /*force=*/true);
 }
 
 // Opens an HDF5 file for reading, or says clearly why it cannot be.

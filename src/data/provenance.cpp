@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "data/fnv1a.h"
+#include "base/fnv1a.h"
 #include "lookat_commit.h"  // generated at every build: LOOKAT_COMMIT
 
 namespace lookat::data {
@@ -10,7 +10,7 @@ namespace lookat::data {
 std::string lookat_commit() { return LOOKAT_COMMIT; }
 
 std::string robot_model_hash(const robot::RobotModel& model) {
-  Fnv1a hash;
+  base::Fnv1a hash;
   const auto numbers = [&hash](const double* first, long count) {
     hash.mix_values(std::span<const double>(first, static_cast<size_t>(count)));
   };

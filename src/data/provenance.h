@@ -13,7 +13,7 @@ namespace lookat::data {
 /// (12 hex digits, "-dirty" with uncommitted changes), or "unknown".
 std::string lookat_commit();
 
-/// \brief The robot's fingerprint: FNV-1a-64 (data/fnv1a.h) over every number
+/// \brief The robot's fingerprint: FNV-1a-64 (base/fnv1a.h) over every number
 /// of the model (DH table, mounts, limits, home, TCP and camera frames, field
 /// of view, gripper width) as IEEE-754 doubles, in that order; 16 hex digits.
 /// Datasets, run.json and exported policies record it as robot_model_hash.

@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "data/dataset.h"
-#include "data/json_file.h"
+#include "base/json_file.h"
 
 namespace lookat::data {
 namespace fs = std::filesystem;
@@ -127,7 +127,7 @@ ArrayData read_array(const fs::path& store, const std::string& name, const std::
   const fs::path dir = store / name;
   const std::string where = "zarr array " + (store / name).string();
   if (!fs::exists(dir / ".zarray")) throw std::runtime_error(store.string() + " has no array " + name);
-  const json meta = read_json_file(dir / ".zarray", "write the store again with lookat convert");
+  const json meta = base::read_json_file(dir / ".zarray", "write the store again with lookat convert");
   ArrayData a;
   try {
     a.shape = meta.at("shape").get<std::vector<long>>();
@@ -157,7 +157,7 @@ ArrayData read_array(const fs::path& store, const std::string& name, const std::
       std::string key = std::to_string(c);
       for (size_t d = 1; d < a.shape.size(); ++d) key += ".0";
       if (!fs::exists(dir / key)) continue;
-      const std::string packed = read_text_file(dir / key);
+      const std::string packed = base::read_text_file(dir / key);
       if (compressor.is_null()) {
         if (packed.size() != chunk_bytes) throw std::runtime_error(where + ": chunk " + key + " has the wrong size");
         std::memcpy(chunk.data(), packed.data(), chunk_bytes);
@@ -194,7 +194,7 @@ std::vector<double> row_of(const ArrayData& a, long t) {
 
 void write_zarr(const fs::path& dataset, const fs::path& out, const std::string& state_space, const StateOf& state_of,
                 bool force) {
-  refuse_to_overwrite(out, force, "replace it");
+  base::refuse_to_overwrite(out, force, "replace it");
   const DatasetReader reader(dataset);
   const DatasetInfo& info = reader.info();
   // Low-dimensional arrays first (no images read), then the images frame by frame.
@@ -277,11 +277,11 @@ void write_zarr(const fs::path& dataset, const fs::path& out, const std::string&
 }
 
 void read_zarr(const fs::path& store, const fs::path& out, bool force) {
-  refuse_to_overwrite(out, force, "replace it");
+  base::refuse_to_overwrite(out, force, "replace it");
   if (!fs::exists(store / ".zattrs")) {
     throw std::runtime_error(store.string() + " is not a zarr store of lookat convert (it has no .zattrs)");
   }
-  const json attrs = read_json_file(store / ".zattrs", "write the store again with lookat convert");
+  const json attrs = base::read_json_file(store / ".zattrs", "write the store again with lookat convert");
   if (!attrs.contains("lookat_zarr")) {
     throw std::runtime_error(store.string() + " is not a store of lookat convert (its .zattrs has no lookat_zarr)");
   }

@@ -11,10 +11,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "data/dataset.h"
-#include "data/kill_point.h"
+#include "base/test_seam.h"
 #include "data/provenance.h"
+#include "eval/policy_actor.h"
 #include "policy/policy.h"
 #include "sim/media.h"
 
@@ -82,7 +83,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   const std::string checkpoint_name = o.checkpoint == "latest" ? "latest" : "epoch_" + o.checkpoint;
   const fs::path out = o.out.empty() ? o.run_dir / "eval" / eval_folder_name(checkpoint_name, o.ablation) : o.out;
   const fs::path csv = out / data::kRolloutTableFile;
-  data::refuse_to_overwrite(out / "summary.json", o.force, "evaluate again");
+  base::refuse_to_overwrite(out / "summary.json", o.force, "evaluate again");
   if (fs::exists(csv) && !o.resume) {
     if (!o.force) {
       throw std::runtime_error(csv.string() + " holds an interrupted evaluation; pass --resume to continue it or "
@@ -101,7 +102,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
         if (finished.emplace(r.seed, r).second) kept += data::rollout_table_row(r);
       }
     }
-    data::write_file_atomically(csv, kept, /*force=*/true);
+    base::write_file_atomically(csv, kept, /*force=*/true);
   }
   std::ofstream csv_out(csv, std::ios::app);
   EvalProgress progress;
@@ -134,7 +135,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
     finished[r.seed] = r;
     csv_out << data::rollout_table_row(r) << std::flush;
     if (!csv_out) throw std::runtime_error("cannot write " + csv.string() + " (disk full?); finished rows are kept");
-    data::kill_point("eval-rollout");
+    base::test_seam::kill_point("eval-rollout");
     progress.last = r;
     ++progress.done;
     progress.successes += r.success;
@@ -153,7 +154,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
   std::string rows = data::rollout_table_header();
   for (const auto& [seed, r] : finished) rows += data::rollout_table_row(r);
   csv_out.close();
-  data::write_file_atomically(csv, rows, /*force=*/true);
+  base::write_file_atomically(csv, rows, /*force=*/true);
   if (o.save_rollouts) save_rollouts_dataset(out, finished, net, o);
   std::vector<Rollout> all;
   for (int i = 0; i < o.episodes; ++i) all.push_back(finished.at(o.first_seed + i));
@@ -181,7 +182,7 @@ Summary evaluate(const EvalOptions& o, const std::function<void(const EvalProgre
                                   {"image", to_string(o.ablation.image)},
                                   {"donor", o.donor.empty() ? nlohmann::json() : nlohmann::json(o.donor.string())},
                                   {"commit", data::lookat_commit()}};
-  data::write_file_atomically(out / "summary.json", summary.dump(2) + "\n", true);
+  base::write_file_atomically(out / "summary.json", summary.dump(2) + "\n", true);
   return s;
 }
 

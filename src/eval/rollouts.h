@@ -1,5 +1,6 @@
 // Closed-loop rollouts, the loop of lookat eval, for any actor: a trained
-// policy (actor_of) or any function from an observation history to actions
+// policy (eval/policy_actor.h, a target of its own, the only one of eval that
+// links libtorch) or any function from an observation history to actions
 // (the Python module's evaluate). Each rollout keeps the actor's last
 // n_obs_steps observations (one every frame_stride control steps), asks for
 // actions when the last ones have run out, and executes each through its
@@ -29,10 +30,6 @@
 #include "sim/world.h"
 #include "spaces/spaces.h"
 
-namespace lookat::policy {
-class Policy;
-}
-
 namespace lookat::eval {
 
 /// The episode limit of the paper's release, in control steps: its durations
@@ -60,12 +57,6 @@ struct Actor {
   std::function<void()> on_worker_start;
 };
 
-/// \brief A trained policy (named `name` in messages) as an actor for these
-/// seeds, one libtorch thread per worker; it keeps a reference to `net`.
-/// Throws std::invalid_argument when the policy was trained for another robot
-/// or a seed is one of its training demonstrations'.
-Actor actor_of(policy::Policy& net, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
-               const std::string& name);
 
 /// A rollout's outcome, as rollouts.csv holds it.
 using Rollout = data::RolloutOutcome;

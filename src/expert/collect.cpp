@@ -13,10 +13,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "data/provenance.h"
 #include "data/dataset.h"
-#include "data/kill_point.h"
+#include "base/test_seam.h"
 #include "expert/expert.h"
 #include "sim/world.h"
 
@@ -109,7 +109,7 @@ data::DatasetInfo dataset_info(const std::string& task, const robot::RobotModel&
 CollectResult collect(const CollectOptions& o, const std::function<void(const CollectProgress&)>& on_progress,
                       const std::function<bool()>& stop) {
   validate(o);
-  data::refuse_to_overwrite(o.out, o.force);
+  base::refuse_to_overwrite(o.out, o.force);
   const fs::path parts = parts_folder(o.out);
   const fs::path manifest_path = parts / "manifest.json";
   if (fs::exists(parts)) {
@@ -134,7 +134,7 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
   }
   if (!fs::exists(parts)) {
     fs::create_directories(parts);
-    data::write_file_atomically(manifest_path, manifest_of(o).dump(2), true);
+    base::write_file_atomically(manifest_path, manifest_of(o).dump(2), true);
   }
 
   std::set<int> succeeded, failed;
@@ -192,9 +192,9 @@ CollectResult collect(const CollectOptions& o, const std::function<void(const Co
         steps += episode.length();
         if (episode.success) {
           data::write_episode_file(parts / attempt_name(attempt, ".h5"), episode);
-          data::kill_point("collect-episode");
+          base::test_seam::kill_point("collect-episode");
         } else {
-          data::write_file_atomically(parts / attempt_name(attempt, ".failed"), "expert failed\n", true);
+          base::write_file_atomically(parts / attempt_name(attempt, ".failed"), "expert failed\n", true);
         }
         std::lock_guard lock(mutex);
         (episode.success ? succeeded : failed).insert(attempt);

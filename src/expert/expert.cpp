@@ -179,15 +179,6 @@ double Plan::duration() const {
   return total;
 }
 
-double Plan::release_time() const {
-  double t = 0;
-  for (const Segment& s : segments_) {
-    t += s.duration_s;
-    if (s.releases) return t;
-  }
-  return std::numeric_limits<double>::infinity();
-}
-
 Waypoint Plan::at(double t) const {
   for (const Segment& s : segments_) {
     if (t <= s.duration_s) return s.at(min_jerk(t / s.duration_s));

@@ -49,8 +49,6 @@ class Plan {
   Waypoint at(double t) const;
   Waypoint last() const;
   double duration() const;
-  /// Time at which the first releasing segment ends (infinity if none).
-  double release_time() const;
   void start_at(const Waypoint& start) { start_ = start; }
 
  private:

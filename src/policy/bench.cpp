@@ -4,11 +4,11 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
-#include "data/cpu.h"
+#include "base/cpu.h"
 #include "policy/adamw.h"
 #include "policy/diffusion.h"
 #include "policy/flop_counter.h"
-#include "policy/policy.h"
+#include "policy/bench.h"
 
 namespace lookat::policy {
 namespace {
@@ -47,11 +47,6 @@ double measured_conv2d_gflops() {
 }
 
 }  // namespace
-
-long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, int image_size) {
-  DiffusionPolicy model(config, shapes_for(config, state_dim, action_dim, image_size));
-  return count_parameters(*model);
-}
 
 BenchResult bench(const PolicyConfig& c, const std::string& preset_name, int batch, int dim, int image_size) {
   configure_runtime(c.threads);
@@ -188,7 +183,7 @@ std::string to_json(const BenchResult& r) {
       if (n == name && ms > 0) rates[name] = std::round(g / (ms / 1000) * 10) / 10;
     }
   }
-  const data::CpuDescription& cpu = data::this_cpu();
+  const base::CpuDescription& cpu = base::this_cpu();
   nlohmann::json j{{"preset", r.preset},
                    {"step_ms", round2(r.step_ms)},
                    {"step_parts_ms", parts},

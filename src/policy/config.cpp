@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <variant>
 
-#include "data/cpu.h"
+#include "base/cpu.h"
 #include "policy/yaml_settings.h"
 #include "policy/presets.h"  // generated: kPresets {name, yaml}
 
@@ -200,7 +200,7 @@ std::string to_string(Precision precision) { return name_of(precision); }
 Precision resolved_precision(const PolicyConfig& c) {
   if (c.precision != Precision::automatic) return c.precision;
   if (c.device.cuda) return Precision::fp32;
-  return data::cpu_has("avx512_bf16") || data::cpu_has("amx_bf16") ? Precision::bf16 : Precision::fp32;
+  return base::cpu_has("avx512_bf16") || base::cpu_has("amx_bf16") ? Precision::bf16 : Precision::fp32;
 }
 std::string to_string(const Device& d) {
   if (!d.cuda) return "cpu";

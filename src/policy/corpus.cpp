@@ -6,13 +6,13 @@
 #include <nlohmann/json.hpp>
 
 #include "data/dataset.h"
-#include "data/fnv1a.h"
+#include "base/fnv1a.h"
 #include "observation/observation.h"
 
 namespace lookat::policy {
 namespace {
 
-void mix_episode(data::Fnv1a& hash, const data::Episode& e) {
+void mix_episode(base::Fnv1a& hash, const data::Episode& e) {
   hash.mix_values(std::span<const std::uint64_t>(&e.seed, 1));
   for (const auto* rows : {&e.qpos, &e.actions}) {
     for (const robot::Config& c : *rows) hash.mix_values(std::span<const double>(c.data(), robot::kConfigDim));
@@ -51,7 +51,7 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
     throw std::invalid_argument(path.string() + ": " + e.what());
   }
   Corpus c;
-  data::Fnv1a fingerprint;
+  base::Fnv1a fingerprint;
   c.robot_model_hash = recorded_robot(info);
   c.task = info.task;
   c.camera = info.camera;

@@ -25,7 +25,7 @@ struct Corpus {
   torch::Tensor images;     ///< (N, H, W, 3) uint8, or undefined without images
   std::vector<std::pair<long, long>> episodes;  ///< [begin, end) rows
   /// The dataset's content, whatever the mode reads of it: FNV-1a-64
-  /// (data/fnv1a.h) over each demonstration's seed, qpos, actions, object
+  /// (base/fnv1a.h) over each demonstration's seed, qpos, actions, object
   /// state, visible keypoints and images, in demonstration order.
   std::uint64_t fingerprint = 0;
   std::string robot_model_hash;  ///< the robot it was recorded with, or "" when the dataset predates it
@@ -41,7 +41,7 @@ Corpus load_corpus(const std::filesystem::path& path, const spaces::Space& space
 
 /// What run.json's "fingerprint_version" says of its dataset_fingerprint:
 /// 2 is Corpus::fingerprint; runs without the key carry the first one (qpos
-/// and actions only, data::kLegacyFnv1aOffsetBasis).
+/// and actions only, base::kLegacyFnv1aOffsetBasis).
 inline constexpr int kFingerprintVersion = 2;
 
 }  // namespace lookat::policy

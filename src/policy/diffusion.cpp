@@ -1,6 +1,5 @@
 #include "policy/diffusion.h"
 
-#include "policy/policy.h"
 
 #include <malloc.h>
 
@@ -197,10 +196,8 @@ void Ema::update(int step) {
   for (size_t i = 0; i < source_buffers.size(); ++i) target_buffers[i].copy_(source_buffers[i]);
 }
 
-void set_thread_count(int threads) { torch::set_num_threads(threads); }
-
 void configure_runtime(int threads) {
-  set_thread_count(threads);
+  torch::set_num_threads(threads);
   ::mallopt(M_MMAP_MAX, 0);
   ::mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
 }

@@ -9,7 +9,8 @@
 #include <stdexcept>
 
 #include "policy/diffusion.h"
-#include "policy/policy.h"
+#include "policy/bench.h"
+#include "policy/gpu_check.h"
 
 namespace lookat::policy {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "data/cpu.h"
+#include "base/cpu.h"
 #include "policy/mish.h"
 
 namespace lookat::policy {
@@ -19,7 +19,7 @@ torch::Tensor sinusoidal_embedding(const torch::Tensor& steps, int dim) {
 }
 
 bool conv1d_takes_gemm(const torch::Tensor& x) {
-  static const bool short_sequences_pay = !data::cpu_has("avx512f");  // see kGemmConv1dMaxLength
+  static const bool short_sequences_pay = !base::cpu_has("avx512f");  // see kGemmConv1dMaxLength
   const int64_t length = x.size(2);
   const bool training_batch = length <= kGemmConv1dMaxLength && x.size(0) * length >= kGemmConv1dMinRows;
   return x.device().is_cpu() && (x.size(0) == 1 || (training_batch && short_sequences_pay));

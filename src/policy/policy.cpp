@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "data/atomic_file.h"
-#include "data/fnv1a.h"
-#include "data/json_file.h"
+#include "base/atomic_file.h"
+#include "base/fnv1a.h"
+#include "base/json_file.h"
 #include "data/normalizer.h"
 #include "data/provenance.h"
 #include "policy/clock.h"
@@ -37,6 +37,8 @@ struct Policy::Impl {
   nlohmann::json about;  ///< run.json or policy.json: what the policy is and where it came from
 };
 
+void set_thread_count(int threads) { torch::set_num_threads(threads); }
+
 namespace {
 
 constexpr const char* kExportFormat = "lookat-policy";
@@ -44,8 +46,8 @@ constexpr const char* kExportFormat = "lookat-policy";
 constexpr int kFirstExportFormatVersion = 1;  // the weights' hash with the legacy FNV offset basis
 
 std::uint64_t weights_hash(std::string_view bytes, int format_version) {
-  data::Fnv1a hash(format_version == kFirstExportFormatVersion ? data::kLegacyFnv1aOffsetBasis
-                                                                : data::kFnv1aOffsetBasis);
+  base::Fnv1a hash(format_version == kFirstExportFormatVersion ? base::kLegacyFnv1aOffsetBasis
+                                                                : base::kFnv1aOffsetBasis);
   hash.mix(bytes);
   return hash.value();
 }
@@ -64,7 +66,7 @@ bool same_hash(const std::string& recorded_hex, std::uint64_t value) {  // forma
 nlohmann::json read_policy_json(const fs::path& dir, std::string& weights_bytes) {
   const fs::path file = dir / "policy.json";
   const std::string remedy = "export it again with lookat export";
-  const nlohmann::json about = data::read_json_file(file, remedy);
+  const nlohmann::json about = base::read_json_file(file, remedy);
   if (!about.is_object() || about.value("format", "") != kExportFormat) {
     throw std::runtime_error(file.string() + " is not a lookat policy (no \"format\": \"" + kExportFormat + "\"); " + remedy);
   }
@@ -75,7 +77,7 @@ nlohmann::json read_policy_json(const fs::path& dir, std::string& weights_bytes)
   }
   const nlohmann::json& weights = about.at("weights");
   const fs::path weights_file = dir / weights.at("file").get<std::string>();
-  weights_bytes = data::read_text_file(weights_file);
+  weights_bytes = base::read_text_file(weights_file);
   if (static_cast<long>(weights_bytes.size()) != weights.at("bytes").get<long>() ||
       !same_hash(weights.at("fnv1a64").get<std::string>(), weights_hash(weights_bytes, version))) {
     throw std::runtime_error(weights_file.string() + " is damaged (its size or hash differs from policy.json's); " + remedy);
@@ -94,7 +96,7 @@ Policy::Policy(const fs::path& dir, const std::string& checkpoint) : impl_(std::
     throw std::runtime_error(dir.string() + " is neither a run directory (run.json) nor an exported policy "
                              "(policy.json); make one with lookat train or lookat export");
   }
-  s.config = parse_config(data::read_text_file(dir / "config.yaml"), (dir / "config.yaml").string());
+  s.config = parse_config(base::read_text_file(dir / "config.yaml"), (dir / "config.yaml").string());
   std::string weights;  // an exported policy's
   try {
     s.about = exported ? read_policy_json(dir, weights) : read_json(dir / "run.json");
@@ -143,7 +145,7 @@ ExportResult export_policy(const fs::path& run_dir, const std::string& checkpoin
   if (is_exported_policy(run_dir)) {
     throw std::invalid_argument(run_dir.string() + " is already an exported policy; copy the folder instead");
   }
-  data::refuse_to_overwrite(out, force, "replace it");
+  base::refuse_to_overwrite(out, force, "replace it");
   Policy policy(run_dir, checkpoint);
   Policy::Impl& s = *policy.impl_;
   // Built beside its destination and moved in whole: a failed export leaves
@@ -155,7 +157,7 @@ ExportResult export_policy(const fs::path& run_dir, const std::string& checkpoin
   fs::create_directories(staging);
   try {
     const std::string bytes = save_weights(staging / "weights.pt", s.model, s.epoch);
-    data::write_file_atomically(staging / "config.yaml", to_yaml(s.config), true);
+    base::write_file_atomically(staging / "config.yaml", to_yaml(s.config), true);
     nlohmann::ordered_json about = {{"format", kExportFormat}, {"format_version", kExportFormatVersion}};
     for (const char* key : {"task", "space", "obs", "camera", "state_dim", "action_dim", "image_height", "image_width",
                             "state_normalizer", "action_normalizer", "parameters", "train_seeds", "dataset_fingerprint", "fingerprint_version", "robot_model_hash", "rotation_frame"}) {
@@ -165,8 +167,8 @@ ExportResult export_policy(const fs::path& run_dir, const std::string& checkpoin
     about["trained_at_commit"] = s.about.value("commit", "unknown");
     about["commit"] = data::lookat_commit();
     about["lookat_version"] = LOOKAT_VERSION;
-    about["weights"] = {{"file", "weights.pt"}, {"bytes", static_cast<long>(bytes.size())}, {"fnv1a64", data::Fnv1a::hex(weights_hash(bytes, kExportFormatVersion))}};
-    data::write_file_atomically(staging / "policy.json", about.dump(2) + "\n", true);
+    about["weights"] = {{"file", "weights.pt"}, {"bytes", static_cast<long>(bytes.size())}, {"fnv1a64", base::Fnv1a::hex(weights_hash(bytes, kExportFormatVersion))}};
+    base::write_file_atomically(staging / "policy.json", about.dump(2) + "\n", true);
     const fs::path old = parent / ("." + out.filename().string() + ".old-" + std::to_string(::getpid()));
     if (fs::exists(out)) fs::rename(out, old);
     fs::rename(staging, out);

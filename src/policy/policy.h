@@ -1,6 +1,6 @@
 // The diffusion policy's public face, free of libtorch headers: training
-// (trainer.cpp), acting (policy.cpp) and the benchmark (bench.cpp), all on the
-// one model of policy/diffusion.h.
+// (trainer.cpp) and acting (policy.cpp), both on the one model of
+// policy/diffusion.h (the benchmark: policy/bench.h).
 #pragma once
 
 #include <string>
@@ -11,58 +11,6 @@
 #include "robot/robot_model.h"
 
 namespace lookat::policy {
-
-struct BenchResult {
-  std::string preset;
-  std::string obs;
-  long params = 0;               ///< every trained parameter (encoder + U-Net)
-  double train_samples_per_s = 0;
-  double infer_ms_ddim = 0;      ///< one chunk, batch 1
-  int ddim_steps = 0;
-  double infer_ms_ddpm = 0;      ///< one chunk, batch 1, all training steps
-  std::string head = "diffusion";
-  double infer_ms_flow = 0;      ///< one chunk, batch 1, flow_steps (the flow head)
-  int flow_steps = 0;
-  int batch = 0;
-  int threads = 0;
-  int image_size = 0;            ///< 0 without images
-  std::string device = "cpu";
-  double step_ms = 0;  ///< one training step, end to end
-  /// The step's parts, each timed on its own (ms): draws, encoder_forward,
-  /// unet_forward, unet_backward, encoder_backward, optimizer, ema.
-  std::vector<std::pair<std::string, double>> step_parts_ms;
-  /// The same parts' convolution and matrix-product GFLOP (FlopCounter: a
-  /// multiply-add counts 2; elementwise work is not counted), from one more step.
-  std::vector<std::pair<std::string, double>> step_parts_gflop;
-  std::string precision = "fp32";
-  double gemm_gflops = 0, conv2d_gflops = 0;  ///< the machine's measured kernel rates at these threads
-};
-
-/// \brief Trains and samples on synthetic data of the right shapes: robot state
-/// and actions of `dim` (10: L_E), image_size x image_size images in image mode.
-BenchResult bench(const PolicyConfig& config, const std::string& preset_name, int batch, int dim, int image_size);
-
-/// \brief The result as one JSON object (bench policy --json; the GPU check):
-/// rates to 0.1 samples/s, times to 0.01 ms.
-std::string to_json(const BenchResult& result);
-
-/// What scripts/gpu-check.sh asks of a CUDA machine (lookat-gpu-check).
-struct GpuCheckOptions {
-  std::string preset = "paper";
-  std::string obs = "image";
-  int image_size = 96;
-  int batch = 64;
-  int train_steps = 20;  ///< short training on the GPU, on one synthetic batch
-  bool allow_cpu = false;  ///< without CUDA, run the same checks on the CPU (a test of the check itself)
-};
-/// \brief On the first CUDA device: one batch's loss and gradients against
-/// the CPU's from the same weights and draws, a short training whose loss
-/// must fall, and the benchmark. Returns the JSON report; throws naming the
-/// problem when there is no CUDA (unless allow_cpu) or a check fails.
-std::string gpu_check(const GpuCheckOptions& options);
-
-/// \brief Parameters of the model a configuration builds (for the given dims).
-long parameter_count(const PolicyConfig& config, int state_dim, int action_dim, int image_size);
 
 /// \brief The threads libtorch's operations use when started from the calling
 /// thread (evaluation's workers each use one).
@@ -123,8 +71,8 @@ using observation::Observation;
 
 /// The format of an exported policy (docs/policy.md "Shipped policies"): a folder of
 /// policy.json, config.yaml and weights.pt. Format 2 hashes the weights with
-/// the standard FNV-1a-64 (data/fnv1a.h); format 1, still read, with
-/// data::kLegacyFnv1aOffsetBasis.
+/// the standard FNV-1a-64 (base/fnv1a.h); format 1, still read, with
+/// base::kLegacyFnv1aOffsetBasis.
 inline constexpr int kExportFormatVersion = 2;
 
 struct ExportResult {

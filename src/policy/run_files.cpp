@@ -4,14 +4,14 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
-#include "data/json_file.h"
+#include "base/atomic_file.h"
+#include "base/json_file.h"
 
 namespace lookat::policy {
 namespace fs = std::filesystem;
 
 nlohmann::json read_json(const fs::path& path) {
-  return data::read_json_file(path, "restore it or train the run again");
+  return base::read_json_file(path, "restore it or train the run again");
 }
 
 namespace {
@@ -22,7 +22,7 @@ std::string write_archive(const fs::path& path, torch::serialize::OutputArchive&
   std::ostringstream bytes;
   root.save_to(bytes);
   try {
-    data::write_file_atomically(path, bytes.str(), /*force=*/true);
+    base::write_file_atomically(path, bytes.str(), /*force=*/true);
   } catch (const std::runtime_error& err) {
     throw std::runtime_error(std::string(err.what()) + on_failure);
   }

@@ -8,11 +8,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
-#include "data/cpu.h"
-#include "data/fnv1a.h"
-#include "data/json_file.h"
-#include "data/kill_point.h"
+#include "base/atomic_file.h"
+#include "base/cpu.h"
+#include "base/fnv1a.h"
+#include "base/json_file.h"
+#include "base/test_seam.h"
 #include "data/normalizer.h"
 #include "data/provenance.h"
 #include "policy/adamw.h"
@@ -66,7 +66,7 @@ void check_resumable(const TrainOptions& o) {
                              ", or train it again from its start (--force)");
   }
   // The thread count does not define a run: a run may resume on more or fewer cores.
-  PolicyConfig stored = parse_config(data::read_text_file(o.out / "config.yaml"), (o.out / "config.yaml").string());
+  PolicyConfig stored = parse_config(base::read_text_file(o.out / "config.yaml"), (o.out / "config.yaml").string());
   stored.threads = o.config.threads;
   if (to_yaml(stored) != to_yaml(o.config)) {
     throw std::runtime_error(o.out.string() + " was trained with other settings (see its config.yaml); resume with "
@@ -77,7 +77,7 @@ void check_resumable(const TrainOptions& o) {
 // A run killed after logging an epoch but before its checkpoint redoes that
 // epoch: keep only the complete lines of the epochs the checkpoint holds.
 void keep_metrics_up_to(const fs::path& metrics, int epoch) {
-  std::istringstream lines(fs::exists(metrics) ? data::read_text_file(metrics) : "");
+  std::istringstream lines(fs::exists(metrics) ? base::read_text_file(metrics) : "");
   std::string kept;
   for (std::string line; std::getline(lines, line);) {
     const nlohmann::json m = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
@@ -85,7 +85,7 @@ void keep_metrics_up_to(const fs::path& metrics, int epoch) {
       kept += line + "\n";
     }
   }
-  data::write_file_atomically(metrics, kept, /*force=*/true);
+  base::write_file_atomically(metrics, kept, /*force=*/true);
 }
 
 }  // namespace
@@ -168,19 +168,19 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
     if (ranks.leader()) keep_metrics_up_to(o.out / "metrics.jsonl", at.epoch);
   } else if (ranks.leader()) {
     fs::create_directories(o.out / "checkpoints");
-    data::write_file_atomically(o.out / "config.yaml", to_yaml(config), true);
+    base::write_file_atomically(o.out / "config.yaml", to_yaml(config), true);
     const nlohmann::json run = {{"space", std::string(space.name)},
                                 {"task", corpus.task},
                                 // As given, and from the run's folder: no machine's absolute path.
                                 {"dataset", o.data.string()},
                                 {"dataset_from_run", fs::proximate(fs::absolute(o.data), fs::absolute(o.out)).string()},
-                                {"dataset_fingerprint", data::Fnv1a::hex(corpus.fingerprint)},
+                                {"dataset_fingerprint", base::Fnv1a::hex(corpus.fingerprint)},
                                 {"fingerprint_version", kFingerprintVersion},
                                 {"robot_model_hash", robot_hash},
                                 {"rotation_frame", std::string(spaces::rotation_frame_name(o.rotation_frame))},
                                 {"obs", to_string(config.obs)},
                                 {"precision", to_string(resolved_precision(config))},
-                                {"cpu", {{"model", data::this_cpu().model}, {"features", data::this_cpu().features}}},
+                                {"cpu", {{"model", base::this_cpu().model}, {"features", base::this_cpu().features}}},
                                 {"camera", corpus.camera},
                                 {"state_dim", shapes.state_dim},
                                 {"action_dim", shapes.action_dim},
@@ -192,7 +192,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
                                 {"train_seeds", corpus.seeds},
                                 {"lookat_version", LOOKAT_VERSION},
                                 {"commit", data::lookat_commit()}};
-    data::write_file_atomically(o.out / "run.json", run.dump(2), true);
+    base::write_file_atomically(o.out / "run.json", run.dump(2), true);
   }
 
   const long batch = config.batch_size;
@@ -243,7 +243,7 @@ TrainResult train(const TrainOptions& o, const std::function<void(const EpochRep
       averager.update(static_cast<int>(at.step));
       loss_sum += ranks.sum(loss.item<double>() * share_weight);
       if (on_step) on_step(at.step, total_steps);
-      data::kill_point("train-step");
+      base::test_seam::kill_point("train-step");
     }
     at.epoch = epoch;
     const double seconds = earlier_seconds + std::chrono::duration<double>(Clock::now() - t0).count();

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "eval/policy_actor.h"
 #include "eval/rollouts.h"
 #include "policy/policy.h"
 #include "python/bindings.h"

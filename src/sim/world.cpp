@@ -341,7 +341,6 @@ World::~World() = default;
 World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
-std::string_view World::task_name() const { return impl_->task->name(); }
 TaskId World::task_id() const { return impl_->task->id(); }
 const robot::RobotModel& World::model() const { return *impl_->robot; }
 int World::episode_limit() const { return impl_->task->episode_limit(); }

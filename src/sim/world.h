@@ -79,7 +79,6 @@ class World {
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;
 
-  std::string_view task_name() const;
   TaskId task_id() const;
   const robot::RobotModel& model() const;
   int episode_limit() const;                     ///< control steps

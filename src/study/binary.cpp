@@ -6,10 +6,10 @@
 #include <set>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
-#include "data/cpu.h"
-#include "data/fnv1a.h"
-#include "data/json_file.h"
+#include "base/atomic_file.h"
+#include "base/cpu.h"
+#include "base/fnv1a.h"
+#include "base/json_file.h"
 #include "data/provenance.h"
 #include "study/child_process.h"
 
@@ -23,7 +23,7 @@ constexpr const char* kIdentityFile = "binary.json";
 std::string file_hash(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + file.string());
-  data::Fnv1a hash;
+  base::Fnv1a hash;
   std::vector<char> buffer(1 << 20);
   while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0) {
     hash.mix(std::string_view(buffer.data(), static_cast<size_t>(in.gcount())));
@@ -36,7 +36,7 @@ void write_identities(const fs::path& dir, const std::vector<BinaryIdentity>& id
   j["binary"] = ids.front().to_json();
   j["history"] = nlohmann::ordered_json::array();
   for (const BinaryIdentity& id : ids) j["history"].push_back(id.to_json());
-  data::write_file_atomically(dir / kIdentityFile, j.dump(2) + "\n", true);
+  base::write_file_atomically(dir / kIdentityFile, j.dump(2) + "\n", true);
 }
 
 }  // namespace
@@ -51,7 +51,7 @@ BinaryIdentity BinaryIdentity::from_json(const nlohmann::json& j) {
 }
 
 BinaryIdentity identify(const fs::path& program) {
-  return {data::lookat_commit(), file_hash(program), data::this_cpu().model, data::this_cpu().features};
+  return {data::lookat_commit(), file_hash(program), base::this_cpu().model, base::this_cpu().features};
 }
 
 std::string difference(const BinaryIdentity& frozen, const BinaryIdentity& now) {
@@ -74,14 +74,14 @@ std::string difference(const BinaryIdentity& frozen, const BinaryIdentity& now) 
 std::vector<BinaryIdentity> frozen_binaries(const fs::path& out) {
   std::vector<BinaryIdentity> ids;
   if (!fs::exists(out / kIdentityFile)) return ids;
-  const auto j = data::read_json_file<nlohmann::json>(out / kIdentityFile, "start the study again with --force");
+  const auto j = base::read_json_file<nlohmann::json>(out / kIdentityFile, "start the study again with --force");
   for (const auto& h : j.at("history")) ids.push_back(BinaryIdentity::from_json(h));
   return ids;
 }
 
 std::string provenance_summary(const fs::path& out) {
   const auto read = [&out](const char* name) {
-    return fs::exists(out / name) ? data::read_json_file<nlohmann::ordered_json>(out / name, "delete it")
+    return fs::exists(out / name) ? base::read_json_file<nlohmann::ordered_json>(out / name, "delete it")
                                   : nlohmann::ordered_json::object();
   };
   const nlohmann::ordered_json stamps = read("stages.json"), timings = read("timings.json");
@@ -96,7 +96,7 @@ std::string provenance_summary(const fs::path& out) {
       for (const auto& f : fs::recursive_directory_iterator(out / folder)) {
         const std::string name = f.path().filename().string();
         if (name != "run.json" && name != "summary.json") continue;
-        const auto j = data::read_json_file<nlohmann::json>(f.path(), "delete it");
+        const auto j = base::read_json_file<nlohmann::json>(f.path(), "delete it");
         if (j.contains("commit") && j.at("commit").is_string()) commits.insert(j.at("commit").get<std::string>());
       }
     }

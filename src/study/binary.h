@@ -19,7 +19,7 @@ struct BinaryIdentity {
   std::string commit;  ///< data::lookat_commit() of the binary that froze it
   std::string hash;    ///< FNV-1a-64 of the file's bytes (data/fnv1a.h), 16 hex digits
   std::string cpu_model;
-  std::vector<std::string> cpu_features;  ///< data::this_cpu().features
+  std::vector<std::string> cpu_features;  ///< base::this_cpu().features
 
   bool operator==(const BinaryIdentity&) const = default;
   nlohmann::ordered_json to_json() const;

@@ -5,8 +5,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "base/text.h"
 #include "analysis/frequency.h"
-#include "data/json_file.h"
+#include "base/json_file.h"
 #include "spaces/spaces.h"
 #include "study/binary.h"
 #include "study/run_outputs.h"
@@ -14,19 +15,10 @@
 
 namespace lookat::study {
 namespace fs = std::filesystem;
-namespace {
-
-std::string join(const std::vector<std::string>& parts, const std::string& separator) {
-  std::string out;
-  for (const auto& p : parts) out += (out.empty() ? "" : separator) + p;
-  return out;
-}
-
-}  // namespace
 
 analysis::StudyReport StudyRunner::gather() const {
   analysis::StudyReport r;
-  const std::string overrides = join(c_.overrides, " ");
+  const std::string overrides = base::join(c_.overrides, " ");
   r.title = "lookat study: " +
             (c_.cells.empty() ? std::to_string(c_.tasks.size()) + " task(s) x " + std::to_string(c_.spaces.size()) + " space(s)"
                               : std::to_string(c_.cells.size()) + " cells") +
@@ -44,9 +36,9 @@ analysis::StudyReport StudyRunner::gather() const {
       demos.push_back(std::to_string(c_.demos_for(task)) + " (" + task + ")");
     }
   }
-  r.setup = (demos.empty() ? "" : "Expert demonstrations: " + join(demos, ", ") + ", seeds from " +
+  r.setup = (demos.empty() ? "" : "Expert demonstrations: " + base::join(demos, ", ") + ", seeds from " +
                                       std::to_string(c_.collect_seed) + "; ") +
-            (own.empty() ? "" : "demonstrations of one's own: " + join(own, ", ") + "; ") + "policy preset `" +
+            (own.empty() ? "" : "demonstrations of one's own: " + base::join(own, ", ") + "; ") + "policy preset `" +
             c_.preset + "`" + (overrides.empty() ? "" : " with `" + overrides + "`") + "; observation: " +
             policy::describe(policy_.obs) + "; " + epoch_size + "; an evaluation every " +
             std::to_string(c_.eval_every) + " epochs and at the last (the seeds below).";
@@ -61,7 +53,7 @@ analysis::StudyReport StudyRunner::gather() const {
     for (const std::string& frame : layout_.frames_of(task)) {
       const fs::path hfc_file = analysis::frequency_files(layout_.freq_dir(task, frame)).json;
       if (!fs::exists(hfc_file)) continue;
-      const nlohmann::json parsed = data::read_json_file(hfc_file, "delete its folder and rerun the study");  // outlives the loop
+      const nlohmann::json parsed = base::read_json_file(hfc_file, "delete its folder and rerun the study");  // outlives the loop
       for (const auto& s : parsed.at("spaces")) hfc[{frame, s.at("space").get<std::string>()}] = s.at("hfc").get<double>();
       if (frame == layout_.frames_of(task).front()) {
         t.heatmap = fs::relative(analysis::frequency_files(layout_.freq_dir(task, frame)).heatmap, o_.out).string();

@@ -3,9 +3,9 @@
 
 #include <algorithm>
 
-#include "data/atomic_file.h"
-#include "data/json_file.h"
-#include "data/kill_point.h"
+#include "base/atomic_file.h"
+#include "base/json_file.h"
+#include "base/test_seam.h"
 #include "study/stage_lock.h"
 
 namespace lookat::study {
@@ -24,7 +24,7 @@ StudyProgress::StudyProgress(fs::path timings_file, fs::path lock_file, std::fun
 
 void StudyProgress::load_timings() {
   const std::lock_guard lock(mutex_);
-  if (fs::exists(timings_file_)) timings_ = data::read_json_file<nlohmann::ordered_json>(timings_file_, kTimingsRemedy);
+  if (fs::exists(timings_file_)) timings_ = base::read_json_file<nlohmann::ordered_json>(timings_file_, kTimingsRemedy);
 }
 
 void StudyProgress::stamp_stages(fs::path file, nlohmann::ordered_json stamp) {
@@ -61,7 +61,7 @@ void StudyProgress::finished(const std::string& stage, double seconds, bool reus
     if (!reused) record_timing(stage, seconds);
   }
   event(stage + (reused ? " (done before)" : " done"));
-  if (!reused) data::kill_point("study-stage");
+  if (!reused) base::test_seam::kill_point("study-stage");
 }
 
 void StudyProgress::add_reused_work(double work) {
@@ -96,19 +96,19 @@ std::vector<std::pair<std::string, double>> StudyProgress::timings() const {
 void StudyProgress::record_timing(const std::string& stage, double seconds) {
   const auto lock = StageLock::acquire(lock_file_, [] { return false; }, [](const std::string&) {});
   if (fs::exists(timings_file_)) {
-    auto merged = data::read_json_file<nlohmann::ordered_json>(timings_file_, kTimingsRemedy);
+    auto merged = base::read_json_file<nlohmann::ordered_json>(timings_file_, kTimingsRemedy);
     for (const auto& [name, value] : timings_.items()) {
       if (!merged.contains(name)) merged[name] = value;
     }
     timings_ = std::move(merged);
   }
   timings_[stage] = seconds;
-  data::write_file_atomically(timings_file_, timings_.dump(2) + "\n", true);
+  base::write_file_atomically(timings_file_, timings_.dump(2) + "\n", true);
   if (!stamps_file_.empty()) {
     nlohmann::ordered_json stamps = nlohmann::ordered_json::object();
-    if (fs::exists(stamps_file_)) stamps = data::read_json_file<nlohmann::ordered_json>(stamps_file_, kTimingsRemedy);
+    if (fs::exists(stamps_file_)) stamps = base::read_json_file<nlohmann::ordered_json>(stamps_file_, kTimingsRemedy);
     stamps[stage] = stamp_;
-    data::write_file_atomically(stamps_file_, stamps.dump(2) + "\n", true);
+    base::write_file_atomically(stamps_file_, stamps.dump(2) + "\n", true);
   }
 }
 

@@ -10,7 +10,7 @@
 #include <numeric>
 #include <sstream>
 
-#include "data/json_file.h"
+#include "base/json_file.h"
 #include "data/rollout_table.h"
 
 namespace lookat::study {
@@ -55,7 +55,7 @@ std::string last_line(const fs::path& path) {
 }
 
 analysis::EvalPoint eval_point(const fs::path& file) {
-  const nlohmann::json s = data::read_json_file(file, "delete its eval folder and rerun the study");
+  const nlohmann::json s = base::read_json_file(file, "delete its eval folder and rerun the study");
   const auto number = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };  // null: no success
   analysis::EvalPoint e{s.at("epoch"), s.at("episodes"), s.at("success_rate"), s.at("success_ci95")[0],
                         s.at("success_ci95")[1], number(s.at("duration_mean_steps")), number(s.at("duration_std_steps"))};

@@ -10,7 +10,7 @@
 #include <thread>
 #include <tuple>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "observation/observation.h"
 #include "policy/config.h"
 #include "robot/mjcf.h"
@@ -255,7 +255,7 @@ void StudyRunner::prepare() {
   if (runs_stages) {
     for (const char* folder : {"data", "freq", "runs", "logs"}) fs::create_directories(o_.out / folder);
   }
-  data::write_file_atomically(config, yaml, true);
+  base::write_file_atomically(config, yaml, true);
   progress_.load_timings();
   if (!runs_stages) {
     program_ = o_.program;

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 
 namespace lookat::study {
 namespace fs = std::filesystem;
@@ -103,7 +103,7 @@ SlurmSubmission submit_to_slurm(const StudyOptions& study, const SlurmOptions& s
         << "# this task, which then resumes where it stopped.\n"
         << "echo \"== $(date -Is) array task $SLURM_ARRAY_TASK_ID on $(hostname), restart ${SLURM_RESTART_COUNT:-0}\"\n"
         << "exec srun --ntasks=1 " << lookat << " study" << where << " --cell \"$SLURM_ARRAY_TASK_ID\"\n";
-  data::write_file_atomically(r.cells_script, cells.str(), /*force=*/true);
+  base::write_file_atomically(r.cells_script, cells.str(), /*force=*/true);
 
   std::ostringstream report;
   report << header(name + "-report", dir / "logs" / "report.log", slurm);
@@ -111,7 +111,7 @@ SlurmSubmission submit_to_slurm(const StudyOptions& study, const SlurmOptions& s
   report << "# Submitted to run after every array task succeeded; to rerun by hand:  bash " << r.report_script.string()
          << "\n"
          << "exec " << lookat << " study" << where << " --report\n";
-  data::write_file_atomically(r.report_script, report.str(), /*force=*/true);
+  base::write_file_atomically(r.report_script, report.str(), /*force=*/true);
   fs::permissions(r.cells_script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
   fs::permissions(r.report_script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
 
@@ -124,7 +124,7 @@ SlurmSubmission submit_to_slurm(const StudyOptions& study, const SlurmOptions& s
   r.cells_job = job_id(command_output("sbatch --parsable " + quoted(r.cells_script.string())));
   r.report_job = job_id(
       command_output("sbatch --parsable --dependency=afterok:" + r.cells_job + " " + quoted(r.report_script.string())));
-  data::write_file_atomically(dir / "jobs.txt", "cells " + r.cells_job + "\nreport " + r.report_job + "\n", true);
+  base::write_file_atomically(dir / "jobs.txt", "cells " + r.cells_job + "\nreport " + r.report_job + "\n", true);
   return r;
 }
 

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/text.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -12,18 +14,10 @@ constexpr std::array<std::string_view, kAxes> kAxisNames = {"x",     "y",     "z
                                                             "gripper", "cam_x", "cam_y", "cam_z", "cam_pan", "cam_tilt"};
 constexpr std::array<std::string_view, 4> kActionNames = {"save", "discard", "reset", "quit"};
 
-template <std::size_t N>
-std::string joined(const std::array<std::string_view, N>& names) {
-  std::string out;
-  for (auto n : names) out += (out.empty() ? "" : ", ") + std::string(n);
-  return out;
-}
-
 }  // namespace
 
 std::string_view axis_name(Axis axis) { return kAxisNames[static_cast<int>(axis)]; }
 
-std::string axis_names() { return joined(kAxisNames); }
 
 std::optional<Action> ScriptInput::poll(double t_s, Command& command) {
   while (next_ < events_.size() && events_[next_].t <= t_s + 1e-9) {
@@ -38,14 +32,14 @@ Axis parse_axis(std::string_view name) {
   for (int i = 0; i < kAxes; ++i) {
     if (kAxisNames[i] == name) return static_cast<Axis>(i);
   }
-  throw std::invalid_argument("unknown axis '" + std::string(name) + "'; axes are " + joined(kAxisNames));
+  throw std::invalid_argument("unknown axis '" + std::string(name) + "'; axes are " + base::join(kAxisNames, ", "));
 }
 
 Action parse_action(std::string_view name) {
   for (size_t i = 0; i < kActionNames.size(); ++i) {
     if (kActionNames[i] == name) return static_cast<Action>(i);
   }
-  throw std::invalid_argument("unknown action '" + std::string(name) + "'; actions are " + joined(kActionNames));
+  throw std::invalid_argument("unknown action '" + std::string(name) + "'; actions are " + base::join(kActionNames, ", "));
 }
 
 std::vector<ScriptEvent> parse_input_script(std::istream& in, const std::string& where) {
@@ -89,3 +83,5 @@ std::vector<ScriptEvent> parse_input_script(std::istream& in, const std::string&
 }
 
 }  // namespace lookat::teleop
+
+#include "base/text.h"

@@ -51,8 +51,6 @@ struct ScriptEvent {
 
 /// \brief "x", ..., "cam_tilt".
 std::string_view axis_name(Axis axis);
-/// \brief Every axis name, for help texts and errors.
-std::string axis_names();
 
 /// Where commands come from: a device's adapter or an input script. Polled
 /// once per control step; the session does the rest.

@@ -7,14 +7,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "base/text.h"
+
 namespace lookat::teleop {
 namespace {
 
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out.empty() ? "none" : out;
-}
+std::string joined(const std::vector<std::string>& names) { return names.empty() ? "none" : base::join(names, ", "); }
 
 // Held keys: +1 / -1 pairs per axis.
 struct KeyPair {
@@ -231,3 +229,5 @@ KeyHelp keyboard_help() {
 }
 
 }  // namespace lookat::teleop
+
+#include "base/text.h"

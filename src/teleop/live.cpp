@@ -6,14 +6,14 @@
 #include <memory>
 #include <thread>
 
-#include "data/number_text.h"
+#include "base/number_text.h"
 #include "sim/viewer.h"
 #include "teleop/devices.h"
 
 namespace lookat::teleop {
 namespace {
 
-using data::fixed;
+using base::fixed;
 
 // MuJoCo's viewer's conventions (sim/viewer.h).
 constexpr const char* kMouseKeys = "mouse left  right  wheel";

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "data/dataset.h"
 #include "expert/collect.h"
 #include "expert/expert.h"
@@ -114,7 +114,7 @@ void merge(const RecordOptions& o, const robot::RobotModel& model, const std::ve
 RecordProgress record(sim::World& world, const RecordOptions& o, Input& input,
                       const std::function<bool(const RecordProgress&)>& after_step,
                       const std::function<void(const RecordProgress&)>& on_episode) {
-  data::refuse_to_overwrite(o.out, o.force);
+  base::refuse_to_overwrite(o.out, o.force);
   const fs::path parts = parts_folder(o.out);
   if (const auto left = saved_parts(parts); !left.empty()) {
     throw std::runtime_error(parts.string() + " holds " + std::to_string(left.size()) +
@@ -188,7 +188,7 @@ RecordProgress run_script(const RecordOptions& o, const std::vector<ScriptEvent>
 }
 
 int recover(const RecordOptions& options) {
-  data::refuse_to_overwrite(options.out, options.force);
+  base::refuse_to_overwrite(options.out, options.force);
   const std::vector<fs::path> saved = saved_parts(parts_folder(options.out));
   if (saved.empty()) throw std::runtime_error(parts_folder(options.out).string() + " holds no saved episode to recover");
   const data::Episode first = data::read_episode_file(saved.front());

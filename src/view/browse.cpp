@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "data/dataset.h"
 #include "sim/media.h"
 #include "sim/world.h"
@@ -80,7 +80,7 @@ void write_episode(const data::DatasetReader& reader, int index, const spaces::S
     d["chunks"] = {{"steps", e.chunks.steps}, {"horizon", e.chunks.horizon}, {"dim", e.chunks.dim},
                    {"stride", chunk_stride(info)}, {"actions", actions}};
   }
-  data::write_file_atomically(out / "episodes" / ("ep_" + std::to_string(index) + ".js"),
+  base::write_file_atomically(out / "episodes" / ("ep_" + std::to_string(index) + ".js"),
                               "lookat_episode(" + d.dump() + ");\n", /*force=*/true);
 }
 
@@ -251,7 +251,7 @@ fs::path browse(const BrowseOptions& o, const std::function<void(const BrowsePro
   std::string json = manifest.dump();
   for (size_t at = json.find("</"); at != std::string::npos; at = json.find("</", at + 2)) json.replace(at, 2, "<\\/");
   page.replace(page.find(marker), marker.size(), json);
-  data::write_file_atomically(o.out / "index.html", page, /*force=*/true);
+  base::write_file_atomically(o.out / "index.html", page, /*force=*/true);
   return o.out / "index.html";
 }
 

@@ -8,9 +8,9 @@
 #include <thread>
 #include <vector>
 
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 #include "data/dataset.h"
-#include "data/number_text.h"
+#include "base/number_text.h"
 #include "ik/ik_solver.h"
 #include "robot/kinematics.h"
 #include "sim/media.h"
@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using data::fixed;
+using base::fixed;
 
 constexpr double kDt = 1.0 / sim::kControlHz;
 
@@ -184,7 +184,7 @@ fs::path find_dataset(const fs::path& source) {
 }
 
 void screenshot(const ViewOptions& o) {
-  data::refuse_to_overwrite(o.screenshot, o.force);
+  base::refuse_to_overwrite(o.screenshot, o.force);
   const std::optional<sim::View> main = parse_main_camera(o.camera);
   Player player(find_dataset(o.source), robot::required(o.model, "lookat view"));
   player.open(first_episode(player, o));

@@ -19,7 +19,6 @@
 #include "analysis/plot.h"
 #include "analysis/pages.h"
 #include "analysis/report.h"
-#include "analysis/statistics.h"
 #include "analysis/viewpoint.h"
 #include "data/dataset.h"
 #include "support/dataset_file.h"
@@ -27,6 +26,7 @@
 
 namespace lookat::analysis {
 namespace {
+using namespace base;  // the statistics the report quotes
 namespace fs = std::filesystem;
 using testing::TempDir;
 
@@ -199,29 +199,6 @@ TEST(Plot, WritesALinePlotAndRefusesToReplaceIt) {
   EXPECT_THROW(write_line_plot_png(dir / "curve.png", p, false), std::runtime_error);
   EXPECT_THROW(write_line_plot_png(dir / "empty.png", LinePlot{}, false), std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir / "empty.png"));
-}
-
-TEST(Spearman, MatchesKnownValuesAndIsUndefinedForConstants) {
-  // scipy.stats.spearmanr([1, 2, 3, 4, 5], [5, 6, 7, 8, 7]): ties share their mean rank
-  EXPECT_NEAR(spearman({1, 2, 3, 4, 5}, {5, 6, 7, 8, 7}), 0.8207826816681233, 1e-12);
-  EXPECT_NEAR(spearman({0.1, 0.5, 0.9}, {3, 2, 1}), -1.0, 1e-12);
-  EXPECT_TRUE(std::isnan(spearman({0.5, 0.5, 0.5}, {1, 2, 3})));
-  EXPECT_TRUE(std::isnan(spearman({1, 2}, {1, 2})));
-}
-
-TEST(Wilson, MatchesKnownValues) {
-  auto [lo, hi] = wilson_interval(92, 100);
-  EXPECT_NEAR(lo, 0.8500, 5e-4);
-  EXPECT_NEAR(hi, 0.9589, 5e-4);
-  std::tie(lo, hi) = wilson_interval(0, 20);
-  EXPECT_EQ(lo, 0.0);
-  EXPECT_NEAR(hi, 0.1611, 5e-4);
-  std::tie(lo, hi) = wilson_interval(20, 20);
-  EXPECT_NEAR(lo, 0.8389, 5e-4);
-  EXPECT_NEAR(hi, 1.0, 1e-12);
-  std::tie(lo, hi) = wilson_interval(5, 10);
-  EXPECT_NEAR(lo, 0.2366, 5e-4);
-  EXPECT_NEAR(hi, 0.7634, 5e-4);
 }
 
 EvalPoint at_epoch(int epoch, double success, double duration = 300) {
@@ -495,43 +472,6 @@ TEST(Report, ComparesTheMovingCameraWithTheFixedOnes) {
   EXPECT_NE(md.find("| M_E | 7 | 1.3000 | - |", spectra), std::string::npos) << md;  // no cell through the ego camera
   EXPECT_EQ(md.find("| M_E | 7 |", md.find("| M_E | 7 |", spectra) + 1), std::string::npos) << md;  // listed once
   EXPECT_NE(md.find("| L_E | 10 | 1.4000 | 0.80 |", spectra), std::string::npos) << md;
-}
-
-// Newcombe's (1998) first worked example, 36 / 12 / 2 / 0 of 50 pairs: his
-// method 10 gives 0.0569 to 0.3404 for a difference of 0.20.
-TEST(Statistics, PairedDifferenceIsNewcombesInterval) {
-  std::map<std::uint64_t, bool> a, b;
-  std::uint64_t seed = 0;
-  const auto add = [&](int n, bool in_a, bool in_b) {
-    for (int i = 0; i < n; ++i, ++seed) {
-      a[seed] = in_a;
-      b[seed] = in_b;
-    }
-  };
-  add(36, true, true);
-  add(12, true, false);
-  add(2, false, true);
-  b[999] = true;  // a seed only one side has is left out
-  const Difference d = paired_difference(a, b);
-  EXPECT_EQ(d.n, 50);
-  EXPECT_NEAR(d.estimate, 0.20, 1e-12);
-  EXPECT_NEAR(d.low, 0.0569, 5e-4);
-  EXPECT_NEAR(d.high, 0.3404, 5e-4);
-  // The same outcomes give a difference of 0, inside its interval.
-  const Difference same = paired_difference(a, a);
-  EXPECT_EQ(same.estimate, 0.0);
-  EXPECT_LE(same.low, 0.0);
-  EXPECT_GE(same.high, 0.0);
-  EXPECT_EQ(paired_difference(a, {}).n, 0);
-  // Over runs: the mean with Student's t (2 degrees of freedom: 4.303).
-  const Difference runs = mean_over_runs({0.1, 0.2, 0.3});
-  EXPECT_NEAR(runs.estimate, 0.2, 1e-12);
-  EXPECT_NEAR(runs.high - runs.estimate, 4.303 * 0.1 / std::sqrt(3.0), 1e-9);
-  EXPECT_EQ(mean_over_runs({0.4}).low, -INFINITY);
-  const auto [low, high] = spearman_interval(0.0, 7);
-  EXPECT_NEAR(high, std::tanh(1.96 / 2), 1e-12);
-  EXPECT_NEAR(low, -high, 1e-12);
-  EXPECT_EQ(spearman_interval(0.9, 3), std::pair(-1.0, 1.0));
 }
 
 // Rollouts of n seeds from 1000, the first `successes` of them successful.

@@ -25,7 +25,7 @@
 #include <map>
 #include <set>
 
-#include "analysis/statistics.h"
+#include "base/statistics.h"
 #include "cli/json_lines.h"
 #include "data/dataset.h"
 #include "study/study.h"

@@ -64,7 +64,7 @@ TEST(Cli, CompareGivesThePairedDifferenceOverSharedSeeds) {
   EXPECT_EQ(j["pairs"]["only_a"], 3);
   EXPECT_EQ(j["pairs"]["only_b"], 0);
   EXPECT_EQ(j["pairs"]["neither"], 8);
-  const analysis::Difference d = analysis::paired_difference(shared_a, shared_b);
+  const base::Difference d = base::paired_difference(shared_a, shared_b);
   EXPECT_NEAR(j["a_minus_b"]["estimate"].get<double>(), 3.0 / 15, 1e-12);
   EXPECT_NEAR(j["a_minus_b"]["ci95"][0].get<double>(), d.low, 1e-12);
   EXPECT_NEAR(j["a_minus_b"]["ci95"][1].get<double>(), d.high, 1e-12);

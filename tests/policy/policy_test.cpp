@@ -12,9 +12,9 @@
 #include <numbers>
 #include <nlohmann/json.hpp>
 
-#include "data/cpu.h"
+#include "base/cpu.h"
 #include "data/dataset.h"
-#include "data/json_file.h"
+#include "base/json_file.h"
 #include "policy/batches.h"
 #include "policy/config.h"
 #include "policy/corpus.h"
@@ -164,7 +164,7 @@ TEST(Diffusion, Bf16EncoderKeepsTheLossOfFp32) {
   const torch::Tensor ga = fp32->encoder->head->weight.grad(), gb = bf16->encoder->head->weight.grad();
   EXPECT_GT(torch::cosine_similarity(ga.flatten(), gb.flatten(), 0).item<double>(), 0.98);
   c.precision = Precision::automatic;
-  const bool bf16_cpu = data::cpu_has("avx512_bf16") || data::cpu_has("amx_bf16");
+  const bool bf16_cpu = base::cpu_has("avx512_bf16") || base::cpu_has("amx_bf16");
   EXPECT_EQ(resolved_precision(c), bf16_cpu ? Precision::bf16 : Precision::fp32);
   apply_override(c, "precision=fp32");
   EXPECT_EQ(c.precision, Precision::fp32);
@@ -544,7 +544,7 @@ TEST(Export, AnExportedPolicyActsAsItsRunAndRefusesDamage) {
   // The same actions, the same seeds held out; nothing to train on, no paths.
   EXPECT_EQ(act_once(exported), act_once(o.out));
   EXPECT_EQ(Policy(exported).train_seeds(), Policy(o.out).train_seeds());
-  const std::string about = data::read_text_file(exported / "policy.json");
+  const std::string about = base::read_text_file(exported / "policy.json");
   EXPECT_EQ(about.find(dir.path().string()), std::string::npos) << "an absolute path in policy.json";
   EXPECT_NE(about.find("\"dataset_fingerprint\""), std::string::npos);
   EXPECT_NE(about.find("\"trained_at_commit\""), std::string::npos);
@@ -586,7 +586,7 @@ TEST(Export, AnExportedPolicyActsAsItsRunAndRefusesDamage) {
 TEST(Export, FormatOnePoliciesStillLoadAndAreChecked) {
   const fs::path shipped = fs::path(LOOKAT_SOURCE_DIR) / "tests/fixtures/format1_policies/pick_place_L_E";
   ASSERT_TRUE(fs::exists(shipped / "policy.json")) << shipped;
-  const nlohmann::json about = data::read_json_file(shipped / "policy.json", "");
+  const nlohmann::json about = base::read_json_file(shipped / "policy.json", "");
   ASSERT_EQ(about.at("format_version"), 1);
   const Policy policy(shipped);
   EXPECT_EQ(policy.space().name, "L_E");

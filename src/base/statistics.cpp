@@ -1,11 +1,30 @@
-#include "analysis/statistics.h"
+#include "base/statistics.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 
-namespace lookat::analysis {
+namespace lookat::base {
+namespace {
+
+std::vector<double> ranks(const std::vector<double>& v) {
+  std::vector<size_t> order(v.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    for (size_t k = i; k <= j; ++k) r[order[k]] = 0.5 * (i + j) + 1;  // ties share their mean rank
+    i = j + 1;
+  }
+  return r;
+}
+
+}  // namespace
+
 
 std::pair<double, double> wilson_interval(int k, int n, double z) {
   if (n <= 0) return {0.0, 1.0};
@@ -71,4 +90,27 @@ std::pair<double, double> spearman_interval(double rho, int n) {
   return {std::tanh(std::atanh(r) - 1.96 * se), std::tanh(std::atanh(r) + 1.96 * se)};
 }
 
-}  // namespace lookat::analysis
+double spearman(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size() || a.size() < 3) return NAN;
+  const std::vector<double> ra = ranks(a), rb = ranks(b);
+  const double n = static_cast<double>(a.size());
+  const double ma = std::accumulate(ra.begin(), ra.end(), 0.0) / n, mb = std::accumulate(rb.begin(), rb.end(), 0.0) / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < ra.size(); ++i) {
+    sab += (ra[i] - ma) * (rb[i] - mb);
+    saa += (ra[i] - ma) * (ra[i] - ma);
+    sbb += (rb[i] - mb) * (rb[i] - mb);
+  }
+  if (saa == 0 || sbb == 0) return NAN;
+  return sab / std::sqrt(saa * sbb);
+}
+
+RankCorrelation spearman_with_interval(const std::vector<double>& a, const std::vector<double>& b) {
+  RankCorrelation r;
+  r.n = static_cast<int>(a.size());
+  r.rho = spearman(a, b);
+  if (std::isfinite(r.rho)) std::tie(r.low, r.high) = spearman_interval(r.rho, r.n);
+  return r;
+}
+
+}  // namespace lookat::base

@@ -1,14 +1,16 @@
 // Intervals for success rates: Wilson's for one rate, Newcombe's for the
 // difference of two rates measured on the same seeds (paired rollouts), a
-// t-interval over training runs, and one for Spearman's rank correlation.
+// t-interval over training runs, and Spearman's rank correlation with its
+// interval: what the study's claims and reports, and eval's summaries, compute.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <utility>
 #include <vector>
 
-namespace lookat::analysis {
+namespace lookat::base {
 
 /// \brief Wilson's score interval for k successes in n trials (z = 1.96: 95 %);
 /// [0, 1] for n = 0.
@@ -39,4 +41,16 @@ double t_quantile_975(int df);
 /// for n <= 3 or a NaN rho.
 std::pair<double, double> spearman_interval(double rho, int n);
 
-}  // namespace lookat::analysis
+/// \brief Spearman's rank correlation (ties get their mean rank); NaN when
+/// either side is constant or there are fewer than 3 pairs.
+double spearman(const std::vector<double>& a, const std::vector<double>& b);
+
+/// Spearman's ρ over n pairs with its 95 % interval (spearman_interval:
+/// Fisher's z); rho is NaN where spearman's is, and then [low, high] = [-1, 1].
+struct RankCorrelation {
+  double rho = NAN, low = -1, high = 1;
+  int n = 0;
+};
+RankCorrelation spearman_with_interval(const std::vector<double>& a, const std::vector<double>& b);
+
+}  // namespace lookat::base

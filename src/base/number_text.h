@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string>
 
-namespace lookat::data {
+namespace lookat::base {
 
 /// \brief value with exactly digits decimals ("0.84"), or "n/a" when it is
 /// not finite (a measure that had nothing to measure).
@@ -16,4 +16,4 @@ inline std::string fixed(double value, int digits) {
   return text;
 }
 
-}  // namespace lookat::data
+}  // namespace lookat::base

@@ -1,4 +1,4 @@
-#include "data/kill_point.h"
+#include "base/test_seam.h"
 
 #include <signal.h>
 
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <string>
 
-namespace lookat::data {
+namespace lookat::base::test_seam {
 namespace {
 
 struct Target {
@@ -33,4 +33,4 @@ void kill_point(const char* phase) {
   if (++passes >= target.count) ::raise(SIGKILL);
 }
 
-}  // namespace lookat::data
+}  // namespace lookat::base::test_seam

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string_view>
 
-namespace lookat::data {
+namespace lookat::base {
 
 /// \brief Writes content to path through a temporary file in the same folder
 /// and a rename, so path holds either its old content or all of the new.
@@ -18,4 +18,4 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
 /// path exists and force is false.
 void refuse_to_overwrite(const std::filesystem::path& path, bool force, std::string_view remedy = "overwrite it");
 
-}  // namespace lookat::data
+}  // namespace lookat::base

@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-namespace lookat::data {
+namespace lookat::base {
 
 struct CpuDescription {
   std::string model = "unknown";      ///< /proc/cpuinfo's model name
@@ -50,4 +50,4 @@ inline bool cpu_has(const std::string& feature) {
   return std::find(f.begin(), f.end(), feature) != f.end();
 }
 
-}  // namespace lookat::data
+}  // namespace lookat::base

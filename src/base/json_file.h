@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace lookat::data {
+namespace lookat::base {
 
 /// \brief A file's text; throws std::runtime_error naming it when it cannot be read.
 inline std::string read_text_file(const std::filesystem::path& path) {
@@ -33,4 +33,4 @@ Json read_json_file(const std::filesystem::path& path, const std::string& remedy
   }
 }
 
-}  // namespace lookat::data
+}  // namespace lookat::base

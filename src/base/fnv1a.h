@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-namespace lookat::data {
+namespace lookat::base {
 
 inline constexpr std::uint64_t kFnv1aOffsetBasis = 14695981039346656037ULL;
 inline constexpr std::uint64_t kFnv1aPrime = 1099511628211ULL;
@@ -51,4 +51,4 @@ class Fnv1a {
 /// files without "fingerprint_version" and exported policies of format 1 carry.
 inline constexpr std::uint64_t kLegacyFnv1aOffsetBasis = 1469598103934665603ULL;
 
-}  // namespace lookat::data
+}  // namespace lookat::base

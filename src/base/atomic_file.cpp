@@ -1,4 +1,4 @@
-#include "data/atomic_file.h"
+#include "base/atomic_file.h"
 
 #include <unistd.h>
 
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace lookat::data {
+namespace lookat::base {
 
 void refuse_to_overwrite(const std::filesystem::path& path, bool force, std::string_view remedy) {
   if (!force && std::filesystem::exists(path)) {
@@ -47,4 +47,4 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   }
 }
 
-}  // namespace lookat::data
+}  // namespace lookat::base
