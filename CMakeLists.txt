@@ -65,6 +65,12 @@ target_link_libraries(lookat_policy_config PUBLIC Eigen3::Eigen yaml-cpp lookat_
 # The networks, the only sources that include libtorch besides the rest of
 # policy below; with the settings, all a GPU machine needs (LOOKAT_POLICY_ONLY).
 # A CUDA libtorch: -DTorch_DIR=.../share/cmake/Torch (scripts/build.sh: LOOKAT_TORCH_DIR).
+# Under pip (scikit-build-core) the build environment's site-packages are on the
+# search path, and a PyPI torch there would be found first: the C++ policy is
+# written for Debian's libtorch 1.13, so take that one unless Torch_DIR is given.
+if(SKBUILD AND NOT DEFINED Torch_DIR AND EXISTS /usr/lib/x86_64-linux-gnu/cmake/Torch/TorchConfig.cmake)
+  set(Torch_DIR /usr/lib/x86_64-linux-gnu/cmake/Torch)
+endif()
 find_package(Torch REQUIRED)
 add_library(lookat_policy_core src/policy/network.cpp src/policy/mish.cpp src/policy/mish_kernels.cpp src/policy/adamw.cpp src/policy/diffusion.cpp
             src/policy/bench.cpp src/policy/flop_counter.cpp src/policy/gpu_check.cpp)
@@ -219,23 +225,34 @@ if(LOOKAT_PYTHON)
   find_package(pybind11 CONFIG)
 endif()
 if(LOOKAT_PYTHON AND pybind11_FOUND)
+  # What both extensions share: the numpy checks, the observation and evaluation dicts.
+  add_library(lookat_python_common STATIC src/python/helpers.cpp src/python/observation.cpp src/python/eval.cpp
+              src/python/bindings.h)
+  target_link_libraries(lookat_python_common PUBLIC pybind11::module lookat_env lookat_eval)
+  # The core extension: no libtorch, so that it loads beside a user's own torch.
   pybind11_add_module(lookat_python src/python/module.cpp src/python/robot.cpp src/python/ik.cpp src/python/spaces.cpp
-    src/python/observation.cpp src/python/env.cpp src/python/expert.cpp src/python/data.cpp src/python/policy.cpp
-    src/python/eval.cpp src/python/bindings.h)
-  set_target_properties(lookat_python PROPERTIES OUTPUT_NAME _lookat
-                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/lookat)
-  target_include_directories(lookat_python PRIVATE src)
-  target_link_libraries(lookat_python PRIVATE lookat_spaces lookat_env lookat_expert lookat_data lookat_policy lookat_eval_policy)
+    src/python/env.cpp src/python/expert.cpp src/python/data.cpp)
+  set_target_properties(lookat_python PROPERTIES OUTPUT_NAME _lookat)
+  target_link_libraries(lookat_python PRIVATE lookat_python_common lookat_spaces lookat_env lookat_expert lookat_data)
+  # The policy extension: the trained policy and its evaluation, on Debian's libtorch.
+  pybind11_add_module(lookat_python_policy src/python/policy_module.cpp src/python/policy.cpp src/python/eval_policy.cpp)
+  set_target_properties(lookat_python_policy PROPERTIES OUTPUT_NAME _lookat_policy)
+  target_link_libraries(lookat_python_policy PRIVATE lookat_python_common lookat_policy lookat_eval_policy)
+  set_target_properties(lookat_python lookat_python_policy PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/lookat)
   # The libraries a shared module links are built position-independent.
   set_target_properties(lookat_geometry lookat_robot lookat_ik lookat_spaces lookat_sim lookat_observation lookat_env
                         lookat_expert lookat_data lookat_policy_config lookat_policy_core lookat_policy lookat_ablation
-                        lookat_eval lookat_eval_policy lookat_base
+                        lookat_eval lookat_eval_policy lookat_base lookat_python_common
                         PROPERTIES POSITION_INDEPENDENT_CODE ON)
   file(GLOB LOOKAT_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/lookat/*.py)
   foreach(file ${LOOKAT_PYTHON_SOURCES})
     get_filename_component(name ${file} NAME)
     configure_file(${file} ${CMAKE_BINARY_DIR}/python/lookat/${name} COPYONLY)
   endforeach()
+  if(SKBUILD)
+    # pip install . (scikit-build-core): the extensions go beside python/lookat's files in the wheel.
+    install(TARGETS lookat_python lookat_python_policy LIBRARY DESTINATION lookat)
+  endif()
 elseif(LOOKAT_PYTHON)
   message(WARNING "pybind11 was not found: no Python module (scripts/install-deps.sh installs pybind11-dev)")
 endif()

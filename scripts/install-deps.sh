@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages lookat needs. Idempotent: installs only what
-# is missing. Works as root (no sudo needed) or as a user with sudo.
+# Installs the Debian 12 packages lookat needs, then the PyPI packages of
+# python/requirements.txt into a venv outside the clone (scripts/python-env.sh
+# says where; a second clone reuses it). Idempotent: installs only what is
+# missing. Works as root (no sudo needed) or as a user with sudo.
+# LOOKAT_SKIP_PYPI=1 leaves the venv out (the core needs none of it).
 set -euo pipefail
 
 # One package per line; README.md says what each is for.
@@ -40,6 +43,7 @@ packages=(
   python3-h5py          # a test reads the datasets the way h5py users will
   python3-zarr          # a test reads lookat convert's zarr stores the way diffusion_policy users will
   python3-dev           # the Python module's headers (import lookat)
+  python3-venv          # the venv of PyPI's packages (python/requirements.txt)
   pybind11-dev          # the Python module's bindings
   python3-numpy         # the Python module's arrays
   python3-pytest        # the Python module's tests
@@ -56,8 +60,32 @@ for pkg in "${packages[@]}"; do
   fi
 done
 
+install_pypi_venv() {
+  [ "${LOOKAT_SKIP_PYPI:-0}" = 1 ] && { echo "install-deps: LOOKAT_SKIP_PYPI=1: no PyPI venv"; return 0; }
+  local root venv python
+  root="$(cd "$(dirname "$0")/.." && pwd)"
+  venv="$("$root/scripts/python-env.sh")"
+  if "$root/scripts/python-env.sh" --ready >/dev/null; then
+    echo "install-deps: the PyPI venv $venv is complete"
+    return 0
+  fi
+  # Any CPython 3.10+ with venv; Debian's by default (python3-venv above).
+  python="${LOOKAT_PYTHON:-$(command -v python3)}"
+  echo "install-deps: installing python/requirements.txt into $venv (PyPI's torch is some GB)"
+  rm -rf "$venv"
+  "$python" -m venv "$venv"
+  if ! "$venv/bin/pip" install -q --disable-pip-version-check -r "$root/python/requirements.txt"; then
+    rm -rf "$venv"
+    echo "install-deps: PyPI could not be reached or refused a package: no venv; the core is installed," \
+         "and the tests that need PyPI will say they were skipped" >&2
+    return 0
+  fi
+  touch "$venv/.lookat-complete"
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
+  install_pypi_venv
   exit 0
 fi
 
@@ -75,3 +103,4 @@ echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 "${as_root[@]}" apt-get update -qq
 "${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_pypi_venv

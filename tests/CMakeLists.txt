@@ -166,3 +166,11 @@ lookat_command_test(Modules.IncludesAreDeclaredEdges TIER fast
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/modules/includes_are_declared_edges.py ${CMAKE_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/module_graph.tsv
   PASS "each a declared edge" TIMEOUT 60)
+
+# lookat on a Python user's own stack (PyPI's torch, gymnasium, mujoco): pip install .
+# into a fresh venv, tests/pypi there, pip wheel . into a second. Skipped, and
+# reported so, where scripts/install-deps.sh could not make the PyPI venv.
+lookat_command_test(Python.PipInstallOnPyPIStack TIER slow
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pypi/run.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:lookat>
+  PASS "lookat installs with pip and passes on PyPI's stack" TIMEOUT 1500)
+set_tests_properties(Python.PipInstallOnPyPIStack PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: ")

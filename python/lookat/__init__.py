@@ -13,16 +13,34 @@ policies, bound from the C++ library (no logic of its own here).
     policy = lookat.Policy.load("policies/pick_place_L_E")
     result = lookat.evaluate(policy, seeds=range(1000000, 1000050))   # what lookat eval reports
 
-Importing torch first or after lookat works either way: both load Debian's libtorch.
+`import lookat` loads no libtorch, so it sits beside a user's own torch. lookat.Policy
+(the C++ policy) loads the extension lookat._lookat_policy, on Debian's libtorch 1.13,
+when first asked for, and raises TorchConflictError where another libtorch (PyPI's
+torch) is in the process, or would be imported after it.
 """
 
-from ._lookat import CONFIG_DIM, DatasetCore, EnvCore, ExpertCore, PolicyCore, Robot, VectorEnvCore, ik, spaces
+from ._lookat import CONFIG_DIM, DatasetCore, EnvCore, ExpertCore, Robot, VectorEnvCore, ik, spaces
 from .data import Dataset, Expert, Policy, evaluate
-from .env import LookatEnv, LookatVectorEnv, make_env, make_vec_env
+from . import native_policy
+from .native_policy import TorchConflictError
+from .env import ConcurrentUseError, EnvClosedError, LookatEnv, LookatVectorEnv, make_env, make_vec_env
 from . import gym
+
+try:  # gymnasium.make("lookat/PickPlace-L_E-v0") wherever gymnasium is installed
+    import gymnasium as _gymnasium
+except ImportError:
+    _gymnasium = None
+if _gymnasium is not None:
+    gym.register(_gymnasium)
 
 VectorEnv = LookatVectorEnv  # VectorEnv(task, num_envs, space=..., threads=...): make_vec_env's class
 
-__all__ = ["CONFIG_DIM", "Dataset", "DatasetCore", "EnvCore", "Expert", "ExpertCore", "LookatEnv", "LookatVectorEnv",
-           "Policy", "PolicyCore", "Robot", "VectorEnv", "VectorEnvCore", "evaluate", "gym", "ik", "make_env", "make_vec_env",
+
+def __getattr__(name):
+    if name == "PolicyCore":  # the C++ policy's class: loading it loads libtorch
+        return native_policy.extension().PolicyCore
+    raise AttributeError(f"module 'lookat' has no attribute {name!r}")
+
+__all__ = ["CONFIG_DIM", "ConcurrentUseError", "Dataset", "EnvClosedError", "DatasetCore", "EnvCore", "Expert", "ExpertCore", "LookatEnv", "LookatVectorEnv",
+           "Policy", "Robot", "TorchConflictError", "VectorEnv", "VectorEnvCore", "evaluate", "gym", "ik", "make_env", "make_vec_env",
            "spaces"]

@@ -1,7 +1,10 @@
 """Thin Python faces of the C++ expert, datasets, policies and evaluation
-(lookat.ExpertCore, DatasetCore, PolicyCore, evaluate_policy/evaluate_callable)."""
+(lookat.ExpertCore, DatasetCore, PolicyCore, evaluate_policy/evaluate_callable).
+The policy's extension (libtorch) is imported only when a policy is loaded."""
 
-from . import _lookat
+import sys
+
+from . import _lookat, native_policy
 
 
 class Expert:
@@ -86,7 +89,7 @@ class Policy:
     @classmethod
     def load(cls, path, checkpoint="latest"):
         """A run directory of lookat train (its EMA weights at `checkpoint`) or a policy of lookat export."""
-        return cls(_lookat.PolicyCore(str(path), checkpoint=str(checkpoint)))
+        return cls(native_policy.extension().PolicyCore(str(path), checkpoint=str(checkpoint)))
 
     def predict(self, history, noise_seeds=None):
         """history: the last n_obs_steps observations, oldest first -> (n_action_steps, dim) actions
@@ -114,10 +117,11 @@ def evaluate(policy, seeds, task=None, space=None, workers=1, viewpoint="follow"
     evaluation saved with --save-rollouts) are the ablations of lookat eval --viewpoint, --image, --donor."""
     seeds = [int(s) for s in seeds]
     core = policy.core if isinstance(policy, Policy) else policy
-    if isinstance(core, _lookat.PolicyCore):
+    policy_extension = sys.modules.get("lookat._lookat_policy")  # a PolicyCore exists only once it is loaded
+    if policy_extension is not None and isinstance(core, policy_extension.PolicyCore):
         if observing or (task not in (None, core.task)) or (space not in (None, core.space)):
             raise ValueError("a loaded policy brings its own task, space and observation settings")
-        return _lookat.evaluate_policy(core, seeds, workers=workers, viewpoint=viewpoint, image=image, donor=str(donor),
+        return policy_extension.evaluate_policy(core, seeds, workers=workers, viewpoint=viewpoint, image=image, donor=str(donor),
                                        robot=robot)
     if not callable(policy) or task is None or space is None:
         raise ValueError("policy must be a lookat.Policy, or a callable with task= and space= given")

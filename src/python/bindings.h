@@ -1,5 +1,8 @@
-// The binding functions of the Python module, one per library module, and
-// what they share: numpy checks of shapes, and the Robot the Python side holds.
+// The binding functions of the Python extensions, one per library module, and
+// what they share: numpy checks of shapes, the Robot the Python side holds,
+// the dict of an observation and of an evaluation. The core extension
+// (lookat._lookat) links no libtorch; the policy extension
+// (lookat._lookat_policy) holds the trained policy and its evaluation.
 #pragma once
 
 #include <pybind11/eigen.h>
@@ -10,6 +13,7 @@
 #include <string>
 
 #include "env/env.h"
+#include "eval/rollouts.h"
 #include "observation/observation.h"
 #include "robot/robot_model.h"
 
@@ -66,8 +70,10 @@ void bind_spaces(py::module_ m);
 void bind_env(py::module_& m);
 void bind_expert(py::module_& m);
 void bind_data(py::module_& m);
-void bind_policy(py::module_& m);
 void bind_eval(py::module_& m);
+// The policy extension's (lookat._lookat_policy: libtorch).
+void bind_policy(py::module_& m);
+void bind_eval_policy(py::module_& m);
 
 /// \brief A configuration c from a float64 array of 17 numbers; throws
 /// ValueError naming `what` and the shape it got.
@@ -81,6 +87,10 @@ const robot::RobotModel& model_of(const std::shared_ptr<Robot>& robot);
 void require_exists(const std::string& path, const std::string& remedy);
 /// \brief ValueError naming `what` and the index when a number is NaN or infinite.
 void require_finite(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what);
+/// \brief Rollouts of an actor on the seeds, as lookat.evaluate answers them
+/// (the summary's keys and one record per seed, in seed order).
+py::dict evaluate_actor(const eval::Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
+                        int workers, const std::string& viewpoint, const std::string& image, const std::string& donor);
 /// \brief A 4x4 homogeneous transform from a position and a rotation.
 Eigen::Matrix4d transform(const geometry::Vec3& p, const geometry::Mat3& R);
 

@@ -71,7 +71,9 @@ py::tuple answer(const std::vector<env::EnvStep>& steps, const env::EnvOptions& 
   info["steps"] = s.steps;
   info["ik_converged"] = s.ik_converged;
   info["target_in_view"] = std::isnan(s.target_visible_fraction) ? py::object(py::none()) : py::bool_(s.target_in_view);
-  info["target_visible_fraction"] = s.target_visible_fraction;
+  // None, not NaN, where nothing was measured: equal to itself, as Gymnasium's determinism checks need.
+  info["target_visible_fraction"] =
+      std::isnan(s.target_visible_fraction) ? py::object(py::none()) : py::float_(s.target_visible_fraction);
   return py::make_tuple(obs, s.reward, s.terminated, s.truncated, info);
 }
 
@@ -122,12 +124,14 @@ void describe(Class& c, const EnvOf& env_of) {
 }  // namespace
 
 void bind_env(py::module_& m) {
+  m.def("task_names", &sim::task_names, "The tasks a world can hold, in registration order (the Gymnasium ids' list).");
   py::class_<EnvHandle> core(m, "EnvCore", R"(A task as an environment (use lookat.make_env, which adds the Gymnasium API).
 
 reset(seed) and step(action) return (observation, reward, terminated, truncated, info). observation:
 {"agent_pos": float64 (space dim,), "pixels": {camera: uint8 (H, W, 3)} in image mode,
 "environment_state": float64 in privileged mode, "visible": float64 in visible mode}. info: is_success,
-steps, ik_converged, target_in_view (None without a camera), target_visible_fraction, qpos (17).)");
+steps, ik_converged, target_in_view and target_visible_fraction (None without a camera; NaN in a vector env's arrays),
+qpos (17).)");
   core.def(py::init([](const std::string& task, const std::string& space, const std::string& obs,
                        const std::string& camera, int image_size, int frame_stride, int max_steps,
                        std::shared_ptr<Robot> robot) {

@@ -1,21 +1,18 @@
-// Python bindings of eval/: closed-loop rollouts of a loaded policy (the code
-// path of lookat eval: the same seeds give the same outcome and steps) or of
-// any Python callable, on worker threads (lookat.evaluate wraps them).
+// Python bindings of eval/: closed-loop rollouts of any Python callable, on
+// worker threads, and the summary both extensions answer (a loaded policy's
+// evaluation is in eval_policy.cpp, the policy extension's; lookat.evaluate
+// wraps both).
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include <cmath>
 
-#include "eval/policy_actor.h"
 #include "eval/rollouts.h"
-#include "policy/policy.h"
 #include "python/bindings.h"
 
 namespace lookat::python {
 
-namespace {
-
-py::dict run(const eval::Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
+py::dict evaluate_actor(const eval::Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,
              int workers, const std::string& viewpoint, const std::string& image, const std::string& donor) {
   const eval::Ablation ablation{eval::parse_viewpoint(viewpoint), eval::parse_image_content(image)};
   const eval::DonorRollouts donors = donor.empty() ? eval::DonorRollouts{} : eval::load_donor_rollouts(donor, actor.task);
@@ -55,16 +52,7 @@ py::dict run(const eval::Actor& actor, const robot::RobotModel& model, const std
   return s;
 }
 
-}  // namespace
-
 void bind_eval(py::module_& m) {
-  m.def("evaluate_policy", [](policy::Policy& net, const std::vector<std::uint64_t>& seeds, int workers,
-                              const std::string& viewpoint, const std::string& image, const std::string& donor,
-                              const std::shared_ptr<Robot>& robot) {
-          const robot::RobotModel& model = model_of(robot);
-          return run(eval::actor_of(net, model, seeds, "the policy"), model, seeds, workers, viewpoint, image, donor);
-        }, py::arg("policy"), py::arg("seeds"), py::arg("workers") = 1, py::arg("viewpoint") = "follow",
-        py::arg("image") = "seen", py::arg("donor") = "", py::arg("robot") = nullptr, "Rollouts of a loaded PolicyCore, as lookat eval runs them (use lookat.evaluate).");
   m.def("evaluate_callable", [](py::function policy, const std::string& task, const std::string& space,
                                 const std::vector<std::uint64_t>& seeds, const std::string& obs,
                                 const std::string& camera, int image_size, int n_obs_steps, int frame_stride,
@@ -99,7 +87,7 @@ void bind_eval(py::module_& m) {
             }
             return actions;
           };
-          return run(a, model, seeds, workers, viewpoint, image, donor);
+          return evaluate_actor(a, model, seeds, workers, viewpoint, image, donor);
         }, py::arg("policy"), py::arg("task"), py::arg("space"), py::arg("seeds"), py::arg("obs") = "image",
         py::arg("camera") = "ego", py::arg("image_size") = 96, py::arg("n_obs_steps") = 2, py::arg("frame_stride") = 1,
         py::arg("workers") = 1, py::arg("viewpoint") = "follow", py::arg("image") = "seen", py::arg("donor") = "",

@@ -1,6 +1,7 @@
-// The Python module `lookat._lookat`: one binding file per module of the
-// library (robot, ik, spaces, observation, env, expert, data, policy, eval), registered here. Python users import `lookat`
-// (python/lookat/__init__.py), which re-exports these.
+// The core extension `lookat._lookat`: one binding file per module of the
+// library (robot, ik, spaces, observation, env, expert, data, eval), registered
+// here; no libtorch (the trained policy is lookat._lookat_policy's). Python
+// users import `lookat` (python/lookat/__init__.py), which re-exports these.
 #include <pybind11/pybind11.h>
 
 #include "python/bindings.h"
@@ -14,6 +15,5 @@ PYBIND11_MODULE(_lookat, m) {
   lookat::python::bind_env(m);
   lookat::python::bind_expert(m);
   lookat::python::bind_data(m);
-  lookat::python::bind_policy(m);
   lookat::python::bind_eval(m);
 }

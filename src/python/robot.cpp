@@ -2,62 +2,11 @@
 // TCP and camera mounts) and its forward kinematics with Jacobians.
 #include <pybind11/stl.h>
 
-#include <cmath>
-#include <filesystem>
-#include <sstream>
-
 #include "python/bindings.h"
 #include "robot/kinematics.h"
+#include "robot/mjcf.h"
 
 namespace lookat::python {
-
-robot::Config config_from(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, const char* what) {
-  if (a.ndim() != 1 || a.shape(0) != robot::kConfigDim) {
-    std::ostringstream shape;
-    for (py::ssize_t i = 0; i < a.ndim(); ++i) shape << (i ? ", " : "") << a.shape(i);
-    throw py::value_error(std::string(what) + " must be a float64 array of shape (17,), got shape (" + shape.str() + ")");
-  }
-  const robot::Config c = Eigen::Map<const robot::Config>(a.data());
-  require_finite(c, what);
-  return c;
-}
-
-const robot::RobotModel& model_of(const std::shared_ptr<Robot>& robot) {
-  return robot ? robot->model : robot::default_model();
-}
-
-void require_exists(const std::string& path, const std::string& remedy) {
-  if (std::filesystem::exists(path)) return;
-  PyErr_SetString(PyExc_FileNotFoundError, (path + ": " + remedy).c_str());
-  throw py::error_already_set();
-}
-
-void require_finite(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what) {
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i])) {
-      throw py::value_error(std::string(what) + " must be finite, got " + std::to_string(v[i]) + " at index " +
-                            std::to_string(i));
-    }
-  }
-}
-
-Eigen::VectorXd vector_from(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, long n,
-                            const char* what) {
-  if (a.ndim() != 1 || a.shape(0) != n) {
-    throw py::value_error(std::string(what) + " must be a float64 array of shape (" + std::to_string(n) + ",), got " +
-                          std::to_string(a.ndim()) + " dimension(s) of size " + std::to_string(a.size()));
-  }
-  Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(a.data(), n);
-  require_finite(v, what);
-  return v;
-}
-
-Eigen::Matrix4d transform(const geometry::Vec3& p, const geometry::Mat3& R) {
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = p;
-  return T;
-}
 
 void bind_robot(py::module_& m) {
   m.attr("CONFIG_DIM") = robot::kConfigDim;
@@ -89,6 +38,9 @@ Robot() is the system of the docs' "Conventions"; its mounts can be edited
           [](Robot& r, const geometry::Vec3& p) { r.model.p_flange_tcp = p; },
           "The TCP's position in the gripper arm's flange frame (m). Set it before building solvers.")
       .def("copy", [](const Robot& r) { return std::make_shared<Robot>(r); }, "An independent copy to edit.")
+      .def("mjcf", [](const Robot& r) { return robot::mjcf::scene_xml(r.model); },
+           "The robot's scene as MJCF text (what lookat mjcf writes): mujoco.MjModel.from_xml_string(robot.mjcf()). "
+           "Sites 'tcp' and 'camera' are the TCP and camera frames of fk(); joints are named as joint_names.")
       .def("fk", [](const Robot& r, const py::array_t<double, py::array::c_style | py::array::forcecast>& q) {
             const robot::Kinematics k = robot::forward_kinematics(r.model, config_from(q, "q"));
             py::dict out;

@@ -107,3 +107,72 @@ def test_a_vector_env_steps_as_its_single_envs_do_on_any_number_of_threads():
 def test_bad_input_raises_a_value_error_that_names_it(make, message):
     with pytest.raises(ValueError, match=message):
         make()
+
+
+def test_a_reset_without_a_seed_draws_one_outside_every_seed_range_lookat_uses():
+    env = lookat.make_env("microwave", space="L_AA", obs="privileged")
+    _, first = env.reset()
+    _, second = env.reset()
+    assert 2**40 <= first["seed"] < 2**53
+    assert second["seed"] == first["seed"] + 1  # then the next, as after a seeded reset
+    vec = lookat.make_vec_env("microwave", 2, space="L_AA", obs="privileged")
+    _, info = vec.reset()
+    assert np.all(info["seed"] >= 2**40)
+
+
+@pytest.mark.parametrize("seed, error, message", [
+    (-1, ValueError, r"\[0, 2\*\*53 - 1\]"), (2**53, ValueError, r"\[0, 2\*\*53 - 1\]"),
+    (1.5, TypeError, "must be an int"), (True, TypeError, "must be an int"), ("7", TypeError, "must be an int")])
+def test_a_seed_outside_the_limits_or_not_an_int_is_named(seed, error, message):
+    env = lookat.make_env("microwave", space="L_AA", obs="privileged")
+    with pytest.raises(error, match=message):
+        env.reset(seed=seed)
+    with pytest.raises(error, match=message):
+        lookat.make_vec_env("microwave", 2, space="L_AA", obs="privileged").reset(seed=seed)
+
+
+def test_an_unsupported_render_mode_is_refused_with_the_modes():
+    with pytest.raises(ValueError, match=r"render_mode 'human'.*\['rgb_array'\]"):
+        lookat.make_env("pick_place", render_mode="human")
+    assert lookat.make_env("pick_place", obs="privileged", render_mode=None).render() is None
+
+
+def test_an_env_used_after_close_raises_env_closed_error():
+    env = lookat.make_env("microwave", space="L_AA", obs="privileged")
+    env.reset(seed=1)
+    env.close()
+    with pytest.raises(lookat.EnvClosedError, match="closed"):
+        env.step(env.action_space.sample())
+    vec = lookat.make_vec_env("microwave", 2, space="L_AA", obs="privileged")
+    vec.close()
+    with pytest.raises(lookat.EnvClosedError):
+        vec.reset(seed=1)
+
+
+def test_a_second_thread_inside_an_env_raises_concurrent_use_error_not_a_crash():
+    import threading
+
+    env = lookat.make_env("pick_place", space="L_E", obs="privileged")
+    env.reset(seed=2)
+    action = env.observation_space["agent_pos"].sample() * 0 + env.reset(seed=2)[0]["agent_pos"]
+    errors, stop = [], threading.Event()
+
+    def stepping():
+        while not stop.is_set():
+            try:
+                env.step(action)
+            except lookat.ConcurrentUseError as e:
+                errors.append(e)
+
+    threads = [threading.Thread(target=stepping) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for _ in range(200):
+        if errors:
+            break
+        threading.Event().wait(0.01)
+    stop.set()
+    for t in threads:
+        t.join()
+    assert errors, "two threads stepped one environment at once without a ConcurrentUseError"
+    assert "another thread" in str(errors[0])
