@@ -9,8 +9,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <atomic>
+#include <chrono>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "env/env.h"
 #include "eval/rollouts.h"
@@ -87,6 +91,22 @@ const robot::RobotModel& model_of(const std::shared_ptr<Robot>& robot);
 void require_exists(const std::string& path, const std::string& remedy);
 /// \brief ValueError naming `what` and the index when a number is NaN or infinite.
 void require_finite(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what);
+/// Ctrl-C while C++ works with the GIL released: requested() may be asked from
+/// any thread, and on the thread that called in (Python's main thread, where
+/// signals arrive) it runs Python's signal handlers, at most every 50 ms;
+/// raise_if_requested(), with the GIL held again, raises the KeyboardInterrupt.
+class Interrupt {
+ public:
+  bool requested();
+  void raise_if_requested() const;
+
+ private:
+  const std::thread::id caller_ = std::this_thread::get_id();
+  std::atomic<bool> requested_ = false;
+  std::mutex poll_;
+  std::chrono::steady_clock::time_point last_poll_{};
+};
+
 /// \brief Rollouts of an actor on the seeds, as lookat.evaluate answers them
 /// (the summary's keys and one record per seed, in seed order).
 py::dict evaluate_actor(const eval::Actor& actor, const robot::RobotModel& model, const std::vector<std::uint64_t>& seeds,

@@ -17,12 +17,15 @@ py::dict evaluate_actor(const eval::Actor& actor, const robot::RobotModel& model
   const eval::Ablation ablation{eval::parse_viewpoint(viewpoint), eval::parse_image_content(image)};
   const eval::DonorRollouts donors = donor.empty() ? eval::DonorRollouts{} : eval::load_donor_rollouts(donor, actor.task);
   std::vector<eval::Rollout> rollouts;
+  Interrupt interrupt;
   {
     py::gil_scoped_release release;
     eval::run_rollouts(
         actor, model, seeds, workers, ablation, &donors, nullptr,
-        [&](const eval::Rollout& r, eval::Recording&) { rollouts.push_back(r); }, [] { return false; });
+        [&](const eval::Rollout& r, eval::Recording&) { rollouts.push_back(r); },
+        [&] { return interrupt.requested(); });
   }
+  interrupt.raise_if_requested();
   std::sort(rollouts.begin(), rollouts.end(), [](const auto& a, const auto& b) { return a.seed < b.seed; });
   const eval::Outcome o = eval::outcome_of(rollouts);
   py::list records;

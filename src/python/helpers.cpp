@@ -57,4 +57,20 @@ Eigen::Matrix4d transform(const geometry::Vec3& p, const geometry::Mat3& R) {
   return T;
 }
 
+bool Interrupt::requested() {
+  if (requested_) return true;
+  if (std::this_thread::get_id() != caller_) return false;
+  const std::lock_guard lock(poll_);
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_poll_ < std::chrono::milliseconds(50)) return false;
+  last_poll_ = now;
+  const py::gil_scoped_acquire gil;
+  if (PyErr_CheckSignals() != 0) requested_ = true;  // the KeyboardInterrupt stays set on this thread
+  return requested_;
+}
+
+void Interrupt::raise_if_requested() const {
+  if (requested_) throw py::error_already_set();
+}
+
 }  // namespace lookat::python

@@ -90,24 +90,26 @@ std::pair<Eigen::MatrixXd, std::vector<std::string>> solve_many(const Robot& rob
                                                                  const MakeTarget& target_of) {
   Eigen::Matrix<double, Eigen::Dynamic, robot::kConfigDim, Eigen::RowMajor> q(n, robot::kConfigDim);
   std::vector<ik::Status> status(static_cast<size_t>(n));
+  Interrupt interrupt;
   {
     py::gil_scoped_release release;
     const int workers = std::max(1, std::min<int>(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()),
                                                   static_cast<int>(n)));
     std::atomic<long> next{0};
-    std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) {
-      pool.emplace_back([&] {
-        ik::Solver solver(robot.model, settings);
-        for (long i; (i = next++) < n;) {
-          const ik::Result r = solver.solve(target_of(i), Eigen::Map<const robot::Config>(q_start.row(i)));
-          q.row(i) = r.q.transpose();
-          status[static_cast<size_t>(i)] = r.status;
-        }
-      });
-    }
-    for (auto& t : pool) t.join();
+    const auto work = [&] {
+      ik::Solver solver(robot.model, settings);
+      for (long i; !interrupt.requested() && (i = next++) < n;) {
+        const ik::Result r = solver.solve(target_of(i), Eigen::Map<const robot::Config>(q_start.row(i)));
+        q.row(i) = r.q.transpose();
+        status[static_cast<size_t>(i)] = r.status;
+      }
+    };
+    // The calling thread solves too, and so looks for Ctrl-C between its solves.
+    std::vector<std::jthread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+    work();
   }
+  interrupt.raise_if_requested();
   std::vector<std::string> names;
   for (ik::Status s : status) names.emplace_back(ik::status_name(s));
   return {q, names};

@@ -52,6 +52,9 @@ class EglContext final : public GlContext {
       throw std::runtime_error("EGL could not make its context current");
     }
   }
+  void release() override {
+    if (eglGetCurrentContext() == context_) eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  }
   std::string_view backend() const override { return "egl"; }
 
  private:
@@ -75,6 +78,7 @@ class OsmesaContext final : public GlContext {
       throw std::runtime_error("OSMesa could not make its context current");
     }
   }
+  void release() override {}  // an OSMesa context is made current on whichever thread asks
   std::string_view backend() const override { return "osmesa"; }
 
  private:

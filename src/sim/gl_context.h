@@ -29,6 +29,9 @@ class GlContext {
   virtual ~GlContext() = default;  ///< the caller holds lock_gl()
   /// \brief Makes the context current on the calling thread.
   virtual void make_current() = 0;
+  /// \brief Leaves it current on no thread, so that the next frame may be
+  /// drawn from another (EGL refuses a context current elsewhere).
+  virtual void release() = 0;
   virtual std::string_view backend() const = 0;  ///< "egl" or "osmesa"
 };
 

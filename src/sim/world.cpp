@@ -70,6 +70,7 @@ class Renderer {
       throw std::runtime_error("OpenGL (" + backend + ") has no offscreen framebuffer");
     }
     scene_.flags[mjRND_SHADOW] = shadows ? 1 : 0;
+    gl_->release();  // current on no thread until a frame is drawn, on whichever thread draws it
     // Effects the scene does not use; each costs a pass on a software rasteriser.
     scene_.flags[mjRND_SKYBOX] = 0;
     scene_.flags[mjRND_HAZE] = 0;
@@ -201,6 +202,7 @@ class Renderer {
     const mjrRect viewport = {0, 0, width, height};
     mjr_render(viewport, &scene_, &context_);
     mjr_readPixels(flipped_.data(), depth, viewport, &context_);
+    gl_->release();  // so that the world's next frame may come from another thread
   }
 
   std::unique_ptr<GlContext> gl_;

@@ -176,3 +176,21 @@ def test_a_second_thread_inside_an_env_raises_concurrent_use_error_not_a_crash()
         t.join()
     assert errors, "two threads stepped one environment at once without a ConcurrentUseError"
     assert "another thread" in str(errors[0])
+
+
+def test_an_image_env_renders_from_whichever_thread_calls_it():
+    from concurrent.futures import ThreadPoolExecutor
+
+    env = lookat.make_env("pick_place", space="L_E", obs="image")
+    obs, _ = env.reset(seed=9)  # first frame on this thread
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        # then one step on each of two pool threads in turn, and back here
+        for _ in range(4):
+            obs, *_ = pool.submit(env.step, obs["agent_pos"]).result()
+    obs, *_ = env.step(obs["agent_pos"])
+    assert obs["pixels"]["ego"].std() > 0
+    twin = lookat.make_env("pick_place", space="L_E", obs="image")
+    twin_obs, _ = twin.reset(seed=9)
+    for _ in range(5):
+        twin_obs, *_ = twin.step(twin_obs["agent_pos"])
+    np.testing.assert_array_equal(obs["pixels"]["ego"], twin_obs["pixels"]["ego"])  # the thread changes nothing
