@@ -2,7 +2,10 @@
 (lookat.ExpertCore, DatasetCore, PolicyCore, evaluate_policy/evaluate_callable).
 The policy's extension (libtorch) is imported only when a policy is loaded."""
 
+import os
 import sys
+
+import numpy as np
 
 from . import _lookat, native_policy
 
@@ -60,9 +63,14 @@ class Dataset:
         return len(self.core)
 
     def __getitem__(self, i):
-        if i < 0:
-            i += len(self)
-        return self.core.episode(i)
+        """ds[i] (negative from the end), or ds[a:b:c]: a list of episodes."""
+        if isinstance(i, slice):
+            return [self.core.episode(k) for k in range(*i.indices(len(self)))]
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)):
+            raise TypeError(f"a dataset is indexed by an int or a slice, got {type(i).__name__}")
+        if not -len(self) <= i < len(self):
+            raise IndexError(f"episode {i} is outside the dataset's {len(self)} episodes")
+        return self.core.episode(int(i) % len(self))
 
     def __iter__(self):
         return (self.core.episode(i) for i in range(len(self)))
@@ -89,6 +97,10 @@ class Policy:
     @classmethod
     def load(cls, path, checkpoint="latest"):
         """A run directory of lookat train (its EMA weights at `checkpoint`) or a policy of lookat export."""
+        exported_weights = os.path.join(str(path), "weights.pt")
+        if os.path.isfile(os.path.join(str(path), "policy.json")) and not os.path.isfile(exported_weights):
+            raise FileNotFoundError(f"{exported_weights}: the exported policy has no weights; export it again "
+                                    "(lookat export RUN --out DIR)")
         return cls(native_policy.extension().PolicyCore(str(path), checkpoint=str(checkpoint)))
 
     def predict(self, history, noise_seeds=None):

@@ -42,12 +42,23 @@ ik::Settings make_settings(int restarts, int max_evaluations, double lookat_weig
   return s;
 }
 
+// A rotation: orthonormal (R^T R = I) and right-handed (det R = +1), within 1e-6.
+void require_rotation(const geometry::Mat3& R, const char* what) {
+  const double off = (R.transpose() * R - geometry::Mat3::Identity()).cwiseAbs().maxCoeff();
+  if (off > 1e-6 || R.determinant() < 0) {
+    throw py::value_error(std::string(what) + " is no rotation matrix: |R^T R - I| reaches " + std::to_string(off) +
+                          ", det R = " + std::to_string(R.determinant()) + " (it must be orthonormal with det +1)");
+  }
+}
+
 geometry::Mat3 rotation_from(const Array& a, const char* what) {
   if (a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3) {
     throw py::value_error(std::string(what) + " must be a 3x3 rotation matrix (float64)");
   }
   require_finite(Eigen::Map<const Eigen::VectorXd>(a.data(), 9), what);
-  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(a.data());
+  const geometry::Mat3 R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(a.data());
+  require_rotation(R, what);
+  return R;
 }
 
 // Rows of an (N, ...) array, or one row repeated when it has no N.
@@ -115,6 +126,15 @@ std::pair<Eigen::MatrixXd, std::vector<std::string>> solve_many(const Robot& rob
   return {q, names};
 }
 
+// Every row of an (N, 3, 3) batch of rotations (or its one broadcast row) is a rotation.
+void require_rotations(const Rows& rows, const char* what) {
+  for (long i = 0; i < (rows.broadcast ? 1 : rows.n); ++i) {
+    require_finite(Eigen::Map<const Eigen::VectorXd>(rows.row(i), 9), what);
+    const geometry::Mat3 R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rows.row(i));
+    require_rotation(R, (std::string(what) + "[" + std::to_string(i) + "]").c_str());
+  }
+}
+
 long batch_size(std::initializer_list<const Rows*> rows) {
   long n = 1;
   for (const Rows* r : rows) {
@@ -161,6 +181,8 @@ iterations, restarts, time_us and the residuals (pos_err_m, rot_err_rad, cam_pos
              const Rows pm = rows_of(p_m, 3, 1, "p_m"), rm = rows_of(R_m, 9, 2, "R_m"), pv = rows_of(p_v, 3, 1, "p_v"),
                         rv = rows_of(R_v, 9, 2, "R_v"), q0 = rows_of(q_start, robot::kConfigDim, 1, "q_start");
              const long n = batch_size({&pm, &rm, &pv, &rv, &q0});
+             require_rotations(rm, "R_m");
+             require_rotations(rv, "R_v");
              using RowMat = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
              return solve_many(*h.robot, h.settings, n, threads, q0, [&](long i) {
                return ik::EeTarget{Eigen::Map<const geometry::Vec3>(pm.row(i)), RowMat(rm.row(i)),
@@ -204,6 +226,7 @@ from q_start (17,). Returns a dict: q, status, iterations, restarts, time_us and
              const Rows pm = rows_of(p_m, 3, 1, "p_m"), rm = rows_of(R_m, 9, 2, "R_m"), pv = rows_of(p_v, 3, 1, "p_v"),
                         q0 = rows_of(q_start, robot::kConfigDim, 1, "q_start");
              const long n = batch_size({&pm, &rm, &pv, &q0});
+             require_rotations(rm, "R_m");
              using RowMat = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
              return solve_many(*h.robot, h.settings, n, threads, q0, [&](long i) {
                return ik::LookAtTarget{Eigen::Map<const geometry::Vec3>(pm.row(i)), RowMat(rm.row(i)),

@@ -80,3 +80,31 @@ def test_the_expert_needs_a_plan_and_parks_the_camera_for_a_fixed_camera():
     assert np.abs(info["qpos"][:8] - start[:8]).max() > 1e-3  # the gripper arm moved
     with pytest.raises(ValueError, match="command must be finite"):
         env.step_command(np.full(17, np.nan))
+
+
+def test_dataset_indexing_takes_slices_and_names_an_index_outside_it(tmp_path):
+    path = tmp_path / "d.h5"
+    binary = __import__("os").environ.get("LOOKAT_BIN")
+    if not binary:
+        pytest.skip("LOOKAT_BIN is not set (ctest sets it)")
+    __import__("subprocess").run([binary, "collect", "--task", "microwave", "--episodes", "3", "--out", str(path)],
+                                 check=True, capture_output=True, timeout=300)
+    data = lookat.Dataset(path)
+    assert [e["seed"] for e in data[0:2]] == [data[0]["seed"], data[1]["seed"]]
+    assert data[-1]["seed"] == data[2]["seed"]
+    with pytest.raises(IndexError, match="episode -10 is outside the dataset's 3 episodes"):
+        data[-10]
+    with pytest.raises(IndexError, match="episode 3 is outside"):
+        data[3]
+    with pytest.raises(TypeError, match="int or a slice"):
+        data[1.0]
+
+
+def test_an_exported_policy_without_weights_raises_file_not_found(tmp_path):
+    import shutil
+
+    root = __import__("pathlib").Path(__file__).resolve().parents[2]
+    shutil.copytree(root / "results" / "cpu" / "policies" / "microwave_L_AA", tmp_path / "p")
+    (tmp_path / "p" / "weights.pt").unlink()
+    with pytest.raises(FileNotFoundError, match="weights.pt: the exported policy has no weights"):
+        lookat.Policy.load(tmp_path / "p")

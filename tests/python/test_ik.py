@@ -86,3 +86,16 @@ def test_a_robot_with_another_camera_mount_solves_for_that_mount(robot, reachabl
     assert answer["status"] == "converged"
     np.testing.assert_allclose(other.fk(answer["q"])["T_world_cam"][:3, 3], p_v[0], atol=2e-4)
     assert np.linalg.norm(robot.fk(answer["q"])["T_world_cam"][:3, 3] - p_v[0]) == pytest.approx(0.04, abs=1e-3)
+
+
+def test_a_matrix_that_is_no_rotation_is_refused_not_solved(robot):
+    T = robot.fk(robot.home)["T_world_tcp"]
+    p_v = robot.fk(robot.home)["T_world_cam"][:3, 3]
+    solver = lookat.ik.LookAtSolver(robot)
+    for bad in (T[:3, :3] * 2.0, np.diag([1.0, 1.0, -1.0]), np.ones((3, 3))):
+        with pytest.raises(ValueError, match="R_m is no rotation matrix"):
+            solver.solve(T[:3, 3], bad, p_v, q_start=robot.home)
+    batch = np.stack([T[:3, :3], T[:3, :3] * 2.0])
+    with pytest.raises(ValueError, match=r"R_m\[1\] is no rotation matrix"):
+        solver.solve_batch(np.stack([T[:3, 3]] * 2), batch, p_v, robot.home)
+    assert solver.solve(T[:3, 3], T[:3, :3], p_v, q_start=robot.home)["status"] in ("converged", "not_converged")
