@@ -16,7 +16,9 @@ std::vector<double> ranks(const std::vector<double>& v) {
   std::vector<double> r(v.size());
   for (size_t i = 0; i < order.size();) {
     size_t j = i;
-    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    // Equal up to rounding (a rate summed as 0.8600000000000001 ties 0.86): the values lookat ranks are
+    // rates and HFC, far coarser than 1e-9.
+    while (j + 1 < order.size() && v[order[j + 1]] - v[order[i]] <= 1e-9 * std::max(1.0, std::abs(v[order[i]]))) ++j;
     for (size_t k = i; k <= j; ++k) r[order[k]] = 0.5 * (i + j) + 1;  // ties share their mean rank
     i = j + 1;
   }

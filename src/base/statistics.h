@@ -41,7 +41,8 @@ double t_quantile_975(int df);
 /// for n <= 3 or a NaN rho.
 std::pair<double, double> spearman_interval(double rho, int n);
 
-/// \brief Spearman's rank correlation (ties get their mean rank); NaN when
+/// \brief Spearman's rank correlation (ties, values equal within a relative
+/// 1e-9, get their mean rank); NaN when
 /// either side is constant or there are fewer than 3 pairs.
 double spearman(const std::vector<double>& a, const std::vector<double>& b);
 

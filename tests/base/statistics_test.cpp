@@ -18,6 +18,14 @@ TEST(Spearman, MatchesKnownValuesAndIsUndefinedForConstants) {
   EXPECT_TRUE(std::isnan(spearman({1, 2}, {1, 2})));
 }
 
+TEST(Spearman, ValuesEqualUpToRoundingAreTied) {
+  // A rate summed over runs as 0.8600000000000001 ties another 0.86: both get rank 2.5, as
+  // scipy.stats.spearmanr([0.5, 0.86, 0.86, 0.9], [1, 3, 2, 4]) = 0.9486832980505138.
+  EXPECT_NEAR(spearman({0.5, 0.86, 0.8600000000000001, 0.9}, {1, 3, 2, 4}), 0.9486832980505138, 1e-12);
+  EXPECT_NEAR(spearman({0.5, 0.8600000000000001, 0.86, 0.9}, {1, 3, 2, 4}), 0.9486832980505138, 1e-12);
+  EXPECT_NEAR(spearman({0.5, 0.86, 0.87, 0.9}, {1, 3, 2, 4}), 0.8, 1e-12);  // a real difference is no tie
+}
+
 TEST(Wilson, MatchesKnownValues) {
   auto [lo, hi] = wilson_interval(92, 100);
   EXPECT_NEAR(lo, 0.8500, 5e-4);
