@@ -174,3 +174,8 @@ lookat_command_test(Python.PipInstallOnPyPIStack TIER slow
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pypi/run.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:lookat>
   PASS "lookat installs with pip and passes on PyPI's stack" TIMEOUT 1500)
 set_tests_properties(Python.PipInstallOnPyPIStack PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+
+# Every committed study's report (results/*) is what today's binary writes from its files.
+lookat_command_test(Results.CommittedReportsRegenerateByteForByte TIER fast
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study/reports_regenerate.py ${CMAKE_SOURCE_DIR} $<TARGET_FILE:lookat>
+  PASS "committed studies regenerate byte for byte" TIMEOUT 300)

@@ -10,6 +10,8 @@
 #include "analysis/interval_text.h"
 #include "base/statistics.h"
 #include "base/atomic_file.h"
+#include "base/fnv1a.h"
+#include "base/json_file.h"
 #include "base/number_text.h"
 #include "sim/media.h"
 #include "sim/world.h"
@@ -49,20 +51,36 @@ std::string read_file(const fs::path& p) {
 }
 
 // Each test video of a cell re-encoded into report/videos/; returns the
-// page's path of each (relative to report/), in the cell's order.
-std::vector<std::string> page_videos(const fs::path& study, const fs::path& report_dir, const std::string& id,
-                                     const CellResult& c) {
-  std::vector<std::string> out;
+// page's path of each (relative to report/), in the cell's order. A copy is
+// made again only when its source changed: report/videos/sources.json keeps
+// each copy's source hash (FNV-1a), since a clone's file times say nothing.
+// Where the source is gone (a clone without a run's videos) the copy stays.
+std::vector<std::pair<const RolloutVideo*, std::string>> page_videos(const fs::path& study, const fs::path& report_dir,
+                                                                   const std::string& id, const CellResult& c) {
+  const fs::path manifest_file = report_dir / "videos" / "sources.json";
+  nlohmann::ordered_json manifest =
+      fs::exists(manifest_file) ? nlohmann::ordered_json::parse(base::read_text_file(manifest_file))
+                                : nlohmann::ordered_json::object();
+  const nlohmann::ordered_json before = manifest;
+  std::vector<std::pair<const RolloutVideo*, std::string>> out;
   for (const RolloutVideo& v : c.videos) {
     const fs::path source = study / v.path;
-    const std::string name = "videos/" + id + "_seed_" + std::to_string(v.seed) + ".mp4";
-    const fs::path target = report_dir / name;
-    if (!fs::exists(target) || fs::last_write_time(target) < fs::last_write_time(source)) {
-      fs::create_directories(target.parent_path());
-      sim::transcode_for_web(source, target);
+    const std::string file = id + "_seed_" + std::to_string(v.seed) + ".mp4";
+    const fs::path target = report_dir / "videos" / file;
+    if (fs::exists(source)) {
+      base::Fnv1a hash;
+      hash.mix(base::read_text_file(source));
+      const bool known = manifest.contains(file);
+      // A copy from before the manifest is taken as made from today's source.
+      if (!fs::exists(target) || (known && manifest[file] != hash.text())) {
+        fs::create_directories(target.parent_path());
+        sim::transcode_for_web(source, target);
+      }
+      manifest[file] = hash.text();
     }
-    out.push_back(name);
+    if (fs::exists(target)) out.emplace_back(&v, "videos/" + file);
   }
+  if (manifest != before) base::write_file_atomically(manifest_file, manifest.dump(2) + "\n", true);
   return out;
 }
 
@@ -315,12 +333,12 @@ fs::path write_report_page(const fs::path& study, const StudyReport& report) {
       } else {
         html << "<p>Not yet evaluated on the test seeds.</p>\n";
       }
-      const std::vector<std::string> videos = page_videos(study, dir, id, c);
+      const auto videos = page_videos(study, dir, id, c);
       if (!videos.empty()) {
         html << "<div class=\"gallery\">\n";
-        for (size_t i = 0; i < videos.size(); ++i) {
-          const RolloutVideo& v = c.videos[i];
-          html << "<figure><video controls muted preload=\"metadata\" src=\"" << html_escape(videos[i])
+        for (const auto& [video, path] : videos) {
+          const RolloutVideo& v = *video;
+          html << "<figure><video controls muted preload=\"metadata\" src=\"" << html_escape(path)
                << "\"></video><figcaption>seed " << v.seed << " · <span class=\"" << (v.success ? "ok\">success" : "fail\">failure")
                << "</span> · " << v.steps << " steps (" << fixed(v.steps / sim::kControlHz, 1) << " s) · target in view "
                << number(v.target_in_view) << "</figcaption></figure>\n";
