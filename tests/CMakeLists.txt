@@ -94,7 +94,7 @@ foreach(part IN ITEMS "cli;fast" "cli_data;slow" "cli_study;slow" "cli_kill;slow
   lookat_test(test_${stem} TIER ${tier} SOURCES cli/${stem}_test.cpp LIBS lookat_cli_lib stb TIMEOUT 900 ${extra})
   add_dependencies(test_${stem} lookat)
   target_compile_definitions(test_${stem} PRIVATE LOOKAT_BIN="$<TARGET_FILE:lookat>"
-                             LOOKAT_SMOKE_STUDY="${LOOKAT_SMOKE_STUDY}")
+                             LOOKAT_SMOKE_STUDY="${LOOKAT_SMOKE_STUDY}" LOOKAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
 
 # The GPU check's own path, run on the CPU (on a CUDA machine: scripts/gpu-check.sh).

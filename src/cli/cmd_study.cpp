@@ -144,7 +144,8 @@ int run(const StudyArgs& a, const std::string& what) {
 struct ShippedArgs {
   // From the repository's root, where the README runs the demo: each study's
   // exported best policies.
-  std::vector<std::string> policies = {"results/cpu/policies", "results/occlusion/policies"};
+  // (a test holds each to a folder of the repository).
+  std::vector<std::string> policies = {"results/cpu/policies", "results/pick_place-282/policies"};
   int rollouts = 5;
   bool only = false;
 };
@@ -178,12 +179,15 @@ int evaluate_shipped(const ShippedArgs& a, const std::filesystem::path& out) {
     eval::EvalOptions o;
     o.model = &robot::default_model();
     o.run_dir = dir;
-    o.out = out / "shipped" / dir.filename();
+    // Named by study and cell: two studies ship cells of one name (results/<study>/policies/<cell>).
+    const std::string study = dir.parent_path().parent_path().filename().string();
+    const std::string name = (study.empty() ? "" : study + "_") + dir.filename().string();
+    o.out = out / "shipped" / name;
     o.episodes = a.rollouts;
     o.videos = 1;
     o.resume = true;
     if (!fs::exists(o.out / "summary.json")) {
-      Progress bar(dir.filename().string(), o.episodes);
+      Progress bar(name, o.episodes);
       bool interrupted = false;
       const auto on_rollout = [&](const eval::EvalProgress& p) {
         bar.set_already(p.resumed);
@@ -197,7 +201,7 @@ int evaluate_shipped(const ShippedArgs& a, const std::filesystem::path& out) {
       bar.finish(o.episodes);
     }
     const nlohmann::json summary = nlohmann::json::parse(std::ifstream(o.out / "summary.json"));
-    std::cout << "  " << std::left << std::setw(22) << dir.filename().string() << " success " << std::fixed
+    std::cout << "  " << std::left << std::setw(36) << name << " success " << std::fixed
               << std::setprecision(2) << summary.at("success_rate").get<double>() << " ("
               << summary.at("episodes").get<int>() << " rollouts), video in " << (o.out / "videos").string() << "\n";
   }

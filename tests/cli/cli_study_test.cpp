@@ -270,9 +270,11 @@ TEST(CliStudy, ImageStudyHoldsTheViewpointAblatesAndShipsAPolicy) {
   const std::string demo = dir / "demo";
   r = lookat("demo --shipped-only --shipped-rollouts 2 --policies " + out + "/policies --out " + demo);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("pick_place_L_E"), std::string::npos) << r.out;
-  EXPECT_EQ(slurp(demo + "/shipped/pick_place_L_E/rollouts.csv"), slurp(elsewhere + "/rollouts.csv"));
-  EXPECT_TRUE(fs::exists(demo + "/shipped/pick_place_L_E/videos"));
+  // Named by study and cell: results/<study>/policies/<cell> -> shipped/<study>_<cell>.
+  const std::string shipped = fs::path(out).filename().string() + "_pick_place_L_E";
+  EXPECT_NE(r.out.find(shipped), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(demo + "/shipped/" + shipped + "/rollouts.csv"), slurp(elsewhere + "/rollouts.csv"));
+  EXPECT_TRUE(fs::exists(demo + "/shipped/" + shipped + "/videos"));
   const std::string first = r.out;
   // Several folders, as the default lists every study's: one not there is passed over.
   r = lookat("demo --shipped-only --shipped-rollouts 2 --policies " + (dir / "nowhere") + "," + out +

@@ -34,6 +34,26 @@ TEST(Cli, EverySubcommandHasHelp) {
   }
 }
 
+// lookat demo's default --policies (run from the repository's root, as the
+// README does) names only folders of the repository that hold policies.
+TEST(Cli, DemosDefaultPoliciesAreShippedFolders) {
+  const Invocation r = lookat("demo --help");
+  ASSERT_EQ(r.exit_code, 0);
+  const size_t at = r.out.find("--policies TEXT=[");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const size_t begin = r.out.find('[', at) + 1, end = r.out.find(']', begin);
+  std::vector<std::string> folders;
+  std::stringstream list(r.out.substr(begin, end - begin));
+  for (std::string folder; std::getline(list, folder, ',');) folders.push_back(folder);
+  ASSERT_GE(folders.size(), 2u);
+  for (const std::string& folder : folders) {
+    const fs::path path = fs::path(LOOKAT_SOURCE_DIR) / folder;
+    EXPECT_TRUE(fs::is_directory(path)) << folder << " is in demo's default --policies but not in the repository";
+    EXPECT_TRUE(fs::exists(path) && !fs::is_empty(path)) << folder;
+  }
+  EXPECT_NE(std::find(folders.begin(), folders.end(), "results/pick_place-282/policies"), folders.end());
+}
+
 // Two evaluations' tables: compare pairs them by seed, counts the pairs and
 // gives the study's paired difference (the library's), and names bad input.
 TEST(Cli, CompareGivesThePairedDifferenceOverSharedSeeds) {
