@@ -99,8 +99,14 @@ target_link_libraries(lookat_geometry PUBLIC Eigen3::Eigen)
 add_library(lookat_robot src/robot/robot_model.cpp src/robot/kinematics.cpp src/robot/mjcf.cpp)
 target_link_libraries(lookat_robot PUBLIC lookat_geometry)
 
-add_library(lookat_ik src/ik/ik_solver.cpp)
+add_library(lookat_ik src/ik/ik_solver.cpp src/ik/objective.cpp src/ik/stage_residuals.h)
 target_link_libraries(lookat_ik PUBLIC lookat_robot PRIVATE NLopt::nlopt)
+
+# KDL's IK on the same arm, the reference of `lookat bench ik` (Orocos KDL).
+find_package(orocos_kdl REQUIRED)
+add_library(lookat_ik_kdl src/ik/kdl_reference.cpp)
+target_include_directories(lookat_ik_kdl PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(lookat_ik_kdl PUBLIC lookat_ik PRIVATE ${orocos_kdl_LIBRARIES})
 
 add_library(lookat_spaces src/spaces/spaces.cpp)
 target_link_libraries(lookat_spaces PUBLIC lookat_ik)
@@ -209,7 +215,7 @@ add_library(lookat_cli_lib
   src/cli/cmd_data.cpp src/cli/cmd_bench_sim.cpp src/cli/cmd_bench_env.cpp src/cli/cmd_bench_policy.cpp src/cli/cmd_train.cpp src/cli/cmd_eval.cpp src/cli/cmd_compare.cpp src/cli/cmd_export.cpp src/cli/cmd_freq.cpp src/cli/cmd_visibility.cpp src/cli/cmd_teleop.cpp src/cli/cmd_view.cpp src/cli/cmd_study.cpp src/cli/progress.cpp
   src/cli/interrupt.cpp src/cli/app.cpp src/cli/commands.h)
 target_include_directories(lookat_cli_lib PUBLIC src)
-target_link_libraries(lookat_cli_lib PUBLIC lookat_base lookat_spaces lookat_expert lookat_policy lookat_eval_policy lookat_analysis lookat_study lookat_teleop lookat_view
+target_link_libraries(lookat_cli_lib PRIVATE lookat_ik_kdl PUBLIC lookat_base lookat_spaces lookat_expert lookat_policy lookat_eval_policy lookat_analysis lookat_study lookat_teleop lookat_view
   nlohmann_json::nlohmann_json
   CLI11::CLI11)
 target_compile_definitions(lookat_cli_lib PUBLIC LOOKAT_VERSION="${PROJECT_VERSION}")

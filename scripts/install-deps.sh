@@ -12,6 +12,7 @@ packages=(
   cmake                 # build system
   libeigen3-dev         # linear algebra: rotations, FK, Jacobians
   libnlopt-dev          # SLSQP optimiser for the IK solvers
+  liborocos-kdl-dev     # KDL, the reference IK beside ours in lookat bench ik
   libmujoco-dev         # physics; the tests check FK against MuJoCo's kinematics
   libqhull-dev          # needed by MuJoCo's CMake config at generate time
   nlohmann-json3-dev    # JSON lines in and out of the CLI, bench output

@@ -49,7 +49,7 @@ lookat_test(test_base TIER fast SOURCES base/statistics_test.cpp base/fnv1a_test
 lookat_test(test_geometry TIER fast SOURCES geometry/rotation_test.cpp LIBS lookat_geometry)
 lookat_test(test_robot TIER fast SOURCES robot/kinematics_test.cpp robot/mjcf_test.cpp
             LIBS lookat_robot mujoco::mujoco)
-lookat_test(test_ik TIER fast SOURCES ik/ik_solver_test.cpp LIBS lookat_ik)
+lookat_test(test_ik TIER fast SOURCES ik/ik_solver_test.cpp ik/tcp_constrained_test.cpp LIBS lookat_ik lookat_ik_kdl)
 lookat_test(test_spaces TIER fast SOURCES spaces/spaces_test.cpp LIBS lookat_spaces)
 lookat_test(test_sim TIER fast SOURCES sim/world_test.cpp sim/visibility_test.cpp LIBS lookat_sim lookat_ik)
 lookat_test(test_expert TIER fast SOURCES expert/expert_test.cpp LIBS lookat_expert lookat_spaces)

@@ -1,9 +1,12 @@
 // `lookat bench ik`: IK on a smooth 50 Hz trajectory, warm-started from the
-// previous solution, once per mode and gradient kind; then the solve rate on
-// reachable targets from random and near starts. Single-threaded.
+// previous solution, once per IK, formulation and gradient kind; then TRAC-IK's
+// protocol on random reachable targets beside KDL. Single-threaded.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -12,9 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "base/cpu.h"
 #include "cli/commands.h"
 #include "geometry/rotation.h"
 #include "ik/ik_solver.h"
+#include "ik/kdl_reference.h"
 
 namespace lookat::cli {
 namespace {
@@ -53,8 +58,9 @@ struct Stats {
   double max_joint_step_rad = 0, max_rail_step_m = 0;
 };
 
-Stats run(bool lookat, ik::Gradients gradients, int steps) {
+Stats run(bool lookat, ik::Formulation formulation, ik::Gradients gradients, int steps) {
   ik::Settings settings;
+  settings.formulation = formulation;
   settings.gradients = gradients;
   settings.restarts = ik::kInteractiveRestarts;
   ik::Solver solver(robot::default_model(), settings);
@@ -77,7 +83,7 @@ Stats run(bool lookat, ik::Gradients gradients, int steps) {
     times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     converged += r.status == ik::Status::converged;
     s.mean_evaluations += r.iterations / static_cast<double>(steps);
-    // The look-at residual is measured in both modes: EE IK's camera target looks at the gripper too.
+    // The look-at residual is measured by both IKs: EE IK's camera target looks at the gripper too.
     const ik::Errors look = ik::lookat_errors(solver.model(), settings, {w.p_m, w.R_m, w.p_v}, r.q);
     s.max_pos_err_m = std::max({s.max_pos_err_m, r.errors.pos_m, r.errors.pos_v});
     s.max_rot_err_rad = std::max({s.max_rot_err_rad, r.errors.rot_m, lookat ? 0.0 : r.errors.rot_v});
@@ -100,86 +106,189 @@ Stats run(bool lookat, ik::Gradients gradients, int steps) {
   return s;
 }
 
-// Solve rate on reachable targets. A configuration drawn near home (up to
-// 1 rad a joint, 0.3 m on the rails) gives the target: its TCP pose and
-// camera position (and for EE IK the camera's orientation, so the
-// configuration itself reaches it). A Look-At target is kept only once a
-// many-start solve (kWitnessRestarts) has found a configuration that meets it:
-// the drawn one does not look at its own TCP. Then the target is solved from
-// a random start (another draw) or a near one (the drawn configuration moved
-// by up to 0.05 rad a joint), with and without the restarts.
-constexpr int kWitnessRestarts = 400;
+// TRAC-IK's protocol (Beeson and Ames 2015): random reachable targets, each
+// solved once under a 5 ms cap; reach and time. A target is the FK of a
+// configuration drawn uniformly within the joint limits; the solve starts
+// from another such draw ("random") or from the target's configuration moved
+// by up to kPerturbation a joint ("perturbed"). Reached: each component of
+// the TCP's position and rotation error within 1e-5 (m, rad), as TRAC-IK
+// counts; the camera's position within 1e-4 m, and its view axis within 1
+// degree of the TCP and its image upright within 1 degree (Look-At IK) or its
+// orientation within 1 degree (EE IK). The solvers run with restarts until the
+// cap and with these tolerances; the study keeps its own budget (no restarts).
+constexpr double kCapUs = 5000;
+constexpr double kPoseTolerance = 1e-5;
+constexpr double kCameraTolerance = 1e-4;
+constexpr double kViewTolerance = std::numbers::pi / 180.0;
+constexpr double kPerturbation = 0.05;
 
-struct Reachable {
-  bool lookat = false;
-  std::string start;
-  int restarts = 0;
-  int targets = 0, drawn = 0;  // kept targets, and how many were drawn to find them
-  double solve_rate = 0, median_us = 0, p99_us = 0;
+ik::Settings protocol_settings(ik::Formulation formulation) {
+  ik::Settings s;
+  s.formulation = formulation;
+  s.restarts = 1 << 20;  // the cap ends them
+  s.time_limit_us = kCapUs;
+  s.stop_cost = 1e-14;
+  s.tol_pos_m = kPoseTolerance;
+  s.tol_rot_rad = kPoseTolerance;
+  s.tol_camera_pos_m = kCameraTolerance;
+  s.tol_lookat_m = std::numeric_limits<double>::infinity();
+  s.tol_view_rad = kViewTolerance;
+  s.tol_upright = std::sin(kViewTolerance);
+  return s;
+}
+
+bool pose_reached(const robot::FramePose& f, const Vec3& p, const Mat3& R) {
+  return (f.p_world - p).cwiseAbs().maxCoeff() <= kPoseTolerance &&
+         geometry::log_so3(R * f.R_world.transpose()).cwiseAbs().maxCoeff() <= kPoseTolerance;
+}
+
+enum class Problem { gripper_arm, ee, lookat_known, lookat_general };
+const char* problem_name(Problem p) {
+  switch (p) {
+    case Problem::gripper_arm: return "gripper_arm";
+    case Problem::ee: return "ee";
+    case Problem::lookat_known: return "lookat_known";
+    case Problem::lookat_general: return "lookat_general";
+  }
+  return "?";
+}
+
+struct ProtocolCase {
+  robot::Kinematics target;  // FK of the target's configuration
+  robot::Config random_start, perturbed_start;
 };
 
-robot::Config draw_near_home(std::mt19937_64& rng, double amount) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  robot::Config c = robot::default_model().home;
-  for (int i = 0; i < robot::kSolveDim; ++i) {
-    c[i] += amount * u(rng) * ((i == robot::kManipRail || i == robot::kViewRail) ? 0.3 : 1.0);
-  }
+robot::Config draw_within_limits(std::mt19937_64& rng) {
+  const robot::RobotModel& m = robot::default_model();
+  robot::Config c = m.home;
+  for (int i = 0; i < robot::kSolveDim; ++i) c[i] = std::uniform_real_distribution<double>(m.lower[i], m.upper[i])(rng);
+  return c;
+}
+
+robot::Config perturbed(const robot::Config& q, std::mt19937_64& rng) {
+  robot::Config c = q;
+  std::uniform_real_distribution<double> small(-kPerturbation, kPerturbation);
+  for (int i = 0; i < robot::kSolveDim; ++i) c[i] += small(rng);
   return robot::clamp_to_limits(robot::default_model(), c);
 }
 
-std::vector<Reachable> run_reachable(bool lookat, int count) {
-  std::mt19937_64 rng(lookat ? 71 : 72);
-  ik::Settings witness_settings;
-  witness_settings.restarts = kWitnessRestarts;
-  ik::Solver witness(robot::default_model(), witness_settings);
-  struct Case {
-    ik::LookAtTarget lookat_target;
-    ik::EeTarget ee_target;
-    robot::Config random_start, near_start;
-  };
-  std::vector<Case> cases;
+// Look-At targets with a known solution: a drawn configuration's camera is
+// turned to look at its TCP by a tcp_constrained solve from it (the TCP is
+// already met, the camera stays where it is); the configuration it converges
+// to is the witness, and the target is the witness's FK. Draws whose solve
+// misses are skipped and counted.
+struct Cases {
+  std::vector<ProtocolCase> cases;
   int drawn = 0;
-  while (static_cast<int>(cases.size()) < count && drawn < 20 * count) {
-    ++drawn;
-    const robot::Config q = draw_near_home(rng, 1.0);
-    const robot::Kinematics k = robot::forward_kinematics(robot::default_model(), q);
-    Case c{{k.tcp.p_world, k.tcp.R_world, k.camera.p_world},
-           {k.tcp.p_world, k.tcp.R_world, k.camera.p_world, k.camera.R_world},
-           draw_near_home(rng, 1.0),
-           draw_near_home(rng, 0.0)};
-    std::uniform_real_distribution<double> small(-0.05, 0.05);
-    c.near_start = q;
-    for (int i = 0; i < robot::kSolveDim; ++i) c.near_start[i] += small(rng);
-    c.near_start = robot::clamp_to_limits(robot::default_model(), c.near_start);
-    if (lookat && witness.solve(c.lookat_target, robot::default_model().home).status != ik::Status::converged) continue;
-    cases.push_back(c);
-  }
-  std::vector<Reachable> out;
-  for (const char* start : {"random", "near"}) {
-    for (int restarts : {0, ik::kInteractiveRestarts}) {
-      ik::Settings settings;
-      settings.restarts = restarts;
-      ik::Solver solver(robot::default_model(), settings);
-      std::vector<double> times;
-      int solved = 0;
-      for (const Case& c : cases) {
-        const robot::Config& q0 = std::string(start) == "random" ? c.random_start : c.near_start;
-        const auto t0 = std::chrono::steady_clock::now();
-        const ik::Result r = lookat ? solver.solve(c.lookat_target, q0) : solver.solve(c.ee_target, q0);
-        times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-        solved += r.status == ik::Status::converged;
-      }
-      std::sort(times.begin(), times.end());
-      Reachable r{lookat, start, restarts, static_cast<int>(cases.size()), drawn};
-      if (!times.empty()) {
-        r.solve_rate = static_cast<double>(solved) / times.size();
-        r.median_us = times[times.size() / 2];
-        r.p99_us = times[static_cast<size_t>(0.99 * (times.size() - 1))];
-      }
-      out.push_back(r);
+};
+
+Cases protocol_cases(Problem problem, int count) {
+  const robot::RobotModel& model = robot::default_model();
+  std::mt19937_64 rng(1000 + static_cast<int>(problem));
+  ik::Settings witness_settings = protocol_settings(ik::Formulation::tcp_constrained);
+  witness_settings.time_limit_us = 4 * kCapUs;
+  ik::Solver witness(model, witness_settings);
+  Cases out;
+  while (static_cast<int>(out.cases.size()) < count && out.drawn < 20 * count) {
+    ++out.drawn;
+    robot::Config q = draw_within_limits(rng);
+    const robot::Config random_start = draw_within_limits(rng);
+    if (problem == Problem::lookat_known) {
+      const robot::Kinematics k = robot::forward_kinematics(model, q);
+      const ik::Result r = witness.solve(ik::LookAtTarget{k.tcp.p_world, k.tcp.R_world, k.camera.p_world}, q);
+      if (r.status != ik::Status::converged) continue;
+      q = r.q;
     }
+    out.cases.push_back({robot::forward_kinematics(model, q), random_start, perturbed(q, rng)});
   }
   return out;
+}
+
+struct ProtocolRow {
+  Problem problem;
+  std::string solver, start;
+  int targets = 0, drawn = 0;
+  double reach = 0, mean_us = 0, median_us = 0, p99_us = 0;
+};
+
+using SolveFn = std::function<robot::Config(const robot::Kinematics& target, const robot::Config& start)>;
+
+ProtocolRow run_protocol(Problem problem, const std::string& solver_name, const SolveFn& solve, const Cases& cases,
+                         bool perturbed_start) {
+  const robot::RobotModel& model = robot::default_model();
+  ik::Settings look = protocol_settings(ik::Formulation::tcp_constrained);
+  std::vector<double> times;
+  int reached = 0;
+  for (const ProtocolCase& c : cases.cases) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const robot::Config q = solve(c.target, perturbed_start ? c.perturbed_start : c.random_start);
+    times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    const robot::Kinematics k = robot::forward_kinematics(model, q);
+    bool ok = robot::within_limits(model, q) && pose_reached(k.tcp, c.target.tcp.p_world, c.target.tcp.R_world);
+    if (problem == Problem::ee) {
+      ok = ok && (k.camera.p_world - c.target.camera.p_world).norm() <= kCameraTolerance &&
+           geometry::rotation_angle(k.camera.R_world, c.target.camera.R_world) <= kViewTolerance;
+    }
+    if (problem == Problem::lookat_known || problem == Problem::lookat_general) {
+      const ik::Errors e = ik::lookat_errors(model, look, {c.target.tcp.p_world, c.target.tcp.R_world, c.target.camera.p_world}, q);
+      ok = ok && e.pos_v <= kCameraTolerance && e.view_angle <= kViewTolerance && e.upright <= std::sin(kViewTolerance);
+    }
+    reached += ok;
+  }
+  ProtocolRow row{problem, solver_name, perturbed_start ? "perturbed" : "random",
+                  static_cast<int>(cases.cases.size()), cases.drawn};
+  if (times.empty()) return row;
+  row.reach = static_cast<double>(reached) / times.size();
+  for (double t : times) row.mean_us += t / times.size();
+  std::sort(times.begin(), times.end());
+  row.median_us = times[times.size() / 2];
+  row.p99_us = times[static_cast<size_t>(0.99 * (times.size() - 1))];
+  return row;
+}
+
+std::vector<ProtocolRow> run_protocol_all(int count, const std::function<void(const ProtocolRow&)>& report) {
+  const robot::RobotModel& model = robot::default_model();
+  std::vector<ProtocolRow> rows;
+  for (Problem problem : {Problem::gripper_arm, Problem::ee, Problem::lookat_known, Problem::lookat_general}) {
+    const Cases cases = protocol_cases(problem, count);
+    std::vector<std::pair<std::string, SolveFn>> solvers;
+    for (ik::Formulation formulation : {ik::Formulation::weighted, ik::Formulation::tcp_constrained}) {
+      auto solver = std::make_shared<ik::Solver>(model, protocol_settings(formulation));
+      SolveFn fn;
+      if (problem == Problem::gripper_arm) {
+        if (formulation == ik::Formulation::weighted) continue;  // the weighted gripper-arm solve takes no restarts
+        fn = [solver](const robot::Kinematics& t, const robot::Config& q) {
+          return solver->solve_gripper_arm(t.tcp.p_world, t.tcp.R_world, q).q;
+        };
+      } else if (problem == Problem::ee) {
+        fn = [solver](const robot::Kinematics& t, const robot::Config& q) {
+          return solver->solve(ik::EeTarget{t.tcp.p_world, t.tcp.R_world, t.camera.p_world, t.camera.R_world}, q).q;
+        };
+      } else {
+        fn = [solver](const robot::Kinematics& t, const robot::Config& q) {
+          return solver->solve(ik::LookAtTarget{t.tcp.p_world, t.tcp.R_world, t.camera.p_world}, q).q;
+        };
+      }
+      solvers.emplace_back(std::string("lookat ") + std::string(ik::formulation_name(formulation)), fn);
+    }
+    if (problem == Problem::gripper_arm) {
+      auto kdl = std::make_shared<ik::KdlGripperArmSolver>(model, kPoseTolerance, kCapUs);
+      solvers.emplace_back("kdl nr_jl", [kdl](const robot::Kinematics& t, const robot::Config& q) {
+        return kdl->solve(t.tcp.p_world, t.tcp.R_world, q).q;
+      });
+    }
+    for (const auto& [name, fn] : solvers) {
+      for (bool perturbed_start : {false, true}) {
+        rows.push_back(run_protocol(problem, name, fn, cases, perturbed_start));
+        report(rows.back());
+      }
+    }
+  }
+  return rows;
+}
+
+nlohmann::json cpu_json() {
+  return {{"model", base::this_cpu().model}, {"features", base::this_cpu().features}};
 }
 
 }  // namespace
@@ -188,89 +297,102 @@ void add_bench_ik_command(CLI::App& bench, Action& action) {
   auto* cmd = bench.add_subcommand(
       "ik",
       "IK on a deterministic 50 Hz trajectory (the gripper moves and turns over the table, the camera\n"
-      "moves on an arc), warm-started from the previous solution; Look-At and EE IK, analytic and\n"
-      "finite-difference gradients; then the solve rate on reachable targets from random and near starts,\n"
-      "with and without restarts. One thread.");
+      "moves on an arc), warm-started from the previous solution: Look-At and EE IK, weighted and\n"
+      "tcp_constrained formulations, analytic and finite-difference gradients. Then TRAC-IK's protocol: random\n"
+      "reachable targets (gripper arm alone, beside KDL's NR_JL; EE; Look-At with a known solution and\n"
+      "general), random and perturbed starts, tolerance 1e-5 on the TCP, a 5 ms cap. One thread.");
   auto json_out = std::make_shared<bool>(false);
   auto steps = std::make_shared<int>(10000);
-  auto targets = std::make_shared<int>(200);
+  auto targets = std::make_shared<int>(10000);
   cmd->add_flag("--json", *json_out, "print one JSON object per run instead of a table");
-  cmd->add_option("--steps", *steps, "trajectory length in control steps")->capture_default_str()->check(
-      CLI::PositiveNumber);
-  cmd->add_option("--targets", *targets, "reachable targets for the solve-rate runs")
+  cmd->add_option("--steps", *steps, "trajectory length in control steps (0: no trajectory runs)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--targets", *targets, "targets per problem of TRAC-IK's protocol (0: no protocol runs)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([&action, json_out, steps, targets] {
     action = [json_out, steps, targets] {
-      if (!*json_out) {
+      if (!*json_out) std::cout << "CPU: " << base::this_cpu().model << "\n";
+      if (*steps > 0 && !*json_out) {
         std::cout << "IK on a " << *steps << "-step 50 Hz trajectory, warm-started, 1 thread\n"
-                  << std::left << std::setw(8) << "mode" << std::setw(19) << "gradients" << std::right
-                  << std::setw(10) << "converged" << std::setw(12) << "median_us" << std::setw(10) << "p99_us" << std::setw(7) << "evals"
-                  << std::setw(13) << "max_pos_mm" << std::setw(14) << "max_rot_mrad" << std::setw(16)
-                  << "max_lookat_mm" << std::setw(15) << "max_step_rad" << "\n";
+                  << std::left << std::setw(8) << "ik" << std::setw(17) << "formulation" << std::setw(19) << "gradients"
+                  << std::right << std::setw(10) << "converged" << std::setw(12) << "median_us" << std::setw(10)
+                  << "p99_us" << std::setw(7) << "evals" << std::setw(13) << "max_pos_mm" << std::setw(14)
+                  << "max_rot_mrad" << std::setw(16) << "max_lookat_mm" << std::setw(15) << "max_step_rad" << "\n";
       }
-      for (ik::Gradients gradients : {ik::Gradients::analytic, ik::Gradients::finite_difference}) {
-        for (bool lookat : {true, false}) {
-          const Stats s = run(lookat, gradients, *steps);
-          const char* mode = lookat ? "lookat" : "ee";
-          const char* kind = gradients == ik::Gradients::analytic ? "analytic" : "finite_difference";
-          if (*json_out) {
-            std::cout << nlohmann::json{{"mode", mode},
-                                        {"gradients", kind},
-                                        {"threads", 1},
-                                        {"solves", s.solves},
-                                        {"converged_fraction", s.converged_fraction},
-                                        {"median_us", s.median_us},
-                                        {"p99_us", s.p99_us},
-                                        {"mean_evaluations", s.mean_evaluations},
-                                        {"max_pos_err_m", s.max_pos_err_m},
-                                        {"max_rot_err_rad", s.max_rot_err_rad},
-                                        {"max_lookat_err_m", s.max_lookat_err_m},
-                                        {"max_joint_step_rad", s.max_joint_step_rad},
-                                        {"max_rail_step_m", s.max_rail_step_m}}
-                             .dump()
-                      << std::endl;
-          } else {
-            std::cout << std::left << std::setw(8) << mode << std::setw(19) << kind << std::right << std::fixed
-                      << std::setprecision(4) << std::setw(10) << s.converged_fraction << std::setprecision(1)
-                      << std::setw(12) << s.median_us << std::setw(10) << s.p99_us << std::setw(7) << s.mean_evaluations << std::setprecision(4)
-                      << std::setw(13) << s.max_pos_err_m * 1e3 << std::setw(14) << s.max_rot_err_rad * 1e3
-                      << std::setw(16) << s.max_lookat_err_m * 1e3 << std::setw(15) << s.max_joint_step_rad
-                      << std::endl;
+      if (*steps > 0) {
+        for (ik::Gradients gradients : {ik::Gradients::analytic, ik::Gradients::finite_difference}) {
+          for (ik::Formulation formulation : {ik::Formulation::weighted, ik::Formulation::tcp_constrained}) {
+            for (bool lookat : {true, false}) {
+              const Stats s = run(lookat, formulation, gradients, *steps);
+              const char* ik_name = lookat ? "lookat" : "ee";
+              const std::string formulation_name(ik::formulation_name(formulation));
+              const char* kind = gradients == ik::Gradients::analytic ? "analytic" : "finite_difference";
+              if (*json_out) {
+                std::cout << nlohmann::json{{"bench", "trajectory"},
+                                            {"ik", ik_name},
+                                            {"formulation", formulation_name},
+                                            {"gradients", kind},
+                                            {"threads", 1},
+                                            {"cpu", cpu_json()},
+                                            {"solves", s.solves},
+                                            {"converged_fraction", s.converged_fraction},
+                                            {"median_us", s.median_us},
+                                            {"p99_us", s.p99_us},
+                                            {"mean_evaluations", s.mean_evaluations},
+                                            {"max_pos_err_m", s.max_pos_err_m},
+                                            {"max_rot_err_rad", s.max_rot_err_rad},
+                                            {"max_lookat_err_m", s.max_lookat_err_m},
+                                            {"max_joint_step_rad", s.max_joint_step_rad},
+                                            {"max_rail_step_m", s.max_rail_step_m}}
+                                 .dump()
+                          << std::endl;
+              } else {
+                std::cout << std::left << std::setw(8) << ik_name << std::setw(17) << formulation_name << std::setw(19)
+                          << kind << std::right << std::fixed << std::setprecision(4) << std::setw(10)
+                          << s.converged_fraction << std::setprecision(1) << std::setw(12) << s.median_us
+                          << std::setw(10) << s.p99_us << std::setw(7) << s.mean_evaluations << std::setprecision(4)
+                          << std::setw(13) << s.max_pos_err_m * 1e3 << std::setw(14) << s.max_rot_err_rad * 1e3
+                          << std::setw(16) << s.max_lookat_err_m * 1e3 << std::setw(15) << s.max_joint_step_rad
+                          << std::endl;
+              }
+            }
           }
         }
       }
+      if (*targets == 0) return 0;
       if (!*json_out) {
-        std::cout << "\nSolve rate on reachable targets (drawn near home; Look-At ones kept once a " << kWitnessRestarts
-                  << "-restart solve met them), 1 thread\n"
-                  << std::left << std::setw(8) << "mode" << std::setw(8) << "start" << std::right << std::setw(10)
-                  << "restarts" << std::setw(9) << "targets" << std::setw(12) << "solve_rate" << std::setw(12)
-                  << "median_us" << std::setw(10) << "p99_us" << "\n";
+        std::cout << "\nTRAC-IK's protocol: " << *targets << " random reachable targets per problem, 5 ms cap, "
+                  << "TCP within 1e-5, 1 thread\n"
+                  << std::left << std::setw(16) << "problem" << std::setw(24) << "solver" << std::setw(11) << "start"
+                  << std::right << std::setw(9) << "targets" << std::setw(9) << "reach" << std::setw(10) << "mean_us"
+                  << std::setw(11) << "median_us" << std::setw(10) << "p99_us" << "\n";
       }
-      for (bool lookat : {true, false}) {
-        for (const Reachable& r : run_reachable(lookat, *targets)) {
-          const char* mode = lookat ? "lookat" : "ee";
-          if (*json_out) {
-            std::cout << nlohmann::json{{"bench", "reachable"},
-                                        {"mode", mode},
-                                        {"start", r.start},
-                                        {"restarts", r.restarts},
-                                        {"threads", 1},
-                                        {"targets", r.targets},
-                                        {"targets_drawn", r.drawn},
-                                        {"solve_rate", r.solve_rate},
-                                        {"median_us", r.median_us},
-                                        {"p99_us", r.p99_us}}
-                             .dump()
-                      << std::endl;
-          } else {
-            std::cout << std::left << std::setw(8) << mode << std::setw(8) << r.start << std::right << std::setw(10)
-                      << r.restarts << std::setw(9) << r.targets << std::fixed << std::setprecision(4)
-                      << std::setw(12) << r.solve_rate << std::setprecision(1) << std::setw(12) << r.median_us
-                      << std::setw(10) << r.p99_us << std::endl;
-          }
+      run_protocol_all(*targets, [&](const ProtocolRow& r) {
+        if (*json_out) {
+          std::cout << nlohmann::json{{"bench", "protocol"},
+                                      {"problem", problem_name(r.problem)},
+                                      {"solver", r.solver},
+                                      {"start", r.start},
+                                      {"threads", 1},
+                                      {"cpu", cpu_json()},
+                                      {"cap_us", kCapUs},
+                                      {"targets", r.targets},
+                                      {"targets_drawn", r.drawn},
+                                      {"reach", r.reach},
+                                      {"mean_us", r.mean_us},
+                                      {"median_us", r.median_us},
+                                      {"p99_us", r.p99_us}}
+                           .dump()
+                    << std::endl;
+        } else {
+          std::cout << std::left << std::setw(16) << problem_name(r.problem) << std::setw(24) << r.solver
+                    << std::setw(11) << r.start << std::right << std::setw(9) << r.targets << std::fixed
+                    << std::setprecision(4) << std::setw(9) << r.reach << std::setprecision(1) << std::setw(10)
+                    << r.mean_us << std::setw(11) << r.median_us << std::setw(10) << r.p99_us << std::endl;
         }
-      }
+      });
       return 0;
     };
   });

@@ -21,7 +21,8 @@ void add_ik_command(CLI::App& app, Action& action) {
       "(quat_v only for ee), warm-starts from q (then restarts from other starts if that misses),\n"
       "writes {\"q\":[17],\"status\":..,\"iterations\":..,\"restarts\":..,\"time_us\":..,\n"
       "\"pos_err_m\":..,\"rot_err_rad\":..,\"cam_pos_err_m\":.., then \"cam_rot_err_rad\" (ee) or\n"
-      "\"lookat_err_m\" and \"upright_err\" (lookat)}. Status: converged, not_converged or invalid_input.");
+      "\"lookat_err_m\" and \"upright_err\" (lookat)}. Status: converged, not_converged or invalid_input;\n"
+      "with --formulation tcp_constrained, tcp_unreachable, camera_unreachable or camera_at_target name the miss.");
   auto settings = std::make_shared<ik::Settings>();
   settings->restarts = ik::kInteractiveRestarts;
   cmd->add_option("--lookat-weight", settings->weights.lookat, "weight of the look-at term J_vo")
@@ -37,9 +38,16 @@ void add_ik_command(CLI::App& app, Action& action) {
                   "solves from other starts when the warm start misses the tolerances (0: none)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  auto formulation = std::make_shared<std::string>("weighted");
+  cmd->add_option("--formulation", *formulation,
+                  "weighted (the paper's sum of terms) or tcp_constrained (the TCP pose held as a constraint, the\n"
+                  "camera's terms the objective)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"weighted", "tcp_constrained"}));
   auto offset = std::make_shared<std::vector<double>>();
   cmd->add_option("--lookat-offset", *offset, "visual target minus TCP, world frame: X Y Z (m)")->expected(3);
-  cmd->callback([&action, settings, offset] {
+  cmd->callback([&action, settings, offset, formulation] {
+    settings->formulation = ik::formulation_from_name(*formulation);
     if (offset->size() == 3) settings->lookat_offset = Eigen::Vector3d((*offset)[0], (*offset)[1], (*offset)[2]);
     action = [settings] { return run_ik_lines(std::cin, std::cout, std::cerr, *settings); };
   });

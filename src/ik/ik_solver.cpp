@@ -10,141 +10,14 @@
 #include <type_traits>
 
 #include "geometry/rotation.h"
+#include "ik/stage_residuals.h"
 
 namespace lookat::ik {
 namespace {
 
-using robot::FramePose;
 using robot::Kinematics;
 using robot::kArmDofs;
 using robot::kSolveDim;
-using Twist = Eigen::Matrix<double, 6, 1>;  // d cost / d (linear, angular) of a frame
-
-Config config_from(const SolveVector& x, double gripper) {
-  Config c;
-  c.head<kSolveDim>() = x;
-  c[robot::kGripper] = gripper;
-  return c;
-}
-
-Kinematics fk(const robot::RobotModel& model, const SolveVector& x) {
-  return robot::forward_kinematics(model, config_from(x, 0.0));
-}
-
-// Position term w ||p - p*||^2 and its gradient with respect to the frame twist.
-double position_term(double w, const Vec3& p, const Vec3& p_target, Twist& g) {
-  const Vec3 e = p - p_target;
-  g.head<3>() += 2.0 * w * e;
-  return w * e.squaredNorm();
-}
-
-// Rotation term w d(R, R*) = w (theta / 2)^2. With phi = log(R* R^T) (world
-// frame), a world-frame rotation delta of R changes theta^2 by -2 phi . delta,
-// so the gradient with respect to the angular velocity is -w phi / 2.
-double rotation_term(double w, const Mat3& R, const Mat3& R_target, Twist& g) {
-  const Vec3 phi = geometry::log_so3(R_target * R.transpose());
-  g.tail<3>() += -0.5 * w * phi;
-  return 0.25 * w * phi.squaredNorm();
-}
-
-struct LookAtGeometry {
-  Vec3 r;     // proj_line(p_t, p_v, p_f) - p_t
-  double s;   // clamped projection parameter along p_v -> p_f
-};
-
-LookAtGeometry lookat_geometry(const Settings& settings, const Vec3& p_tcp, const Vec3& p_cam, const Mat3& R_cam) {
-  const Vec3 p_t = p_tcp + settings.lookat_offset;
-  const Vec3 u = settings.delta * R_cam.col(2);  // p_f - p_v
-  const Vec3 v = p_t - p_cam;
-  const double s = std::clamp(v.dot(u) / u.squaredNorm(), 0.0, 1.0);
-  return {s * u - v, s};
-}
-
-// The terms both objectives share: gripper position and rotation, camera position.
-double shared_terms(const Weights& w, const Kinematics& k, const Vec3& p_m, const Mat3& R_m, const Vec3& p_v,
-                    Twist& g_m, Twist& g_v) {
-  return position_term(w.p_m, k.tcp.p_world, p_m, g_m) + rotation_term(w.R_m, k.tcp.R_world, R_m, g_m) +
-         position_term(w.p_v, k.camera.p_world, p_v, g_v);
-}
-
-// Chain rule through each arm's Jacobian: d cost / d c[0..15].
-void write_gradient(const Kinematics& k, const Twist& g_m, const Twist& g_v, SolveVector* gradient) {
-  if (!gradient) return;
-  gradient->segment<kArmDofs>(robot::kManipRail) = k.tcp.jacobian.transpose() * g_m;
-  gradient->segment<kArmDofs>(robot::kViewRail) = k.camera.jacobian.transpose() * g_v;
-}
-
-}  // namespace
-
-std::string_view status_name(Status status) {
-  switch (status) {
-    case Status::converged: return "converged";
-    case Status::not_converged: return "not_converged";
-    case Status::invalid_input: return "invalid_input";
-  }
-  return "unknown";
-}
-
-double ee_cost(const robot::RobotModel& model, const Settings& settings, const EeTarget& target,
-               const SolveVector& x, SolveVector* gradient) {
-  const Kinematics k = fk(model, x);
-  const Weights& w = settings.weights;
-  Twist g_m = Twist::Zero(), g_v = Twist::Zero();
-  const double cost = shared_terms(w, k, target.p_m, target.R_m, target.p_v, g_m, g_v) +
-                      rotation_term(w.R_v, k.camera.R_world, target.R_v, g_v);
-  write_gradient(k, g_m, g_v, gradient);
-  return cost;
-}
-
-double lookat_cost(const robot::RobotModel& model, const Settings& settings, const LookAtTarget& target,
-                   const SolveVector& x, SolveVector* gradient) {
-  const Kinematics k = fk(model, x);
-  const Weights& w = settings.weights;
-  Twist g_m = Twist::Zero(), g_v = Twist::Zero();
-  double cost = shared_terms(w, k, target.p_m, target.R_m, target.p_v, g_m, g_v);
-
-  // J_vo = ||r||^2 with r = s u - v, u = delta w_z, v = p_t - p_v. Where s is
-  // not clamped, r is orthogonal to u and ds drops out, so in every case
-  // dr = s du - dv with du = delta (omega x w_z), dv = dp_t - dp_v.
-  const Mat3& R_cam = k.camera.R_world;
-  const LookAtGeometry look = lookat_geometry(settings, k.tcp.p_world, k.camera.p_world, R_cam);
-  cost += w.lookat * look.r.squaredNorm();
-  g_m.head<3>() += -2.0 * w.lookat * look.r;
-  g_v.head<3>() += 2.0 * w.lookat * look.r;
-  g_v.tail<3>() += 2.0 * w.lookat * look.s * settings.delta * R_cam.col(2).cross(look.r);
-
-  // J_vs = (w_y . z)^2; d w_y = omega x w_y.
-  const Vec3 w_y = R_cam.col(1);
-  cost += w.upright * w_y.z() * w_y.z();
-  g_v.tail<3>() += 2.0 * w.upright * w_y.z() * w_y.cross(Vec3::UnitZ());
-
-  write_gradient(k, g_m, g_v, gradient);
-  return cost;
-}
-
-Errors ee_errors(const robot::RobotModel& model, const EeTarget& target, const Config& c) {
-  const Kinematics k = robot::forward_kinematics(model, c);
-  Errors e;
-  e.pos_m = (k.tcp.p_world - target.p_m).norm();
-  e.rot_m = geometry::rotation_angle(k.tcp.R_world, target.R_m);
-  e.pos_v = (k.camera.p_world - target.p_v).norm();
-  e.rot_v = geometry::rotation_angle(k.camera.R_world, target.R_v);
-  return e;
-}
-
-Errors lookat_errors(const robot::RobotModel& model, const Settings& settings, const LookAtTarget& target,
-                     const Config& c) {
-  const Kinematics k = robot::forward_kinematics(model, c);
-  Errors e;
-  e.pos_m = (k.tcp.p_world - target.p_m).norm();
-  e.rot_m = geometry::rotation_angle(k.tcp.R_world, target.R_m);
-  e.pos_v = (k.camera.p_world - target.p_v).norm();
-  e.lookat = lookat_geometry(settings, k.tcp.p_world, k.camera.p_world, k.camera.R_world).r.norm();
-  e.upright = std::abs(k.camera.R_world(2, 1));
-  return e;
-}
-
-namespace {
 
 // Mode-specific pieces, chosen by overload so run() is written once.
 double cost_of(const robot::RobotModel& m, const Settings& s, const EeTarget& t, const SolveVector& x,
@@ -161,12 +34,19 @@ Errors errors_of(const robot::RobotModel& m, const Settings&, const EeTarget& t,
 Errors errors_of(const robot::RobotModel& m, const Settings& s, const LookAtTarget& t, const Config& c) {
   return lookat_errors(m, s, t, c);
 }
-bool within_tolerance(const Settings& s, const EeTarget&, const Errors& e) {
-  return e.pos_m <= s.tol_pos_m && e.pos_v <= s.tol_pos_m && e.rot_m <= s.tol_rot_rad && e.rot_v <= s.tol_rot_rad;
+// Whether one arm's part of the target is within its tolerances.
+bool arm_within_tolerance(const Settings& s, const EeTarget&, robot::Arm arm, const Errors& e) {
+  if (arm == robot::Arm::manipulation) return e.pos_m <= s.tol_pos_m && e.rot_m <= s.tol_rot_rad;
+  return e.pos_v <= s.tol_camera_pos_m && e.rot_v <= s.tol_rot_rad;
 }
-bool within_tolerance(const Settings& s, const LookAtTarget&, const Errors& e) {
-  return e.pos_m <= s.tol_pos_m && e.pos_v <= s.tol_pos_m && e.rot_m <= s.tol_rot_rad &&
-         e.lookat <= s.tol_lookat_m && e.upright <= s.tol_upright;
+bool arm_within_tolerance(const Settings& s, const LookAtTarget&, robot::Arm arm, const Errors& e) {
+  if (arm == robot::Arm::manipulation) return e.pos_m <= s.tol_pos_m && e.rot_m <= s.tol_rot_rad;
+  return e.pos_v <= s.tol_camera_pos_m && e.lookat <= s.tol_lookat_m && e.upright <= s.tol_upright &&
+         e.view_angle <= s.tol_view_rad;
+}
+template <typename Target>
+bool within_tolerance(const Settings& s, const Target& t, const Errors& e) {
+  return arm_within_tolerance(s, t, robot::Arm::manipulation, e) && arm_within_tolerance(s, t, robot::Arm::viewpoint, e);
 }
 bool target_finite(const EeTarget& t) {
   return t.p_m.allFinite() && t.R_m.allFinite() && t.p_v.allFinite() && t.R_v.allFinite();
@@ -236,52 +116,6 @@ Settings view_stage(Settings s) {
   return s;
 }
 
-// Residuals rho of one arm's stage (its cost is ||rho||^2 to first order) and
-// their Jacobian over that arm's 8 joints; for the predictor step below.
-using StageResiduals = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 7, 1>;
-using StageJacobian = Eigen::Matrix<double, Eigen::Dynamic, kArmDofs, 0, 7, kArmDofs>;
-
-void pose_residuals(double w_p, double w_R, const FramePose& f, const Vec3& p_target, const Mat3& R_target,
-                    StageResiduals& rho, StageJacobian& J) {
-  rho.resize(6);
-  J.resize(6, kArmDofs);
-  rho.head<3>() = std::sqrt(w_p) * (f.p_world - p_target);
-  J.topRows<3>() = std::sqrt(w_p) * f.jacobian.topRows<3>();
-  // w (theta/2)^2 = ||sqrt(w) phi / 2||^2 with phi = log(R* R^T); d phi = -omega to first order.
-  rho.tail<3>() = std::sqrt(w_R) * 0.5 * geometry::log_so3(R_target * f.R_world.transpose());
-  J.bottomRows<3>() = -std::sqrt(w_R) * 0.5 * f.jacobian.bottomRows<3>();
-}
-
-void stage_residuals(const Settings& s, const EeTarget& t, const Kinematics& k, robot::Arm arm, StageResiduals& rho,
-                     StageJacobian& J) {
-  if (arm == robot::Arm::manipulation) {
-    pose_residuals(s.weights.p_m, s.weights.R_m, k.tcp, t.p_m, t.R_m, rho, J);
-  } else {
-    pose_residuals(s.weights.p_v, s.weights.R_v, k.camera, t.p_v, t.R_v, rho, J);
-  }
-}
-
-void stage_residuals(const Settings& s, const LookAtTarget& t, const Kinematics& k, robot::Arm arm,
-                     StageResiduals& rho, StageJacobian& J) {
-  if (arm == robot::Arm::manipulation) {
-    pose_residuals(s.weights.p_m, s.weights.R_m, k.tcp, t.p_m, t.R_m, rho, J);
-    return;
-  }
-  const Mat3& R = k.camera.R_world;
-  const auto J_p = k.camera.jacobian.topRows<3>();
-  const auto J_w = k.camera.jacobian.bottomRows<3>();
-  const LookAtGeometry look = lookat_geometry(s, k.tcp.p_world, k.camera.p_world, R);
-  rho.resize(7);
-  J.resize(7, kArmDofs);
-  rho.head<3>() = std::sqrt(s.weights.p_v) * (k.camera.p_world - t.p_v);
-  J.topRows<3>() = std::sqrt(s.weights.p_v) * J_p;
-  // dr = s delta (omega x w_z) + dp_v with the gripper fixed.
-  rho.segment<3>(3) = std::sqrt(s.weights.lookat) * look.r;
-  J.middleRows<3>(3) = std::sqrt(s.weights.lookat) * (J_p - look.s * s.delta * geometry::skew(R.col(2)) * J_w);
-  rho[6] = std::sqrt(s.weights.upright) * R(2, 1);
-  J.row(6) = std::sqrt(s.weights.upright) * (R.col(1).cross(Vec3::UnitZ())).transpose() * J_w;
-}
-
 // One damped least-squares (Gauss-Newton) step for an arm from the warm start,
 // kept only if it lowers that stage's cost: it puts SLSQP, whose quasi-Newton
 // model starts from the identity, next to the solution, and being the
@@ -309,6 +143,78 @@ void predict(const robot::RobotModel& model, const Settings& stage, const Target
   if (candidate.allFinite() && cost_of(model, stage, target, candidate, nullptr) < cost_of(model, stage, target, x, nullptr)) {
     x = candidate;
   }
+}
+
+// SLSQP over one block of x (an arm, or both) on a stage's objective, from x;
+// any outcome keeps the best point seen.
+template <typename Target>
+void slsqp(nlopt_opt opt, int offset, const robot::RobotModel& model, const Settings& stage, const Target& target,
+           SolveVector& x, int& evaluations) {
+  CallbackState state{&model, &stage, &typed_cost<Target>, &target, offset, x, 0,
+                      cost_of(model, stage, target, x, nullptr), x};
+  nlopt_set_min_objective(opt, nlopt_objective, &state);
+  const unsigned n = nlopt_get_dimension(opt);
+  Eigen::VectorXd block_x = x.segment(offset, n);
+  double final_cost = 0;
+  nlopt_optimize(opt, block_x.data(), &final_cost);
+  x = state.best_x;
+  evaluations += state.evaluations;
+}
+
+// Levenberg-Marquardt on one arm's stage residuals, each step projected onto
+// the joint limits, from x with its FK in k (both updated). From a warm start
+// next to the solution it meets the tolerances in two or three FKs of one arm,
+// where SLSQP, whose quasi-Newton model starts from the identity, needs a
+// dozen of both. Returns true once the arm's part of the target is met and
+// its cost is below stop_cost, false where progress stalls first.
+template <typename Target>
+bool levenberg_marquardt(const robot::RobotModel& model, const Settings& stage, const Target& target, robot::Arm arm,
+                         SolveVector& x, Kinematics& k, int& evaluations) {
+  constexpr int kMaxSteps = 30;
+  constexpr double kMaxStep = 0.2;  // rad (m on the rail): a trust region, as in predict()
+  const int offset = robot::arm_offset(arm);
+  robot::FramePose& frame = arm == robot::Arm::manipulation ? k.tcp : k.camera;
+  StageResiduals rho;
+  StageJacobian J;
+  stage_residuals(stage, target, k, arm, rho, J);
+  double cost = rho.squaredNorm();
+  double damping = 1e-6;
+  for (int step_index = 0; step_index < kMaxSteps; ++step_index) {
+    // Within the tolerances and as far as SLSQP would go (stop_cost): one
+    // more step costs one FK where the convergence is quadratic.
+    if (cost <= stage.stop_cost && arm_within_tolerance(stage, target, arm, errors_from(stage, target, k))) return true;
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 7, 7> JJt =
+        J * J.transpose() + damping * decltype(J * J.transpose())::Identity(J.rows(), J.rows());
+    Eigen::Matrix<double, kArmDofs, 1> step = -J.transpose() * JJt.ldlt().solve(rho);
+    const double longest = step.cwiseAbs().maxCoeff();
+    if (longest > kMaxStep) step *= kMaxStep / longest;
+    Eigen::Matrix<double, kArmDofs, 1> q_arm = (x.segment<kArmDofs>(offset) + step)
+                                                   .cwiseMax(model.lower.segment<kArmDofs>(offset))
+                                                   .cwiseMin(model.upper.segment<kArmDofs>(offset));
+    const robot::FramePose kept = frame;
+    robot::frame_kinematics(model, arm, q_arm, frame);
+    ++evaluations;
+    StageResiduals rho_new;
+    StageJacobian J_new;
+    stage_residuals(stage, target, k, arm, rho_new, J_new);
+    const double cost_new = rho_new.squaredNorm();
+    if (q_arm.allFinite() && std::isfinite(cost_new) && cost_new < cost) {
+      x.segment<kArmDofs>(offset) = q_arm;
+      rho = rho_new;
+      J = J_new;
+      cost = cost_new;
+      damping = std::max(damping * 0.1, 1e-12);
+    } else {
+      frame = kept;
+      damping *= 100.0;
+      if (damping > 1e2) break;
+    }
+  }
+  return false;  // stalled (e.g. on a joint limit) or still far: SLSQP takes over
+}
+
+double elapsed_us(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
@@ -359,12 +265,14 @@ Result Solver::solve_gripper_arm(const Vec3& p_m, const Mat3& R_m, const Config&
 
 template <typename Target>
 Result Solver::run(const Target& target, const Config& q_start, bool gripper_arm_only) {
+  if (settings_.formulation == Formulation::tcp_constrained) return solve_constrained(target, q_start, gripper_arm_only);
   const auto t0 = std::chrono::steady_clock::now();
   Result best = solve_once(target, q_start, gripper_arm_only);
   if (best.status == Status::not_converged && !gripper_arm_only) {
     const Config warm = robot::finite_within_limits(model_, q_start);
     int evaluations = best.iterations;
     for (int k = 1; k <= settings_.restarts; ++k) {
+      if (settings_.time_limit_us > 0 && elapsed_us(t0) >= settings_.time_limit_us) break;
       std::mt19937_64 rng(0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k));
       Config start = warm;
       for (int i = 0; i < kSolveDim; ++i) {
@@ -384,7 +292,7 @@ Result Solver::run(const Target& target, const Config& q_start, bool gripper_arm
     }
     best.iterations = evaluations;
   }
-  best.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  best.time_us = elapsed_us(t0);
   return best;
 }
 
@@ -406,15 +314,7 @@ Result Solver::solve_once(const Target& target, const Config& q_start, bool grip
 
   SolveVector x = start.head<kSolveDim>();
   const auto optimise = [&](Nlopt::Block& block, const Settings& stage) {
-    CallbackState state{&model_, &stage, &typed_cost<Target>, &target, block.offset, x, 0,
-                        cost_of(model_, stage, target, x, nullptr), x};
-    nlopt_set_min_objective(block.opt, nlopt_objective, &state);
-    const unsigned n = nlopt_get_dimension(block.opt);
-    Eigen::VectorXd block_x = x.segment(block.offset, n);
-    double final_cost = 0;
-    nlopt_optimize(block.opt, block_x.data(), &final_cost);  // any outcome: keep the best point seen
-    x = state.best_x;
-    result.iterations += state.evaluations;
+    slsqp(block.opt, block.offset, model_, stage, target, x, result.iterations);
   };
   const auto errors_now = [&] { return errors_of(model_, settings_, target, config_from(x, start[robot::kGripper])); };
 
@@ -449,6 +349,78 @@ Result Solver::solve_once(const Target& target, const Config& q_start, bool grip
   result.status = within_tolerance(settings_, target, result.errors) ? Status::converged : Status::not_converged;
   result.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+// The tcp_constrained formulation: the gripper arm to the TCP pose, then the
+// viewpoint arm with the TCP held (see ik_solver.h).
+template <typename Target>
+Result Solver::solve_constrained(const Target& target, const Config& q_start, bool gripper_arm_only) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result result;
+  const Config start = robot::finite_within_limits(model_, q_start);
+  result.q = start;
+  if (!q_start.allFinite() || !target_finite(target)) {
+    result.status = Status::invalid_input;
+    result.errors = errors_of(model_, settings_, target, start);
+    result.cost = target_finite(target) ? cost_of(model_, settings_, target, start.head<kSolveDim>(), nullptr)
+                                        : std::numeric_limits<double>::quiet_NaN();
+    result.time_us = elapsed_us(t0);
+    return result;
+  }
+  SolveVector x = start.head<kSolveDim>();
+  const bool tcp_met = solve_arm(target, robot::Arm::manipulation, manip_stage(settings_), t0, x, result);
+  const bool camera_met =
+      gripper_arm_only || solve_arm(target, robot::Arm::viewpoint, view_stage(settings_), t0, x, result);
+
+  result.q = robot::clamp_to_limits(model_, config_from(x, start[robot::kGripper]));
+  result.cost = cost_of(model_, settings_, target, result.q.head<kSolveDim>(), nullptr);
+  result.errors = errors_of(model_, settings_, target, result.q);
+  result.status = !tcp_met ? Status::tcp_unreachable : !camera_met ? Status::camera_unreachable : Status::converged;
+  if constexpr (std::is_same_v<Target, LookAtTarget>) {
+    // The camera asked to stand on the point it looks at: no view direction.
+    const Vec3 p_t = target.p_m + settings_.lookat_offset;
+    if (!gripper_arm_only && (target.p_v - p_t).norm() < settings_.tol_camera_pos_m) result.status = Status::camera_at_target;
+  }
+  result.time_us = elapsed_us(t0);
+  return result;
+}
+
+// One arm of the tcp_constrained formulation: Levenberg-Marquardt from x, SLSQP from
+// its end where it stalls, then restarts of this arm alone (its joints drawn
+// within their limits from a generator seeded by the arm and the restart's
+// index) until one meets the arm's tolerances; the lowest stage cost is kept.
+template <typename Target>
+bool Solver::solve_arm(const Target& target, robot::Arm arm, const Settings& stage,
+                       std::chrono::steady_clock::time_point t0, SolveVector& x, Result& result) {
+  const int offset = robot::arm_offset(arm);
+  Nlopt::Block& block = arm == robot::Arm::manipulation ? nlopt_->manip : nlopt_->view;
+  const auto attempt = [&](SolveVector& y) {
+    Kinematics k = fk(model_, y);
+    ++result.iterations;
+    if (levenberg_marquardt(model_, stage, target, arm, y, k, result.iterations)) return true;
+    slsqp(block.opt, block.offset, model_, stage, target, y, result.iterations);
+    return arm_within_tolerance(stage, target, arm, errors_of(model_, stage, target, config_from(y, 0.0)));
+  };
+  SolveVector best = x;
+  bool met = attempt(best);
+  double best_cost = cost_of(model_, stage, target, best, nullptr);
+  for (int k = 1; !met && k <= settings_.restarts; ++k) {
+    if (settings_.time_limit_us > 0 && elapsed_us(t0) >= settings_.time_limit_us) break;
+    std::mt19937_64 rng(0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k) + static_cast<std::uint64_t>(arm));
+    SolveVector y = x;
+    for (int i = offset; i < offset + kArmDofs; ++i) {
+      y[i] = std::uniform_real_distribution<double>(model_.lower[i], model_.upper[i])(rng);
+    }
+    met = attempt(y);
+    const double cost = cost_of(model_, stage, target, y, nullptr);
+    if (met || cost < best_cost) {
+      best = y;
+      best_cost = cost;
+    }
+    ++result.restarts;
+  }
+  x = best;
+  return met;
 }
 
 }  // namespace lookat::ik

@@ -16,8 +16,18 @@
 //            proj_line(p, a, b) = a + clamp((p - a).(b - a) / |b - a|^2, 0, 1) (b - a)
 //     J_vs = (w_y . [0, 0, 1])^2
 //   where w_y, w_z are the camera's y (image right) and z (optical) axes.
+//
+// Two formulations (Settings::formulation). weighted, the paper's: the arms are solved one
+// after the other and, where that misses, both together on J, which then trades
+// TCP error for the look-at terms. tcp_constrained: the TCP pose is a
+// constraint, the camera's terms the objective. The TCP depends on the gripper
+// arm's joints alone and the camera's terms on the viewpoint arm's (given the
+// TCP), so this is a lexicographic solve: the gripper arm to the TCP pose, then
+// the viewpoint arm with the TCP held, each by Levenberg-Marquardt steps on its
+// residuals, SLSQP where those stall, and restarts of that arm alone.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string_view>
 
@@ -30,10 +40,20 @@ using robot::Mat3;
 using robot::Vec3;
 using SolveVector = Eigen::Matrix<double, robot::kSolveDim, 1>;  ///< c[0..15]
 
-enum class Status { converged, not_converged, invalid_input };
+/// converged: within every tolerance. not_converged: the weighted formulation's
+/// miss. The tcp_constrained formulation says which part missed: tcp_unreachable (the TCP
+/// pose, the constraint; the camera then looks at the TCP reached),
+/// camera_unreachable (the TCP is held, the camera's terms are not met), or
+/// camera_at_target (p_v* is the visual target itself: no view direction).
+enum class Status { converged, not_converged, invalid_input, tcp_unreachable, camera_unreachable, camera_at_target };
 std::string_view status_name(Status status);
 
 enum class Gradients { analytic, finite_difference };
+
+enum class Formulation { weighted, tcp_constrained };
+std::string_view formulation_name(Formulation formulation);
+/// The formulation of a name ("weighted", "tcp_constrained"); throws std::invalid_argument naming both.
+Formulation formulation_from_name(std::string_view name);
 
 /// Weights of the objective terms. The release used 0.5 for the viewpoint terms.
 struct Weights {
@@ -46,6 +66,7 @@ struct Weights {
 };
 
 struct Settings {
+  Formulation formulation = Formulation::weighted;  ///< what the study used; see the top of this file
   Weights weights;
   Vec3 lookat_offset = Vec3::Zero();  ///< p_t - p_m, world frame
   double delta = 999.0;               ///< distance of p_f along the optical axis
@@ -54,10 +75,12 @@ struct Settings {
   double stop_cost = 1e-10;           ///< stop as soon as J falls below this (1e-5 m, 2e-5 rad)
   double xtol_rel = 1e-10;            ///< and on a relative step this small
   // A solve is "converged" when every residual is within these.
-  double tol_pos_m = 1e-4;
+  double tol_pos_m = 1e-4;            ///< the TCP's position
   double tol_rot_rad = 1e-3;
+  double tol_camera_pos_m = 1e-4;     ///< the camera's position
   double tol_lookat_m = 1e-3;
   double tol_upright = 1e-3;          ///< |w_y . z|
+  double tol_view_rad = 3.14159265358979;  ///< Errors::view_angle (by default any: tol_lookat_m governs)
   /// When the warm-started solve misses the tolerances: this many more solves
   /// from other starts (TRAC-IK style), the best kept (the first that
   /// converges, else the lowest cost). Restart k starts from the warm start
@@ -69,6 +92,10 @@ struct Settings {
   /// solution would be a joint jump; lookat ik and bench ik use
   /// kInteractiveRestarts.
   int restarts = 0;
+  /// Restarts stop once a solve has run this long (0: no limit). A budget in
+  /// time makes the answer depend on the machine's load: for benchmarks that
+  /// follow TRAC-IK's protocol (a 5 ms cap), not for data or evaluations.
+  double time_limit_us = 0;
 };
 
 /// The restart budget of lookat ik and bench ik.
@@ -95,6 +122,7 @@ struct Errors {
   double rot_v = 0;    ///< angle between R_v and R_v* (EE IK)
   double lookat = 0;   ///< distance of p_t from the optical axis segment (Look-At IK)
   double upright = 0;  ///< |w_y . z| (Look-At IK)
+  double view_angle = 0;  ///< angle between the optical axis and p_t - p_v (Look-At IK)
 };
 
 struct Result {
@@ -146,6 +174,11 @@ class Solver {
   Result run(const Target& target, const Config& q_start, bool gripper_arm_only = false);
   template <typename Target>
   Result solve_once(const Target& target, const Config& start, bool gripper_arm_only);
+  template <typename Target>
+  Result solve_constrained(const Target& target, const Config& q_start, bool gripper_arm_only);
+  template <typename Target>
+  bool solve_arm(const Target& target, robot::Arm arm, const Settings& stage, std::chrono::steady_clock::time_point t0,
+                 SolveVector& x, Result& result);
 
   const robot::RobotModel& model_;
   Settings settings_;

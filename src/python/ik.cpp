@@ -30,8 +30,9 @@ using EeHandle = SolverHandle<false>;
 using LookAtHandle = SolverHandle<true>;
 
 ik::Settings make_settings(int restarts, int max_evaluations, double lookat_weight, double upright_weight,
-                           const geometry::Vec3& lookat_offset) {
+                           const geometry::Vec3& lookat_offset, const std::string& formulation) {
   ik::Settings s;
+  s.formulation = ik::formulation_from_name(formulation);  // std::invalid_argument: ValueError
   if (restarts < 0) throw py::value_error("restarts must be at least 0, got " + std::to_string(restarts));
   if (max_evaluations < 1) throw py::value_error("max_evaluations must be at least 1");
   s.restarts = restarts;
@@ -148,7 +149,10 @@ long batch_size(std::initializer_list<const Rows*> rows) {
 constexpr const char* kSettingsDoc = R"(
 restarts: solves from other starts when the warm start misses (32, as `lookat ik`; 0 inside the spaces' decode).
 max_evaluations: objective evaluations per solve. lookat_weight, upright_weight: the look-at and upright
-costs' weights. lookat_offset: the visual target's offset from the TCP (world frame, m).)";
+costs' weights. lookat_offset: the visual target's offset from the TCP (world frame, m).
+formulation: "weighted" (the paper's sum of terms, what the study uses) or "tcp_constrained" (the TCP pose
+held as a constraint, the camera's terms the objective; a miss is "tcp_unreachable", "camera_unreachable" or
+"camera_at_target").)";
 
 }  // namespace
 
@@ -156,10 +160,12 @@ void bind_ik(py::module_ m) {
   py::class_<EeHandle>(m, "EESolver", (std::string(R"(End-Effector IK: both arms to a TCP pose and a camera pose.
 
 EESolver(robot, restarts=32, ...).)") + kSettingsDoc).c_str())
-      .def(py::init([](std::shared_ptr<Robot> robot, int restarts, int max_evaluations) {
-             return EeHandle(std::move(robot), make_settings(restarts, max_evaluations, 0.5, 0.5, geometry::Vec3::Zero()));
+      .def(py::init([](std::shared_ptr<Robot> robot, int restarts, int max_evaluations, const std::string& formulation) {
+             return EeHandle(std::move(robot),
+                             make_settings(restarts, max_evaluations, 0.5, 0.5, geometry::Vec3::Zero(), formulation));
            }),
-           py::arg("robot"), py::arg("restarts") = ik::kInteractiveRestarts, py::arg("max_evaluations") = 400)
+           py::arg("robot"), py::arg("restarts") = ik::kInteractiveRestarts, py::arg("max_evaluations") = 400,
+           py::arg("formulation") = "weighted")
       .def("solve", [](EeHandle& h, const Array& p_m, const Array& R_m, const Array& p_v, const Array& R_v,
                        const Array& q_start) {
              const ik::EeTarget t{vector_from(p_m, 3, "p_m"), rotation_from(R_m, "R_m"), vector_from(p_v, 3, "p_v"),
@@ -174,7 +180,8 @@ EESolver(robot, restarts=32, ...).)") + kSettingsDoc).c_str())
            },
            py::arg("p_m"), py::arg("R_m"), py::arg("p_v"), py::arg("R_v"), py::arg("q_start"),
            R"(Solves for the TCP at (p_m, R_m) and the camera frame at (p_v, R_v) (z its optical axis), warm-started from
-q_start (17,). Returns a dict: q (17,), status ("converged", "not_converged", "invalid_input"),
+q_start (17,). Returns a dict: q (17,), status ("converged", "not_converged", "invalid_input", or the
+tcp_constrained formulation's misses),
 iterations, restarts, time_us and the residuals (pos_err_m, rot_err_rad, cam_pos_err_m, cam_rot_err_rad).)")
       .def("solve_batch", [](EeHandle& h, const Array& p_m, const Array& R_m, const Array& p_v, const Array& R_v,
                              const Array& q_start, int threads) {
@@ -193,20 +200,23 @@ iterations, restarts, time_us and the residuals (pos_err_m, rot_err_rad, cam_pos
            R"(Solves N targets (arrays of shape (N, 3), (N, 3, 3), ...; one row for all where a target part or q_start
 has no N) on `threads` threads (0: every core). Returns (q of shape (N, 17), a list of N statuses); the
 answers do not depend on the thread count.)")
-      .def("__repr__", [](const EeHandle& h) { return "lookat.ik.EESolver(restarts=" + std::to_string(h.settings.restarts) + ")"; });
+      .def("__repr__", [](const EeHandle& h) {
+        return "lookat.ik.EESolver(restarts=" + std::to_string(h.settings.restarts) + ", formulation='" +
+               std::string(ik::formulation_name(h.settings.formulation)) + "')";
+      });
 
   py::class_<LookAtHandle>(m, "LookAtSolver", (std::string(R"(Look-At IK: the TCP to a pose, the camera to a position,
 aimed at the visual target (TCP + lookat_offset) and kept upright.
 
 LookAtSolver(robot, restarts=32, ...).)") + kSettingsDoc).c_str())
       .def(py::init([](std::shared_ptr<Robot> robot, int restarts, int max_evaluations, double lookat_weight,
-                       double upright_weight, const geometry::Vec3& lookat_offset) {
-             return LookAtHandle(std::move(robot),
-                                 make_settings(restarts, max_evaluations, lookat_weight, upright_weight, lookat_offset));
+                       double upright_weight, const geometry::Vec3& lookat_offset, const std::string& formulation) {
+             return LookAtHandle(std::move(robot), make_settings(restarts, max_evaluations, lookat_weight,
+                                                                 upright_weight, lookat_offset, formulation));
            }),
            py::arg("robot"), py::arg("restarts") = ik::kInteractiveRestarts, py::arg("max_evaluations") = 400,
            py::arg("lookat_weight") = 0.5, py::arg("upright_weight") = 0.5,
-           py::arg("lookat_offset") = geometry::Vec3::Zero())
+           py::arg("lookat_offset") = geometry::Vec3::Zero(), py::arg("formulation") = "weighted")
       .def("solve", [](LookAtHandle& h, const Array& p_m, const Array& R_m, const Array& p_v, const Array& q_start) {
              const ik::LookAtTarget t{vector_from(p_m, 3, "p_m"), rotation_from(R_m, "R_m"), vector_from(p_v, 3, "p_v")};
              const robot::Config q0 = config_from(q_start, "q_start");
@@ -236,7 +246,8 @@ from q_start (17,). Returns a dict: q, status, iterations, restarts, time_us and
            py::arg("p_m"), py::arg("R_m"), py::arg("p_v"), py::arg("q_start"), py::arg("threads") = 0,
            R"(Solves N targets on `threads` threads (0: every core), as EESolver.solve_batch does.)")
       .def("__repr__", [](const LookAtHandle& h) {
-        return "lookat.ik.LookAtSolver(restarts=" + std::to_string(h.settings.restarts) + ")";
+        return "lookat.ik.LookAtSolver(restarts=" + std::to_string(h.settings.restarts) + ", formulation='" +
+               std::string(ik::formulation_name(h.settings.formulation)) + "')";
       });
 }
 

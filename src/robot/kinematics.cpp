@@ -61,10 +61,18 @@ void arm_kinematics(const RobotModel& model, Arm arm, const ArmVector& q_arm, co
   }
 }
 
+void frame_kinematics(const RobotModel& model, Arm arm, const ArmVector& q_arm, FramePose& out) {
+  if (arm == Arm::manipulation) {
+    arm_kinematics(model, arm, q_arm, model.p_flange_tcp, out);
+    out.R_world = out.R_world * model.R_flange_tcp;
+  } else {
+    arm_kinematics(model, arm, q_arm, model.p_flange_cam, out);
+  }
+}
+
 void forward_kinematics(const RobotModel& model, const Config& c, Kinematics& out) {
-  arm_kinematics(model, Arm::manipulation, c.segment<kArmDofs>(kManipRail), model.p_flange_tcp, out.tcp);
-  out.tcp.R_world = out.tcp.R_world * model.R_flange_tcp;
-  arm_kinematics(model, Arm::viewpoint, c.segment<kArmDofs>(kViewRail), model.p_flange_cam, out.camera);
+  frame_kinematics(model, Arm::manipulation, c.segment<kArmDofs>(kManipRail), out.tcp);
+  frame_kinematics(model, Arm::viewpoint, c.segment<kArmDofs>(kViewRail), out.camera);
 }
 
 Kinematics forward_kinematics(const RobotModel& model, const Config& c) {

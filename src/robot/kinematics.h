@@ -28,6 +28,11 @@ struct Kinematics {
 void arm_kinematics(const RobotModel& model, Arm arm, const Eigen::Matrix<double, kArmDofs, 1>& q_arm,
                     const Vec3& p_flange_point, FramePose& out);
 
+/// \brief The TCP's pose and Jacobian (manipulation arm) or the camera's
+/// (viewpoint arm), from that arm's 8 joint values alone.
+void frame_kinematics(const RobotModel& model, Arm arm, const Eigen::Matrix<double, kArmDofs, 1>& q_arm,
+                      FramePose& out);
+
 /// \brief TCP and camera poses and Jacobians for a full configuration c.
 void forward_kinematics(const RobotModel& model, const Config& c, Kinematics& out);
 Kinematics forward_kinematics(const RobotModel& model, const Config& c);

@@ -305,32 +305,43 @@ TEST(Cli, BenchIkPrintsJsonPerRun) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream lines(r.out);
   std::string line;
-  int trajectory = 0, reachable = 0;
+  int trajectory = 0, protocol = 0;
+  std::set<std::string> problems, solvers;
   while (std::getline(lines, line)) {
     const json j = json::parse(line);
     EXPECT_EQ(j["threads"], 1);
-    if (j.value("bench", "") == "reachable") {
-      // Solve rates on reachable targets, from random and near starts, with and without restarts.
-      for (const char* key : {"mode", "start", "restarts", "targets", "solve_rate", "median_us", "p99_us"}) {
+    EXPECT_TRUE(j["cpu"].contains("model")) << line;
+    if (j["bench"] == "protocol") {
+      // TRAC-IK's protocol: reach and times per problem, solver and start kind.
+      for (const char* key : {"problem", "solver", "start", "targets", "reach", "mean_us", "median_us", "p99_us"}) {
         EXPECT_TRUE(j.contains(key)) << key;
       }
       EXPECT_EQ(j["targets"], 10);
-      if (j["mode"] == "ee" && j["restarts"] != 0) {
-        EXPECT_EQ(j["solve_rate"], 1.0) << line;
+      EXPECT_EQ(j["cap_us"], 5000);
+      problems.insert(j["problem"]);
+      solvers.insert(j["solver"]);
+      // The constrained mode reaches every target that has a solution.
+      if (j["solver"] == "lookat tcp_constrained" && j["problem"] != "lookat_general") {
+        EXPECT_EQ(j["reach"], 1.0) << line;
       }
-      ++reachable;
+      ++protocol;
       continue;
     }
-    for (const char* key : {"mode", "solves", "converged_fraction", "median_us", "p99_us", "max_pos_err_m",
+    EXPECT_EQ(j["bench"], "trajectory");
+    for (const char* key : {"ik", "formulation", "solves", "converged_fraction", "median_us", "p99_us", "max_pos_err_m",
                             "max_rot_err_rad", "max_lookat_err_m", "max_joint_step_rad"}) {
       EXPECT_TRUE(j.contains(key)) << key;
     }
     EXPECT_EQ(j["solves"], 50);
     EXPECT_EQ(j["converged_fraction"], 1.0);
+    EXPECT_LT(j["max_pos_err_m"].get<double>(), 2e-5) << line;
     ++trajectory;
   }
-  EXPECT_EQ(trajectory, 4);  // lookat and ee, analytic and finite-difference gradients
-  EXPECT_EQ(reachable, 8);   // lookat and ee, random and near starts, restarts off and on
+  EXPECT_EQ(trajectory, 8);  // lookat and ee, both formulations, analytic and finite-difference gradients
+  // gripper arm: ours and KDL; ee, lookat_known, lookat_general: both formulations; each from random and perturbed starts
+  EXPECT_EQ(protocol, 16);
+  EXPECT_EQ(problems, (std::set<std::string>{"gripper_arm", "ee", "lookat_known", "lookat_general"}));
+  EXPECT_EQ(solvers, (std::set<std::string>{"lookat weighted", "lookat tcp_constrained", "kdl nr_jl"}));
 }
 
 TEST(JsonLines, InProcessMatchesTheBinary) {

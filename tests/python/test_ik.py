@@ -40,6 +40,19 @@ def test_ee_ik_reaches_the_camera_orientation_too(robot, reachable):
     np.testing.assert_allclose(robot.fk(answer["q"])["T_world_cam"][:3, :3], pose["T_world_cam"][:3, :3], atol=2e-3)
 
 
+def test_the_tcp_constrained_formulation_holds_the_tcp_and_names_the_miss(robot, reachable):
+    solver = lookat.ik.LookAtSolver(robot, restarts=4, formulation="tcp_constrained")
+    assert "tcp_constrained" in repr(solver)
+    p_m, R_m, p_v = targets(robot, reachable)
+    answer = solver.solve(p_m[0], R_m[0], np.array([0.0, 0.0, 3.0]), q_start=robot.home)  # camera out of reach
+    assert answer["status"] == "camera_unreachable", answer
+    assert answer["pos_err_m"] < 1e-4 and answer["rot_err_rad"] < 1e-3
+    assert solver.solve(p_m[0], R_m[0], p_m[0], q_start=robot.home)["status"] == "camera_at_target"
+    assert solver.solve(p_m[1], R_m[1], p_v[1], q_start=robot.home)["status"] == "converged"
+    with pytest.raises(ValueError, match="weighted or tcp_constrained"):
+        lookat.ik.EESolver(robot, formulation="strict")
+
+
 def test_a_batch_is_the_same_on_any_number_of_threads(robot, reachable):
     solver = lookat.ik.LookAtSolver(robot, restarts=4)
     p_m, R_m, p_v = targets(robot, reachable)
