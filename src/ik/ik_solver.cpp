@@ -165,8 +165,8 @@ void slsqp(nlopt_opt opt, int offset, const robot::RobotModel& model, const Sett
 // the joint limits, from x with its FK in k (both updated). From a warm start
 // next to the solution it meets the tolerances in two or three FKs of one arm,
 // where SLSQP, whose quasi-Newton model starts from the identity, needs a
-// dozen of both. Returns true once the arm's part of the target is met and
-// its cost is below stop_cost, false where progress stalls first.
+// dozen of both. Runs until the cost is below stop_cost or progress stalls;
+// returns whether the arm's part of the target is then met.
 template <typename Target>
 bool levenberg_marquardt(const robot::RobotModel& model, const Settings& stage, const Target& target, robot::Arm arm,
                          SolveVector& x, Kinematics& k, int& evaluations) {
@@ -183,12 +183,30 @@ bool levenberg_marquardt(const robot::RobotModel& model, const Settings& stage, 
     // Within the tolerances and as far as SLSQP would go (stop_cost): one
     // more step costs one FK where the convergence is quadratic.
     if (cost <= stage.stop_cost && arm_within_tolerance(stage, target, arm, errors_from(stage, target, k))) return true;
-    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 7, 7> JJt =
-        J * J.transpose() + damping * decltype(J * J.transpose())::Identity(J.rows(), J.rows());
-    Eigen::Matrix<double, kArmDofs, 1> step = -J.transpose() * JJt.ldlt().solve(rho);
+    // A joint on a limit that the step would push past is held (its column
+    // dropped), else clipping the step there would slow the others to a crawl.
+    const auto q_now = x.segment<kArmDofs>(offset);
+    Eigen::Matrix<double, kArmDofs, 1> free = Eigen::Matrix<double, kArmDofs, 1>::Ones();
+    Eigen::Matrix<double, kArmDofs, 1> step;
+    for (int pass = 0; pass < 3; ++pass) {
+      const StageJacobian J_free = J * free.asDiagonal();
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 7, 7> JJt =
+          J_free * J_free.transpose() + damping * decltype(J * J.transpose())::Identity(J.rows(), J.rows());
+      step = -J_free.transpose() * JJt.ldlt().solve(rho);
+      bool held_more = false;
+      for (int i = 0; i < kArmDofs; ++i) {
+        const bool pushes_out = (step[i] < 0 && q_now[i] <= model.lower[offset + i]) ||
+                                (step[i] > 0 && q_now[i] >= model.upper[offset + i]);
+        if (free[i] != 0 && pushes_out) {
+          free[i] = 0;
+          held_more = true;
+        }
+      }
+      if (!held_more) break;
+    }
     const double longest = step.cwiseAbs().maxCoeff();
     if (longest > kMaxStep) step *= kMaxStep / longest;
-    Eigen::Matrix<double, kArmDofs, 1> q_arm = (x.segment<kArmDofs>(offset) + step)
+    Eigen::Matrix<double, kArmDofs, 1> q_arm = (q_now + step)
                                                    .cwiseMax(model.lower.segment<kArmDofs>(offset))
                                                    .cwiseMin(model.upper.segment<kArmDofs>(offset));
     const robot::FramePose kept = frame;
@@ -210,7 +228,10 @@ bool levenberg_marquardt(const robot::RobotModel& model, const Settings& stage, 
       if (damping > 1e2) break;
     }
   }
-  return false;  // stalled (e.g. on a joint limit) or still far: SLSQP takes over
+  // Stalled: at a minimum whose cost is not zero (a camera target slightly out
+  // of reach), where SLSQP would stop too, or on a joint limit. Within the
+  // tolerances that is an answer; else SLSQP takes over.
+  return arm_within_tolerance(stage, target, arm, errors_from(stage, target, k));
 }
 
 double elapsed_us(std::chrono::steady_clock::time_point t0) {
