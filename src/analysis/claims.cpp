@@ -38,12 +38,17 @@ struct Compared {
 // Success of a minus success of b at their chosen checkpoints (see test_claims).
 std::optional<Compared> compare(const CellResult& a, const CellResult& b) {
   const std::vector<const EvalPoint*> ra = run_tests(a), rb = run_tests(b);
-  const size_t runs = std::min(ra.size(), rb.size());
-  if (runs == 0) return std::nullopt;
-  if (runs >= 2) {
-    std::vector<double> per_run;
-    for (size_t k = 0; k < runs; ++k) per_run.push_back(base::paired_difference(ra[k]->outcomes, rb[k]->outcomes).estimate);
-    return Compared{base::mean_over_runs(per_run), "t over " + std::to_string(runs) + " training runs"};
+  if (ra.empty() || rb.empty()) return std::nullopt;
+  if (ra.size() >= 2 || rb.size() >= 2) {
+    const auto outcomes = [](const std::vector<const EvalPoint*>& runs) {
+      std::vector<std::map<std::uint64_t, bool>> out;
+      for (const EvalPoint* e : runs) out.push_back(e->outcomes);
+      return out;
+    };
+    const base::Difference d = base::hierarchical_bootstrap_difference(outcomes(ra), outcomes(rb));
+    if (d.n == 0) return std::nullopt;
+    return Compared{d, "bootstrap over " + std::to_string(ra.size()) + " and " + std::to_string(rb.size()) +
+                           " training runs, then seeds"};
   }
   const base::Difference d = base::paired_difference(ra[0]->outcomes, rb[0]->outcomes);
   if (d.n == 0) return std::nullopt;

@@ -23,7 +23,7 @@ struct Claim {
   std::string task;
   std::string claim;       ///< "look-at beats end-effector (Euler)"
   std::string comparison;  ///< "L_E - E_E", "rho(success, HFC)"
-  /// How the interval was made: "paired seeds (Newcombe)", "t over 3 runs",
+  /// How the interval was made: "paired seeds (Newcombe)", "bootstrap over 3 and 3 training runs, then seeds",
   /// "Spearman, n = 7 (Fisher z)".
   std::string interval;
   base::Difference difference;   ///< in the paper's direction a positive one holds (negated for correlations)
@@ -33,11 +33,13 @@ struct Claim {
 
 /// \brief The claims a task's finished cells can test (a claim needs its
 /// spaces' test evaluations; the first-evaluation claim their curves). A
-/// difference of two cells is the mean over training runs k of the paired
-/// difference of their k-th runs, with a t-interval over the runs, where both
-/// have 2 or more runs with a test evaluation; else the paired difference of
-/// their first runs on the test seeds (Newcombe's interval), which leaves the
-/// spread between training runs out.
+/// difference of two cells is the difference of their mean success over
+/// their training runs, with the interval of a bootstrap over runs and then
+/// seeds (base::hierarchical_bootstrap_difference), where either has 2 or more
+/// runs with a test evaluation: it sets no run of one cell beside a
+/// particular run of the other. Where both have one, the paired difference
+/// on the test seeds (Newcombe's interval), which leaves the spread between
+/// training runs out.
 std::vector<Claim> test_claims(const TaskResult& task);
 
 }  // namespace lookat::analysis

@@ -1,9 +1,9 @@
 #include "base/statistics.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <numeric>
+#include <random>
 #include <tuple>
 
 namespace lookat::base {
@@ -60,28 +60,71 @@ Difference paired_difference(const std::map<std::uint64_t, bool>& a, const std::
   return d;
 }
 
-double t_quantile_975(int df) {
-  static constexpr std::array<double, 10> kTable = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228};
-  if (df < 1) return INFINITY;
-  if (df <= static_cast<int>(kTable.size())) return kTable[static_cast<size_t>(df - 1)];
-  return 1.96 + 2.4 / df;  // within 0.01 of the exact quantile beyond 10
-}
-
-Difference mean_over_runs(const std::vector<double>& differences) {
+Difference hierarchical_bootstrap_difference(const std::vector<std::map<std::uint64_t, bool>>& runs_a,
+                                             const std::vector<std::map<std::uint64_t, bool>>& runs_b, int resamples,
+                                             std::uint64_t seed) {
   Difference d;
-  d.n = static_cast<int>(differences.size());
-  if (d.n == 0) return d;
-  d.estimate = std::accumulate(differences.begin(), differences.end(), 0.0) / d.n;
-  if (d.n < 2) {
-    d.low = -INFINITY;
-    d.high = INFINITY;
-    return d;
+  if (runs_a.empty() || runs_b.empty() || resamples < 1) return d;
+  std::vector<std::uint64_t> seeds;
+  for (const auto& [s, success] : runs_a.front()) {
+    const auto in = [s](const std::map<std::uint64_t, bool>& run) { return run.count(s) > 0; };
+    if (std::all_of(runs_a.begin(), runs_a.end(), in) && std::all_of(runs_b.begin(), runs_b.end(), in)) seeds.push_back(s);
   }
-  double squares = 0;
-  for (double x : differences) squares += (x - d.estimate) * (x - d.estimate);
-  const double half = t_quantile_975(d.n - 1) * std::sqrt(squares / (d.n - 1) / d.n);
-  d.low = d.estimate - half;
-  d.high = d.estimate + half;
+  if (seeds.empty()) return d;
+  // Success as 0/1 by run and seed index.
+  const auto table = [&](const std::vector<std::map<std::uint64_t, bool>>& runs) {
+    std::vector<std::vector<double>> t;
+    for (const auto& run : runs) {
+      std::vector<double> row;
+      for (std::uint64_t s : seeds) row.push_back(run.at(s) ? 1.0 : 0.0);
+      t.push_back(std::move(row));
+    }
+    return t;
+  };
+  // In a canonical order, so that the order the runs come in (which run is
+  // "first") changes no draw.
+  std::vector<std::vector<double>> a = table(runs_a), b = table(runs_b);
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  const size_t n_seeds = seeds.size();
+  const auto mean_success = [&](const std::vector<std::vector<double>>& t, const std::vector<size_t>& runs,
+                                const std::vector<double>& seed_weight) {
+    double sum = 0;
+    for (size_t r : runs) {
+      for (size_t i = 0; i < n_seeds; ++i) sum += seed_weight[i] * t[r][i];
+    }
+    return sum / (static_cast<double>(runs.size()) * static_cast<double>(n_seeds));
+  };
+  const auto all = [](size_t n) {
+    std::vector<size_t> v(n);
+    std::iota(v.begin(), v.end(), size_t{0});
+    return v;
+  };
+  d.estimate = mean_success(a, all(a.size()), std::vector<double>(n_seeds, 1.0)) -
+               mean_success(b, all(b.size()), std::vector<double>(n_seeds, 1.0));
+  d.n = static_cast<int>(std::min(a.size(), b.size()));
+  // rng() % k: the bias is k / 2^64, and unlike the standard distributions it
+  // draws the same numbers with every standard library.
+  std::mt19937_64 rng(seed);
+  std::vector<double> draws(static_cast<size_t>(resamples));
+  std::vector<size_t> pick_a(a.size()), pick_b(b.size());
+  std::vector<double> weight(n_seeds);
+  for (double& draw : draws) {
+    for (size_t& r : pick_a) r = rng() % a.size();
+    for (size_t& r : pick_b) r = rng() % b.size();
+    std::fill(weight.begin(), weight.end(), 0.0);
+    for (size_t i = 0; i < n_seeds; ++i) weight[rng() % n_seeds] += 1.0;
+    draw = mean_success(a, pick_a, weight) - mean_success(b, pick_b, weight);
+  }
+  std::sort(draws.begin(), draws.end());
+  const auto quantile = [&](double q) {
+    const double position = q * (draws.size() - 1);
+    const size_t below = static_cast<size_t>(std::floor(position));
+    const size_t above = std::min(below + 1, draws.size() - 1);
+    return draws[below] + (position - below) * (draws[above] - draws[below]);
+  };
+  d.low = quantile(0.025);
+  d.high = quantile(0.975);
   return d;
 }
 

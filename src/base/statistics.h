@@ -28,13 +28,19 @@ struct Difference {
 /// of the pairs). n = 0 where they share no seed.
 Difference paired_difference(const std::map<std::uint64_t, bool>& a, const std::map<std::uint64_t, bool>& b);
 
-/// \brief The mean of per-run differences with Student's t-interval over the
-/// runs (n - 1 degrees of freedom): each run's difference carries both the
-/// rollouts' noise and the spread between training runs. Needs 2 or more.
-Difference mean_over_runs(const std::vector<double>& differences);
-
-/// \brief The two-sided 97.5 % quantile of Student's t with df degrees of freedom.
-double t_quantile_975(int df);
+/// \brief Mean success of a's training runs minus mean success of b's, with
+/// a 95 % percentile interval from a two-level bootstrap: each cell's runs
+/// resampled with replacement, independently (no run of a is set beside a
+/// particular run of b), then the seeds, once for both cells (every run was
+/// evaluated on the same seeds). Uses the seeds common to every run; n is the
+/// number of runs of the smaller cell. Deterministic: `resamples` draws from
+/// a generator seeded by `seed`. With three runs a cell has only ten distinct
+/// resamples of its runs, and the bootstrap's spread of a mean of n runs is
+/// (n - 1) / n of the unbiased one: the interval is narrower than the truth
+/// when the runs differ (docs/study.md).
+Difference hierarchical_bootstrap_difference(const std::vector<std::map<std::uint64_t, bool>>& runs_a,
+                                             const std::vector<std::map<std::uint64_t, bool>>& runs_b,
+                                             int resamples = 10000, std::uint64_t seed = 1);
 
 /// \brief A 95 % interval for Spearman's rho over n pairs: Fisher's z with
 /// Bonett and Wright's standard error sqrt((1 + rho^2 / 2) / (n - 3)); [-1, 1]

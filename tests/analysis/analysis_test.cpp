@@ -569,7 +569,8 @@ TEST(Claims, TestThePapersClaimsOnPairedRollouts) {
   EXPECT_EQ(hfc.interval, "Spearman over 7 spaces (Fisher z)");
   EXPECT_LT(hfc.shown_low, hfc.shown);
   EXPECT_LT(hfc.shown, hfc.shown_high);
-  // Several training runs: the mean of the runs' paired differences, a t-interval over them.
+  // Several training runs: the difference of the means over runs, with the
+  // interval of the bootstrap over runs and then seeds.
   CellResult& le = t.cells[4];
   CellResult& ee = t.cells[1];
   for (int k = 1; k <= 2; ++k) {
@@ -581,10 +582,21 @@ TEST(Claims, TestThePapersClaimsOnPairedRollouts) {
   }
   const std::vector<Claim> with_runs = test_claims(t);
   const Claim& spread = find(with_runs, "look-at beats end-effector (Euler)");
-  EXPECT_EQ(spread.interval, "t over 3 training runs");
-  EXPECT_NEAR(spread.shown, (0.5 + 0.3 + 0.1) / 3, 1e-12);
+  EXPECT_EQ(spread.interval, "bootstrap over 3 and 3 training runs, then seeds");
+  EXPECT_NEAR(spread.shown, (0.8 + 0.7 + 0.6) / 3 - (0.3 + 0.4 + 0.5) / 3, 1e-12);
   EXPECT_EQ(spread.difference.n, 3);
-  EXPECT_EQ(spread.verdict, Verdict::not_shown);  // 0.5, 0.3, 0.1: t over 2 degrees of freedom spans 0
+  EXPECT_EQ(spread.verdict, Verdict::holds);
+  EXPECT_LT(spread.shown_high - spread.shown_low, 0.5);
+  // Which of E_E's runs is set beside which of L_E's changes nothing: the runs are not paired.
+  TaskResult shuffled = t;
+  std::swap(shuffled.cells[1].further_runs[0], shuffled.cells[1].further_runs[1]);
+  std::swap(*shuffled.cells[1].test, shuffled.cells[1].further_runs[0].test.value());
+  const Claim& same = find(test_claims(shuffled), "look-at beats end-effector (Euler)");
+  EXPECT_EQ(same.shown_low, spread.shown_low);
+  EXPECT_EQ(same.shown_high, spread.shown_high);
+  // A cell of three runs against one of one run: their means, the bootstrap too.
+  EXPECT_EQ(find(with_runs, "Euler beats quaternion (end-effector)").interval,
+            "bootstrap over 3 and 1 training runs, then seeds");
   // The report gives the claims, and summary.json too.
   const TempDir dir;
   StudyReport r;
@@ -594,7 +606,7 @@ TEST(Claims, TestThePapersClaimsOnPairedRollouts) {
   std::ifstream in(dir / "REPORT.md");
   const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(md.find("## The paper's claims, tested"), std::string::npos);
-  EXPECT_NE(md.find("| pick_place | Euler beats quaternion (end-effector) | E_E − E_Q | -0.30 ["), std::string::npos) << md;
+  EXPECT_NE(md.find("| pick_place | Euler beats quaternion (end-effector) | E_E − E_Q | -0.20 ["), std::string::npos) << md;
   std::ifstream js(dir / "summary.json");
   const nlohmann::json summary = nlohmann::json::parse(js);
   ASSERT_EQ(summary.at("claims").size(), with_runs.size());

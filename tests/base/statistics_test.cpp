@@ -67,15 +67,51 @@ TEST(Statistics, PairedDifferenceIsNewcombesInterval) {
   EXPECT_LE(same.low, 0.0);
   EXPECT_GE(same.high, 0.0);
   EXPECT_EQ(paired_difference(a, {}).n, 0);
-  // Over runs: the mean with Student's t (2 degrees of freedom: 4.303).
-  const Difference runs = mean_over_runs({0.1, 0.2, 0.3});
-  EXPECT_NEAR(runs.estimate, 0.2, 1e-12);
-  EXPECT_NEAR(runs.high - runs.estimate, 4.303 * 0.1 / std::sqrt(3.0), 1e-9);
-  EXPECT_EQ(mean_over_runs({0.4}).low, -INFINITY);
   const auto [low, high] = spearman_interval(0.0, 7);
   EXPECT_NEAR(high, std::tanh(1.96 / 2), 1e-12);
   EXPECT_NEAR(low, -high, 1e-12);
   EXPECT_EQ(spearman_interval(0.9, 3), std::pair(-1.0, 1.0));
+}
+
+// Runs of a cell: `rates` is each run's success rate over seeds 0..99, the
+// successes on the first seeds.
+std::vector<std::map<std::uint64_t, bool>> runs_with(std::initializer_list<double> rates) {
+  std::vector<std::map<std::uint64_t, bool>> runs;
+  for (double rate : rates) {
+    std::map<std::uint64_t, bool> run;
+    for (std::uint64_t s = 0; s < 100; ++s) run[s] = s < rate * 100;
+    runs.push_back(run);
+  }
+  return runs;
+}
+
+TEST(Statistics, HierarchicalBootstrapComparesMeansOverRunsWithoutPairingThem) {
+  const auto steady = runs_with({0.6, 0.6, 0.6});
+  const auto spread = runs_with({0.2, 0.6, 1.0});
+  const auto other = runs_with({0.4, 0.4, 0.4});
+  const Difference d = hierarchical_bootstrap_difference(steady, other);
+  EXPECT_NEAR(d.estimate, 0.2, 1e-12);
+  EXPECT_EQ(d.n, 3);
+  EXPECT_GT(d.low, 0.0);
+  EXPECT_LT(d.low, 0.2);
+  EXPECT_GT(d.high, 0.2);
+  // The same mean with runs that disagree: the interval widens by the spread between runs.
+  const Difference wide = hierarchical_bootstrap_difference(spread, other);
+  EXPECT_NEAR(wide.estimate, 0.2, 1e-12);
+  EXPECT_GT(wide.high - wide.low, 2 * (d.high - d.low));
+  EXPECT_LT(wide.low, 0.0);
+  // Which run comes first changes nothing, to the last bit.
+  const auto reordered = runs_with({1.0, 0.2, 0.6});
+  const Difference again = hierarchical_bootstrap_difference(reordered, other);
+  EXPECT_EQ(again.low, wide.low);
+  EXPECT_EQ(again.high, wide.high);
+  // Cells of different run counts compare; a seed missing from one run is left out.
+  auto one_run = runs_with({0.4});
+  one_run[0].erase(99);
+  const Difference uneven = hierarchical_bootstrap_difference(steady, one_run);
+  EXPECT_EQ(uneven.n, 1);
+  EXPECT_NEAR(uneven.estimate, 20.0 / 99.0, 1e-12);  // seeds 0..98: 60 against 40
+  EXPECT_EQ(hierarchical_bootstrap_difference({}, other).n, 0);
 }
 
 }  // namespace
