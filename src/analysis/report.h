@@ -23,7 +23,7 @@ struct EvalPoint {
   int epoch = 0;
   int episodes = 0;
   double success = 0, ci_low = 0, ci_high = 0;
-  double duration_mean = 0, duration_std = 0;  ///< steps, successful rollouts only
+  double duration_mean = 0, duration_std = 0;  ///< steps, successful rollouts only; std: the sample SD
   double success_paper_limit = NAN;            ///< successes within the paper's 500 steps, over all rollouts
   double target_in_view = NAN;                 ///< policy frames with the target in the ego view (eval's visible_fraction)
   std::map<std::uint64_t, bool> outcomes;      ///< each rollout's success by seed (rollouts.csv), for paired comparisons

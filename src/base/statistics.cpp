@@ -60,6 +60,18 @@ Difference paired_difference(const std::map<std::uint64_t, bool>& a, const std::
   return d;
 }
 
+MeanSd mean_and_sample_sd(const std::vector<double>& values) {
+  MeanSd m;
+  m.n = static_cast<int>(values.size());
+  if (m.n == 0) return m;
+  m.mean = std::accumulate(values.begin(), values.end(), 0.0) / m.n;
+  if (m.n < 2) return m;
+  double squares = 0;
+  for (double v : values) squares += (v - m.mean) * (v - m.mean);
+  m.sd = std::sqrt(squares / (m.n - 1));
+  return m;
+}
+
 Difference hierarchical_bootstrap_difference(const std::vector<std::map<std::uint64_t, bool>>& runs_a,
                                              const std::vector<std::map<std::uint64_t, bool>>& runs_b, int resamples,
                                              std::uint64_t seed) {

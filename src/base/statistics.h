@@ -28,6 +28,14 @@ struct Difference {
 /// of the pairs). n = 0 where they share no seed.
 Difference paired_difference(const std::map<std::uint64_t, bool>& a, const std::map<std::uint64_t, bool>& b);
 
+struct MeanSd {
+  double mean = 0, sd = 0;
+  int n = 0;
+};
+/// \brief The mean and the sample standard deviation (n - 1 in the
+/// denominator) of values; sd is 0 for fewer than two, both are 0 for none.
+MeanSd mean_and_sample_sd(const std::vector<double>& values);
+
 /// \brief Mean success of a's training runs minus mean success of b's, with
 /// a 95 % percentile interval from a two-level bootstrap: each cell's runs
 /// resampled with replacement, independently (no run of a is set beside a

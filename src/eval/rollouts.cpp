@@ -288,7 +288,8 @@ DonorRollouts load_donor_rollouts(const std::filesystem::path& path, const std::
 Outcome outcome_of(const std::vector<Rollout>& rollouts) {
   Outcome s;
   int early_successes = 0, measured = 0;
-  double sum = 0, sum_sq = 0, in_view = 0;
+  double in_view = 0;
+  std::vector<double> durations;
   for (const Rollout& r : rollouts) {
     if (std::isfinite(r.target_in_view)) {
       ++measured;
@@ -297,8 +298,7 @@ Outcome outcome_of(const std::vector<Rollout>& rollouts) {
     if (r.success) {
       ++s.successes;
       early_successes += r.steps <= kPaperEpisodeLimit;
-      sum += r.steps;
-      sum_sq += static_cast<double>(r.steps) * r.steps;
+      durations.push_back(r.steps);
     }
   }
   s.episodes = static_cast<int>(rollouts.size());
@@ -307,10 +307,9 @@ Outcome outcome_of(const std::vector<Rollout>& rollouts) {
   s.success_ci95 = base::wilson_interval(s.successes, s.episodes);
   s.success_rate_paper_limit = static_cast<double>(early_successes) / s.episodes;
   if (measured) s.visible_fraction = in_view / measured;
-  if (s.successes > 0) {
-    s.duration_mean_steps = sum / s.successes;
-    s.duration_std_steps = std::sqrt(std::max(0.0, sum_sq / s.successes - s.duration_mean_steps * s.duration_mean_steps));
-  }
+  const base::MeanSd duration = base::mean_and_sample_sd(durations);
+  s.duration_mean_steps = duration.mean;
+  s.duration_std_steps = duration.sd;
   return s;
 }
 

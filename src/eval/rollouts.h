@@ -103,7 +103,9 @@ struct Outcome {
   std::pair<double, double> success_ci95;
   double success_rate_paper_limit = 0;  ///< successes within kPaperEpisodeLimit steps, over all rollouts
   int successes = 0;
-  double duration_mean_steps = 0, duration_std_steps = 0;  ///< successful rollouts only (0 without any)
+  /// Successful rollouts only (0 without any): the mean and the sample
+  /// standard deviation (n - 1; 0 with one success).
+  double duration_mean_steps = 0, duration_std_steps = 0;
   double visible_fraction = std::numeric_limits<double>::quiet_NaN();  ///< mean target_in_view, NaN if none measured
 };
 

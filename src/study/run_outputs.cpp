@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "base/json_file.h"
+#include "base/statistics.h"
 #include "data/rollout_table.h"
 
 namespace lookat::study {
@@ -62,7 +63,22 @@ analysis::EvalPoint eval_point(const fs::path& file) {
   if (s.contains("success_rate_within_paper_limit")) e.success_paper_limit = s.at("success_rate_within_paper_limit");
   if (s.contains("visible_fraction")) e.target_in_view = number(s.at("visible_fraction"));  // newer evaluations
   // Each rollout's outcome, for comparisons on the same seeds.
-  e.outcomes = data::read_success_by_seed(file.parent_path() / data::kRolloutTableFile);
+  const fs::path table = file.parent_path() / data::kRolloutTableFile;
+  e.outcomes = data::read_success_by_seed(table);
+  // The durations' mean and sample SD from the rollouts themselves: summaries
+  // written before 2026-12-25 hold the population SD.
+  const std::uint64_t first = s.at("first_seed").get<std::uint64_t>();
+  std::vector<double> durations;
+  for (const data::RolloutOutcome& r : data::read_rollout_table(table)) {
+    if (r.success && r.seed >= first && r.seed < first + static_cast<std::uint64_t>(e.episodes)) {
+      durations.push_back(r.steps);
+    }
+  }
+  if (!durations.empty()) {
+    const base::MeanSd d = base::mean_and_sample_sd(durations);
+    e.duration_mean = d.mean;
+    e.duration_std = d.sd;
+  }
   return e;
 }
 

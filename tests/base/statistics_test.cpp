@@ -85,6 +85,15 @@ std::vector<std::map<std::uint64_t, bool>> runs_with(std::initializer_list<doubl
   return runs;
 }
 
+TEST(Statistics, StandardDeviationIsTheSampleOne) {
+  const MeanSd m = mean_and_sample_sd({2, 4, 4, 4, 5, 5, 7, 9});
+  EXPECT_EQ(m.n, 8);
+  EXPECT_NEAR(m.mean, 5.0, 1e-12);
+  EXPECT_NEAR(m.sd, std::sqrt(32.0 / 7.0), 1e-12);  // the population SD would be 2
+  EXPECT_EQ(mean_and_sample_sd({3}).sd, 0.0);
+  EXPECT_EQ(mean_and_sample_sd({}).n, 0);
+}
+
 TEST(Statistics, HierarchicalBootstrapComparesMeansOverRunsWithoutPairingThem) {
   const auto steady = runs_with({0.6, 0.6, 0.6});
   const auto spread = runs_with({0.2, 0.6, 1.0});
