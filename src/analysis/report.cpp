@@ -370,6 +370,27 @@ nlohmann::ordered_json claims_json(const StudyReport& report) {
   return out;
 }
 
+// Table I's cells beside the paper's success for the same task and space,
+// and Spearman's rho of the two over the spaces.
+struct BesidePaper {
+  std::vector<std::string> spaces;
+  std::vector<double> ours, paper;
+  base::RankCorrelation rho;
+};
+
+BesidePaper beside_paper(const TaskResult& t) {
+  BesidePaper b;
+  for (const auto& [c, e] : table_one_rows(t)) {
+    const double p = paper_success(t.task, c.space);
+    if (!std::isfinite(p)) continue;
+    b.spaces.push_back(c.space);
+    b.ours.push_back(e.success);
+    b.paper.push_back(p);
+  }
+  b.rho = base::spearman_with_interval(b.ours, b.paper);
+  return b;
+}
+
 void write_summary_json(const fs::path& dir, const StudyReport& report) {
   nlohmann::ordered_json cells = nlohmann::ordered_json::array();
   for (const TaskResult& t : report.tasks) {
@@ -402,6 +423,16 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
       if (c.rotation_frame != spaces::kDefaultRotationFrameName) cells.back()["rotation_frame"] = c.rotation_frame;
     }
   }
+  nlohmann::ordered_json beside_paper_json = nlohmann::ordered_json::array();
+  for (const TaskResult& t : report.tasks) {
+    const BesidePaper b = beside_paper(t);
+    if (b.ours.empty()) continue;
+    beside_paper_json.push_back({{"task", t.task},
+                                 {"spaces", b.spaces},
+                                 {"spearman_rho", value_or_null(std::isfinite(b.rho.rho), b.rho.rho)},
+                                 {"spearman_ci95", {b.rho.low, b.rho.high}},
+                                 {"n", b.rho.n}});
+  }
   const StudySeeds& seeds = report.seeds;
   const nlohmann::ordered_json summary = {
       {"config", report.config_json.empty() ? nlohmann::ordered_json::object() : nlohmann::ordered_json::parse(report.config_json)},
@@ -412,6 +443,7 @@ void write_summary_json(const fs::path& dir, const StudyReport& report) {
         {"test", {{"first", seeds.test}, {"rollouts", seeds.test_rollouts}}}}},
       {"cells", cells},
       {"claims", claims_json(report)},
+      {"beside_paper", beside_paper_json},
       {"provenance", report.provenance}};
   base::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n", /*force=*/true);
 }
@@ -591,20 +623,11 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
   }
   if (any_policy) md << "\n";
   for (const TaskResult& t : report.tasks) {
-    std::vector<std::string> spaces;
-    std::vector<double> ours, paper;
-    for (const auto& [c, e] : table_one_rows(t)) {
-      const double p = paper_success(t.task, c.space);
-      if (!std::isfinite(p)) continue;
-      spaces.push_back(c.space);
-      ours.push_back(e.success);
-      paper.push_back(p);
-    }
-    if (ours.empty()) continue;
-    md << "- " << t.task << ": best space here " << best_names(spaces, ours) << ", in the paper "
-       << best_names(spaces, paper)
-       << "; Spearman's ρ of this study's success with the paper's over the spaces: " << fixed(base::spearman(ours, paper), 2)
-       << " (n = " << ours.size() << ").\n";
+    const BesidePaper b = beside_paper(t);
+    if (b.ours.empty()) continue;
+    md << "- " << t.task << ": best space here " << best_names(b.spaces, b.ours) << ", in the paper "
+       << best_names(b.spaces, b.paper) << "; Spearman's ρ of this study's success with the paper's over the spaces: "
+       << signed_interval(b.rho.rho, b.rho.low, b.rho.high) << " (n = " << b.ours.size() << ", Fisher z).\n";
   }
   md << "\n";
   write_claims(md, report);

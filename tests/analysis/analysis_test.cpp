@@ -247,11 +247,18 @@ TEST(Report, SetsTableOneBesideThePapersAndNamesTheBestSpaces) {
                           "| stacking (10) | L_E | **300.0** | **40.0** | **1.00 [0.90, 1.10]** | 0.80 | n/a |",
                           // ranks here 2.5, 2.5, 1 against the paper's 3, 2, 1
                           "- pick_place: best space here L_E / E_E, in the paper L_E; Spearman's ρ of this study's "
-                          "success with the paper's over the spaces: 0.87 (n = 3).",
+                          "success with the paper's over the spaces: +0.87 [-1.00, 1.00] (n = 3, Fisher z).",
                           "| sum over the stages (cells in parallel overlap) | 640.0 |"}) {
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   }
   EXPECT_EQ(md.find("- stacking:"), std::string::npos);  // the paper has no such task
+  // summary.json holds the same correlation, for the texts that quote it.
+  std::ifstream js(dir / "summary.json");
+  const nlohmann::json beside = nlohmann::json::parse(js).at("beside_paper");
+  ASSERT_EQ(beside.size(), 1u);
+  EXPECT_EQ(beside[0].at("task"), "pick_place");
+  EXPECT_NEAR(beside[0].at("spearman_rho").get<double>(), 0.866, 1e-3);
+  EXPECT_EQ(beside[0].at("n"), 3);
   EXPECT_EQ(md.find("| pick_place (40) | L_Q |"), std::string::npos);
   EXPECT_NE(md.find("| L_Q | 0.99 | - |"), std::string::npos);  // in the success-versus-epochs table
   EXPECT_NE(md.find("### microwave\n\nNo evaluation yet.\n\n## Frequency analysis"), std::string::npos) << md;
