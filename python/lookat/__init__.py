@@ -19,7 +19,8 @@ when first asked for, and raises TorchConflictError where another libtorch (PyPI
 torch) is in the process, or would be imported after it.
 """
 
-from ._lookat import CONFIG_DIM, DatasetCore, EnvCore, ExpertCore, Robot, VectorEnvCore, ik, spaces
+from ._lookat import (CONFIG_DIM, MAX_SEED, DatasetCore, EnvCore, ExpertCore, Robot, VectorEnvCore, ik,
+                      rollout_noise_seed, spaces)
 from .data import Dataset, Expert, Policy, evaluate
 from . import native_policy
 from .native_policy import TorchConflictError
@@ -41,6 +42,6 @@ def __getattr__(name):
         return native_policy.extension().PolicyCore
     raise AttributeError(f"module 'lookat' has no attribute {name!r}")
 
-__all__ = ["CONFIG_DIM", "ConcurrentUseError", "Dataset", "EnvClosedError", "DatasetCore", "EnvCore", "Expert", "ExpertCore", "LookatEnv", "LookatVectorEnv",
+__all__ = ["CONFIG_DIM", "MAX_SEED", "ConcurrentUseError", "Dataset", "EnvClosedError", "DatasetCore", "EnvCore", "Expert", "ExpertCore", "LookatEnv", "LookatVectorEnv",
            "Policy", "Robot", "TorchConflictError", "VectorEnv", "VectorEnvCore", "evaluate", "gym", "ik", "make_env", "make_vec_env",
-           "spaces"]
+           "rollout_noise_seed", "spaces"]

@@ -2,6 +2,7 @@
 (lookat.ExpertCore, DatasetCore, PolicyCore, evaluate_policy/evaluate_callable).
 The policy's extension (libtorch) is imported only when a policy is loaded."""
 
+import inspect
 import os
 import sys
 
@@ -124,7 +125,9 @@ def evaluate(policy, seeds, task=None, space=None, workers=1, viewpoint="follow"
 
     policy: a loaded Policy (the code path of lookat eval: the same outcome and steps per seed), or any
     callable history -> actions (k, dim) in `space`, given task, space and how it observes
-    (obs="image", camera="ego", image_size=96, n_obs_steps=2, frame_stride=1).
+    (obs="image", camera="ego", image_size=96, n_obs_steps=2, frame_stride=1). A callable with a
+    `noise_seed` parameter is also given the seed lookat eval would give a policy's noise for that request
+    (lookat.rollout_noise_seed(seed, chunk)), so a stochastic policy can draw the same noise.
     viewpoint ("follow", "hold-after:T", "expert"), image ("seen", "black", "other-rollout") and donor (an
     evaluation saved with --save-rollouts) are the ablations of lookat eval --viewpoint, --image, --donor."""
     seeds = [int(s) for s in seeds]
@@ -138,4 +141,12 @@ def evaluate(policy, seeds, task=None, space=None, workers=1, viewpoint="follow"
     if not callable(policy) or task is None or space is None:
         raise ValueError("policy must be a lookat.Policy, or a callable with task= and space= given")
     return _lookat.evaluate_callable(policy, task, space, seeds, workers=workers, viewpoint=viewpoint, image=image,
-                                     donor=str(donor), robot=robot, **observing)
+                                     donor=str(donor), robot=robot, pass_noise_seed=_takes_noise_seed(policy),
+                                     **observing)
+
+
+def _takes_noise_seed(policy):
+    try:
+        return "noise_seed" in inspect.signature(policy).parameters
+    except (TypeError, ValueError):  # a builtin without a signature
+        return False

@@ -9,7 +9,7 @@ import threading
 
 import numpy as np
 
-from ._lookat import EnvCore
+from ._lookat import MAX_SEED, EnvCore
 from ._lookat import VectorEnvCore as lookat_core_vector
 
 try:  # gymnasium is optional; Debian 12 does not package it
@@ -19,9 +19,9 @@ except ImportError:  # pragma: no cover - exercised where gymnasium is missing
     _gym, _gym_spaces = None, None
 
 # A reset without a seed (and none given to make_env) draws its first seed from
-# [2**40, 2**53): above every range lookat's studies use (training from 0,
+# [2**40, MAX_SEED]: above every range lookat's studies use (training from 0,
 # test and validation seeds in the millions), within what a seed may be.
-UNSEEDED_LOW, SEED_LIMIT = 2**40, 2**53
+UNSEEDED_LOW, SEED_LIMIT = 2**40, MAX_SEED + 1
 RENDER_MODES = ["rgb_array"]
 
 

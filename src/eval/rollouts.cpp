@@ -136,7 +136,7 @@ std::optional<Rollout> run_rollout(const Actor& actor, const robot::RobotModel& 
   for (int chunk = 0;;) {
     if (stop()) return std::nullopt;
     if (queued.empty() && commands.empty()) {
-      const std::uint64_t noise_seed = seed * 1000003ULL + static_cast<std::uint64_t>(chunk++);
+      const std::uint64_t noise_seed = rollout_noise_seed(seed, chunk++);
       const std::vector<Eigen::VectorXd> actions = actor.act(history.frames(), noise_seed);
       if (actions.empty()) throw std::runtime_error("the actor answered no actions");
       for (const Eigen::VectorXd& a : actions) {
@@ -283,6 +283,10 @@ DonorRollouts load_donor_rollouts(const std::filesystem::path& path, const std::
                                 " rollouts; another rollout's images need at least two");
   }
   return donors;
+}
+
+std::uint64_t rollout_noise_seed(std::uint64_t rollout_seed, int chunk) {
+  return rollout_seed * 1000003ULL + static_cast<std::uint64_t>(chunk);
 }
 
 Outcome outcome_of(const std::vector<Rollout>& rollouts) {

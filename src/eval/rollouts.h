@@ -109,6 +109,11 @@ struct Outcome {
   double visible_fraction = std::numeric_limits<double>::quiet_NaN();  ///< mean target_in_view, NaN if none measured
 };
 
+/// \brief The noise seed of a rollout's chunk-th request for actions (0, 1, ...):
+/// what Actor::act receives, so that a loop written by hand (e.g. in Python)
+/// can give a policy the noise that lookat eval gives it.
+std::uint64_t rollout_noise_seed(std::uint64_t rollout_seed, int chunk);
+
 /// \brief Success, its interval, durations and target in view of rollouts.
 Outcome outcome_of(const std::vector<Rollout>& rollouts);
 

@@ -124,6 +124,7 @@ void describe(Class& c, const EnvOf& env_of) {
 }  // namespace
 
 void bind_env(py::module_& m) {
+  m.attr("MAX_SEED") = sim::kMaxSeed;  // the largest seed a world takes (2**53 - 1: exact in a float64)
   m.def("task_names", &sim::task_names, "The tasks a world can hold, in registration order (the Gymnasium ids' list).");
   py::class_<EnvHandle> core(m, "EnvCore", R"(A task as an environment (use lookat.make_env, which adds the Gymnasium API).
 

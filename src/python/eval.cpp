@@ -60,7 +60,7 @@ void bind_eval(py::module_& m) {
                                 const std::vector<std::uint64_t>& seeds, const std::string& obs,
                                 const std::string& camera, int image_size, int n_obs_steps, int frame_stride,
                                 int workers, const std::string& viewpoint, const std::string& image,
-                                const std::string& donor, const std::shared_ptr<Robot>& robot) {
+                                const std::string& donor, const std::shared_ptr<Robot>& robot, bool pass_noise_seed) {
           const robot::RobotModel& model = model_of(robot);
           eval::Actor a;
           a.task = task;
@@ -70,15 +70,16 @@ void bind_eval(py::module_& m) {
           a.image_width = a.image_height = image_size;
           a.n_obs_steps = n_obs_steps;
           a.frame_stride = frame_stride;
-          a.act = [policy, space = a.space, mode = a.obs, camera = a.camera, image_size](
-                      const std::vector<observation::Observation>& history, std::uint64_t) {
+          a.act = [policy, space = a.space, mode = a.obs, camera = a.camera, image_size, pass_noise_seed](
+                      const std::vector<observation::Observation>& history, std::uint64_t noise_seed) {
             // Beyond agent_pos, the state holds the task's objects or visible keypoints.
             const long dim = space->dim, extra_dim = history.front().state.size() - dim;
             const ObsLayout layout = layout_of(*space, mode, camera, image_size, image_size, extra_dim);
             py::gil_scoped_acquire gil;
             py::list frames;
             for (const observation::Observation& o : history) frames.append(observation_dict({&o}, layout, false));
-            const auto answer = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(policy(frames));
+            const auto answer = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
+                pass_noise_seed ? policy(frames, py::arg("noise_seed") = noise_seed) : policy(frames));
             if (!answer || answer.ndim() != 2 || answer.shape(1) != dim || answer.shape(0) < 1) {
               throw py::value_error("the policy must answer an array of actions of shape (k, " + std::to_string(dim) +
                                     "), k >= 1");
@@ -94,7 +95,12 @@ void bind_eval(py::module_& m) {
         }, py::arg("policy"), py::arg("task"), py::arg("space"), py::arg("seeds"), py::arg("obs") = "image",
         py::arg("camera") = "ego", py::arg("image_size") = 96, py::arg("n_obs_steps") = 2, py::arg("frame_stride") = 1,
         py::arg("workers") = 1, py::arg("viewpoint") = "follow", py::arg("image") = "seen", py::arg("donor") = "",
-        py::arg("robot") = nullptr, "Rollouts of a Python callable: history (list of n_obs_steps observation dicts) -> actions (k, dim).");
+        py::arg("robot") = nullptr, py::arg("pass_noise_seed") = false,
+        "Rollouts of a Python callable: history (list of n_obs_steps observation dicts) -> actions (k, dim); with\n"
+        "pass_noise_seed, called as policy(history, noise_seed=rollout_noise_seed(seed, chunk)).");
+  m.def("rollout_noise_seed", &eval::rollout_noise_seed, py::arg("seed"), py::arg("chunk"),
+        "The noise seed lookat eval gives a policy for the chunk-th request for actions (0, 1, ...) of the rollout of\n"
+        "`seed`: a loop written by hand that passes it to Policy.predict(noise_seeds=[...]) draws the same noise.");
 }
 
 }  // namespace lookat::python

@@ -38,6 +38,28 @@ def test_a_shipped_policy_evaluates_as_lookat_eval_does(tmp_path):
     assert 0.0 <= result["visible_fraction"] <= 1.0
 
 
+def test_a_callable_given_the_noise_seed_reproduces_the_policys_own_evaluation():
+    # The loaded policy wrapped in a function that predicts with the noise seed lookat eval
+    # would give it: the same rollouts, seed by seed.
+    policy = lookat.Policy.load(SHIPPED / "microwave_L_AA")
+    seeds = [2000000, 2000001]
+    given = []
+
+    def wrapped(history, noise_seed):
+        given.append(noise_seed)
+        return policy.predict(history, noise_seeds=[noise_seed])
+
+    observing = dict(obs=policy.obs, camera=policy.camera, image_size=policy.image_size[0],
+                     n_obs_steps=policy.n_obs_steps, frame_stride=policy.frame_stride)
+    by_hand = lookat.evaluate(wrapped, seeds, task=policy.task, space=policy.space, **observing)
+    own = lookat.evaluate(policy, seeds)
+    assert [(r["seed"], r["success"], r["steps"]) for r in by_hand["rollouts"]] == \
+           [(r["seed"], r["success"], r["steps"]) for r in own["rollouts"]]
+    # Asked in order, chunk by chunk: rollout_noise_seed(seed, 0), (seed, 1), ...
+    first = [lookat.rollout_noise_seed(seeds[0], k) for k in range(3)]
+    assert given[:3] == first and first == [seeds[0] * 1000003 + k for k in range(3)]
+
+
 def test_predict_answers_chunks_for_one_and_for_many_environments():
     policy = lookat.Policy.load(SHIPPED / "pick_place_L_E")
     h, w = policy.image_size
