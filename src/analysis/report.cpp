@@ -627,7 +627,8 @@ fs::path write_report(const fs::path& dir, const StudyReport& report) {
     if (b.ours.empty()) continue;
     md << "- " << t.task << ": best space here " << best_names(b.spaces, b.ours) << ", in the paper "
        << best_names(b.spaces, b.paper) << "; Spearman's ρ of this study's success with the paper's over the spaces: "
-       << signed_interval(b.rho.rho, b.rho.low, b.rho.high) << " (n = " << b.ours.size() << ", Fisher z).\n";
+       << (std::isfinite(b.rho.rho) ? signed_interval(b.rho.rho, b.rho.low, b.rho.high) : std::string("n/a"))
+       << " (n = " << b.ours.size() << ", Fisher z).\n";
   }
   md << "\n";
   write_claims(md, report);

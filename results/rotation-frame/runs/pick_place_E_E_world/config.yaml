@@ -1,0 +1,34 @@
+obs: image
+n_obs_steps: 2
+horizon: 16
+n_action_steps: 8
+frame_stride: 5
+down_dims:
+  - 64
+  - 128
+  - 256
+kernel_size: 5
+n_groups: 8
+diffusion_step_embed_dim: 128
+encoder: flat
+image_feature_dim: 64
+crop_ratio: 1
+num_train_timesteps: 100
+clip_sample: true
+head: diffusion
+inference: ddim
+ddim_steps: 10
+flow_steps: 4
+batch_size: 64
+lr: 0.001
+weight_decay: 9.9999999999999995e-07
+warmup_steps: 500
+epochs: 12
+steps_per_epoch: 1000
+checkpoint_every: 4
+ema_power: 0.75
+ema_max_decay: 0.99990000000000001
+seed: 0
+device: cpu
+threads: 1
+precision: fp32
