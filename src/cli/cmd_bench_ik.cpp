@@ -116,17 +116,17 @@ Stats run(bool lookat, ik::Formulation formulation, ik::Gradients gradients, int
 // degree of the TCP and its image upright within 1 degree (Look-At IK) or its
 // orientation within 1 degree (EE IK). The solvers run with restarts until the
 // cap and with these tolerances; the study keeps its own budget (no restarts).
-constexpr double kCapUs = 5000;
+constexpr double kDefaultCapMs = 5;  // TRAC-IK's
 constexpr double kPoseTolerance = 1e-5;
 constexpr double kCameraTolerance = 1e-4;
 constexpr double kViewTolerance = std::numbers::pi / 180.0;
 constexpr double kPerturbation = 0.05;
 
-ik::Settings protocol_settings(ik::Formulation formulation) {
+ik::Settings protocol_settings(ik::Formulation formulation, double cap_us) {
   ik::Settings s;
   s.formulation = formulation;
   s.restarts = 1 << 20;  // the cap ends them
-  s.time_limit_us = kCapUs;
+  s.time_limit_us = cap_us;
   s.stop_cost = 1e-14;
   s.tol_pos_m = kPoseTolerance;
   s.tol_rot_rad = kPoseTolerance;
@@ -182,11 +182,10 @@ struct Cases {
   int drawn = 0;
 };
 
-Cases protocol_cases(Problem problem, int count) {
+Cases protocol_cases(Problem problem, int count, double cap_us) {
   const robot::RobotModel& model = robot::default_model();
   std::mt19937_64 rng(1000 + static_cast<int>(problem));
-  ik::Settings witness_settings = protocol_settings(ik::Formulation::tcp_constrained);
-  witness_settings.time_limit_us = 4 * kCapUs;
+  ik::Settings witness_settings = protocol_settings(ik::Formulation::tcp_constrained, 4 * cap_us);
   ik::Solver witness(model, witness_settings);
   Cases out;
   while (static_cast<int>(out.cases.size()) < count && out.drawn < 20 * count) {
@@ -216,7 +215,7 @@ using SolveFn = std::function<robot::Config(const robot::Kinematics& target, con
 ProtocolRow run_protocol(Problem problem, const std::string& solver_name, const SolveFn& solve, const Cases& cases,
                          bool perturbed_start) {
   const robot::RobotModel& model = robot::default_model();
-  ik::Settings look = protocol_settings(ik::Formulation::tcp_constrained);
+  const ik::Settings look = protocol_settings(ik::Formulation::tcp_constrained, 0);
   std::vector<double> times;
   int reached = 0;
   for (const ProtocolCase& c : cases.cases) {
@@ -246,14 +245,15 @@ ProtocolRow run_protocol(Problem problem, const std::string& solver_name, const 
   return row;
 }
 
-std::vector<ProtocolRow> run_protocol_all(int count, const std::function<void(const ProtocolRow&)>& report) {
+std::vector<ProtocolRow> run_protocol_all(int count, double cap_us,
+                                          const std::function<void(const ProtocolRow&)>& report) {
   const robot::RobotModel& model = robot::default_model();
   std::vector<ProtocolRow> rows;
   for (Problem problem : {Problem::gripper_arm, Problem::ee, Problem::lookat_known, Problem::lookat_general}) {
-    const Cases cases = protocol_cases(problem, count);
+    const Cases cases = protocol_cases(problem, count, cap_us);
     std::vector<std::pair<std::string, SolveFn>> solvers;
     for (ik::Formulation formulation : {ik::Formulation::weighted, ik::Formulation::tcp_constrained}) {
-      auto solver = std::make_shared<ik::Solver>(model, protocol_settings(formulation));
+      auto solver = std::make_shared<ik::Solver>(model, protocol_settings(formulation, cap_us));
       SolveFn fn;
       if (problem == Problem::gripper_arm) {
         if (formulation == ik::Formulation::weighted) continue;  // the weighted gripper-arm solve takes no restarts
@@ -272,7 +272,7 @@ std::vector<ProtocolRow> run_protocol_all(int count, const std::function<void(co
       solvers.emplace_back(std::string("lookat ") + std::string(ik::formulation_name(formulation)), fn);
     }
     if (problem == Problem::gripper_arm) {
-      auto kdl = std::make_shared<ik::KdlGripperArmSolver>(model, kPoseTolerance, kCapUs);
+      auto kdl = std::make_shared<ik::KdlGripperArmSolver>(model, kPoseTolerance, cap_us);
       solvers.emplace_back("kdl nr_jl", [kdl](const robot::Kinematics& t, const robot::Config& q) {
         return kdl->solve(t.tcp.p_world, t.tcp.R_world, q).q;
       });
@@ -300,10 +300,11 @@ void add_bench_ik_command(CLI::App& bench, Action& action) {
       "moves on an arc), warm-started from the previous solution: Look-At and EE IK, weighted and\n"
       "tcp_constrained formulations, analytic and finite-difference gradients. Then TRAC-IK's protocol: random\n"
       "reachable targets (gripper arm alone, beside KDL's NR_JL; EE; Look-At with a known solution and\n"
-      "general), random and perturbed starts, tolerance 1e-5 on the TCP, a 5 ms cap. One thread.");
+      "general), random and perturbed starts, tolerance 1e-5 on the TCP, a 5 ms cap (--cap-ms). One thread.");
   auto json_out = std::make_shared<bool>(false);
   auto steps = std::make_shared<int>(10000);
   auto targets = std::make_shared<int>(10000);
+  auto cap_ms = std::make_shared<double>(kDefaultCapMs);
   cmd->add_flag("--json", *json_out, "print one JSON object per run instead of a table");
   cmd->add_option("--steps", *steps, "trajectory length in control steps (0: no trajectory runs)")
       ->capture_default_str()
@@ -311,8 +312,12 @@ void add_bench_ik_command(CLI::App& bench, Action& action) {
   cmd->add_option("--targets", *targets, "targets per problem of TRAC-IK's protocol (0: no protocol runs)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  cmd->callback([&action, json_out, steps, targets] {
-    action = [json_out, steps, targets] {
+  cmd->add_option("--cap-ms", *cap_ms, "the protocol's time cap per solve (TRAC-IK's: 5)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->callback([&action, json_out, steps, targets, cap_ms] {
+    action = [json_out, steps, targets, cap_ms] {
+      const double cap_us = *cap_ms * 1000.0;
       if (!*json_out) std::cout << "CPU: " << base::this_cpu().model << "\n";
       if (*steps > 0 && !*json_out) {
         std::cout << "IK on a " << *steps << "-step 50 Hz trajectory, warm-started, 1 thread\n"
@@ -363,13 +368,14 @@ void add_bench_ik_command(CLI::App& bench, Action& action) {
       }
       if (*targets == 0) return 0;
       if (!*json_out) {
-        std::cout << "\nTRAC-IK's protocol: " << *targets << " random reachable targets per problem, 5 ms cap, "
+        std::cout << "\nTRAC-IK's protocol: " << *targets << " random reachable targets per problem, " << *cap_ms
+                  << " ms cap, "
                   << "TCP within 1e-5, 1 thread\n"
                   << std::left << std::setw(16) << "problem" << std::setw(24) << "solver" << std::setw(11) << "start"
                   << std::right << std::setw(9) << "targets" << std::setw(9) << "reach" << std::setw(10) << "mean_us"
                   << std::setw(11) << "median_us" << std::setw(10) << "p99_us" << "\n";
       }
-      run_protocol_all(*targets, [&](const ProtocolRow& r) {
+      run_protocol_all(*targets, cap_us, [&](const ProtocolRow& r) {
         if (*json_out) {
           std::cout << nlohmann::json{{"bench", "protocol"},
                                       {"problem", problem_name(r.problem)},
@@ -377,7 +383,7 @@ void add_bench_ik_command(CLI::App& bench, Action& action) {
                                       {"start", r.start},
                                       {"threads", 1},
                                       {"cpu", cpu_json()},
-                                      {"cap_us", kCapUs},
+                                      {"cap_us", cap_us},
                                       {"targets", r.targets},
                                       {"targets_drawn", r.drawn},
                                       {"reach", r.reach},

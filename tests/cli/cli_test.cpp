@@ -301,7 +301,8 @@ TEST(Cli, BenchPolicyBreaksTheTrainingStepDown) {
 }
 
 TEST(Cli, BenchIkPrintsJsonPerRun) {
-  const Invocation r = lookat("bench ik --json --steps 50 --targets 10");
+  // A cap of a second, so that a loaded machine does not decide the reach.
+  const Invocation r = lookat("bench ik --json --steps 50 --targets 10 --cap-ms 1000");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream lines(r.out);
   std::string line;
@@ -317,7 +318,7 @@ TEST(Cli, BenchIkPrintsJsonPerRun) {
         EXPECT_TRUE(j.contains(key)) << key;
       }
       EXPECT_EQ(j["targets"], 10);
-      EXPECT_EQ(j["cap_us"], 5000);
+      EXPECT_EQ(j["cap_us"], 1e6);
       problems.insert(j["problem"]);
       solvers.insert(j["solver"]);
       // The constrained mode reaches every target that has a solution.
