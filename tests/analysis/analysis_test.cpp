@@ -598,7 +598,8 @@ TEST(Claims, TestThePapersClaimsOnPairedRollouts) {
   TaskResult shuffled = t;
   std::swap(shuffled.cells[1].further_runs[0], shuffled.cells[1].further_runs[1]);
   std::swap(*shuffled.cells[1].test, shuffled.cells[1].further_runs[0].test.value());
-  const Claim& same = find(test_claims(shuffled), "look-at beats end-effector (Euler)");
+  const std::vector<Claim> shuffled_claims = test_claims(shuffled);
+  const Claim& same = find(shuffled_claims, "look-at beats end-effector (Euler)");
   EXPECT_EQ(same.shown_low, spread.shown_low);
   EXPECT_EQ(same.shown_high, spread.shown_high);
   // A cell of three runs against one of one run: their means, the bootstrap too.
