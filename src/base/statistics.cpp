@@ -78,7 +78,8 @@ Difference hierarchical_bootstrap_difference(const std::vector<std::map<std::uin
   Difference d;
   if (runs_a.empty() || runs_b.empty() || resamples < 1) return d;
   std::vector<std::uint64_t> seeds;
-  for (const auto& [s, success] : runs_a.front()) {
+  for (const auto& entry : runs_a.front()) {
+    const std::uint64_t s = entry.first;  // a named copy: clang 14 cannot capture a structured binding
     const auto in = [s](const std::map<std::uint64_t, bool>& run) { return run.count(s) > 0; };
     if (std::all_of(runs_a.begin(), runs_a.end(), in) && std::all_of(runs_b.begin(), runs_b.end(), in)) seeds.push_back(s);
   }
