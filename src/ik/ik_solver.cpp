@@ -238,6 +238,22 @@ double elapsed_us(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The answer to a start or target with NaN or infinite entries: the start
+// (made finite and within the limits), its residuals, and its cost where the
+// target is finite.
+template <typename Target>
+Result invalid_input_result(const robot::RobotModel& model, const Settings& settings, const Target& target,
+                            const Config& start, std::chrono::steady_clock::time_point t0) {
+  Result result;
+  result.q = start;
+  result.status = Status::invalid_input;
+  result.errors = errors_of(model, settings, target, start);
+  result.cost = target_finite(target) ? cost_of(model, settings, target, start.head<kSolveDim>(), nullptr)
+                                      : std::numeric_limits<double>::quiet_NaN();
+  result.time_us = elapsed_us(t0);
+  return result;
+}
+
 }  // namespace
 
 // One SLSQP optimiser per block: manipulation arm c[0..7], viewpoint arm
@@ -320,18 +336,11 @@ Result Solver::run(const Target& target, const Config& q_start, bool gripper_arm
 template <typename Target>
 Result Solver::solve_once(const Target& target, const Config& q_start, bool gripper_arm_only) {
   const auto t0 = std::chrono::steady_clock::now();
-  Result result;
   // A start with NaN or infinite entries falls back to the home pose there.
   const Config start = robot::finite_within_limits(model_, q_start);
+  if (!q_start.allFinite() || !target_finite(target)) return invalid_input_result(model_, settings_, target, start, t0);
+  Result result;
   result.q = start;
-  if (!q_start.allFinite() || !target_finite(target)) {
-    result.status = Status::invalid_input;
-    result.errors = errors_of(model_, settings_, target, start);
-    result.cost = std::numeric_limits<double>::quiet_NaN();
-    if (target_finite(target)) result.cost = cost_of(model_, settings_, target, start.head<kSolveDim>(), nullptr);
-    result.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    return result;
-  }
 
   SolveVector x = start.head<kSolveDim>();
   const auto optimise = [&](Nlopt::Block& block, const Settings& stage) {
@@ -355,7 +364,7 @@ Result Solver::solve_once(const Target& target, const Config& q_start, bool grip
     result.cost = cost_of(model_, settings_, target, result.q.head<kSolveDim>(), nullptr);
     result.errors = errors_of(model_, settings_, target, result.q);
     result.status = within_tolerance(settings_, target, result.errors) ? Status::converged : Status::not_converged;
-    result.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    result.time_us = elapsed_us(t0);
     return result;
   }
   predict(model_, view, target, robot::Arm::viewpoint, x);
@@ -368,7 +377,7 @@ Result Solver::solve_once(const Target& target, const Config& q_start, bool grip
   result.cost = cost_of(model_, settings_, target, result.q.head<kSolveDim>(), nullptr);
   result.errors = errors_of(model_, settings_, target, result.q);
   result.status = within_tolerance(settings_, target, result.errors) ? Status::converged : Status::not_converged;
-  result.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  result.time_us = elapsed_us(t0);
   return result;
 }
 
@@ -377,17 +386,10 @@ Result Solver::solve_once(const Target& target, const Config& q_start, bool grip
 template <typename Target>
 Result Solver::solve_constrained(const Target& target, const Config& q_start, bool gripper_arm_only) {
   const auto t0 = std::chrono::steady_clock::now();
-  Result result;
   const Config start = robot::finite_within_limits(model_, q_start);
+  if (!q_start.allFinite() || !target_finite(target)) return invalid_input_result(model_, settings_, target, start, t0);
+  Result result;
   result.q = start;
-  if (!q_start.allFinite() || !target_finite(target)) {
-    result.status = Status::invalid_input;
-    result.errors = errors_of(model_, settings_, target, start);
-    result.cost = target_finite(target) ? cost_of(model_, settings_, target, start.head<kSolveDim>(), nullptr)
-                                        : std::numeric_limits<double>::quiet_NaN();
-    result.time_us = elapsed_us(t0);
-    return result;
-  }
   SolveVector x = start.head<kSolveDim>();
   const bool tcp_met = solve_arm(target, robot::Arm::manipulation, manip_stage(settings_), t0, x, result);
   const bool camera_met =

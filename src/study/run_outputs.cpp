@@ -63,13 +63,12 @@ analysis::EvalPoint eval_point(const fs::path& file) {
   if (s.contains("success_rate_within_paper_limit")) e.success_paper_limit = s.at("success_rate_within_paper_limit");
   if (s.contains("visible_fraction")) e.target_in_view = number(s.at("visible_fraction"));  // newer evaluations
   // Each rollout's outcome, for comparisons on the same seeds.
-  const fs::path table = file.parent_path() / data::kRolloutTableFile;
-  e.outcomes = data::read_success_by_seed(table);
   // The durations' mean and sample SD from the rollouts themselves: summaries
-  // written before 2026-12-25 hold the population SD.
+  // written before 2026-12-25 hold the population SD. One read of the table for both.
   const std::uint64_t first = s.at("first_seed").get<std::uint64_t>();
   std::vector<double> durations;
-  for (const data::RolloutOutcome& r : data::read_rollout_table(table)) {
+  for (const data::RolloutOutcome& r : data::read_rollout_table(file.parent_path() / data::kRolloutTableFile)) {
+    e.outcomes[r.seed] = r.success;
     if (r.success && r.seed >= first && r.seed < first + static_cast<std::uint64_t>(e.episodes)) {
       durations.push_back(r.steps);
     }
